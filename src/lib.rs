@@ -1,0 +1,16 @@
+//! bladesail: blade sailing of ship-borne helicopter rotors.
+//!
+//! Data flow (see `../shared/spec/00-design.md` §2): input files ([`spec`]) are validated and
+//! turned into constant models ([`model`]); the pure per-lane physics ([`physics`]) is stepped by
+//! the solvers ([`solver`]); [`commands`] ties them into the CLI's jobs and [`output`] writes
+//! results.
+
+pub mod commands;
+pub mod error;
+pub mod model;
+pub mod output;
+pub mod physics;
+pub mod solver;
+pub mod spec;
+
+pub use error::{Error, Result};

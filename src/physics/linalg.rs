@@ -1,0 +1,40 @@
+//! Small fixed-size algebra shared by the physics modules (App. B operators).
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+pub type Vec3 = Vector3<f64>;
+pub type Mat3 = Matrix3<f64>;
+pub type Vec6 = SVector<f64, 6>;
+pub type Mat6 = SMatrix<f64, 6, 6>;
+
+/// The cross-product matrix `z~` of App. B (Eq. B.1): `skew(z) * b = z × b`.
+#[inline]
+pub fn skew(z: &Vec3) -> Mat3 {
+    Matrix3::new(0.0, -z[2], z[1], z[2], 0.0, -z[0], -z[1], z[0], 0.0)
+}
+
+/// The Cayley map `(I + W/2)^-1 (I − W/2)` for a skew `W`: the exactly orthogonal
+/// Crank–Nicolson step of `C' = −K~ C` (Eq. C.3).
+pub fn cayley(w: &Mat3) -> Mat3 {
+    let i = Mat3::identity();
+    let lhs = i + 0.5 * w;
+    let rhs = i - 0.5 * w;
+    lhs.lu().solve(&rhs).expect("I + W/2 is regular for a skew W")
+}
+
+/// The rotation vector (axis × angle) of a rotation matrix.
+pub fn rotation_vector(c: &Mat3) -> Vec3 {
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(*c);
+    rot.scaled_axis()
+}
+
+/// The upper-left, upper-right, lower-left and lower-right 3×3 blocks of a 6×6 matrix.
+#[inline]
+pub fn blocks(m: &Mat6) -> (Mat3, Mat3, Mat3, Mat3) {
+    (
+        m.fixed_view::<3, 3>(0, 0).into_owned(),
+        m.fixed_view::<3, 3>(0, 3).into_owned(),
+        m.fixed_view::<3, 3>(3, 0).into_owned(),
+        m.fixed_view::<3, 3>(3, 3).into_owned(),
+    )
+}

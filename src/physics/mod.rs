@@ -1,0 +1,5 @@
+//! Pure functions of one lane: the beam element, and (with their own modules) articulation,
+//! aerodynamics, airwake, ship motion, speed schedules, actuation and kinematic recovery.
+
+pub mod beam;
+pub mod linalg;

@@ -1,0 +1,5 @@
+//! Input files: serde types and their validation. Every error names the file, line and key.
+
+pub mod source;
+
+pub use source::{Check, SourceMap};

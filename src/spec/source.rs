@@ -1,0 +1,154 @@
+//! Reading TOML input files so that every error can point at the file, line and key.
+//!
+//! `serde` does the typing (`deny_unknown_fields` everywhere); [`SourceMap`] keeps the spans of
+//! the parsed document so that checks made after deserialization (ranges, consistency) can still
+//! report the line of the offending key.
+
+use crate::error::{Error, Result};
+use serde::de::DeserializeOwned;
+use std::path::{Path, PathBuf};
+use toml::de::{DeTable, DeValue};
+
+/// A parsed input file: its path, its text, and the line of every key path in it.
+pub struct SourceMap {
+    pub file: PathBuf,
+    lines: Vec<(String, usize)>,
+}
+
+impl SourceMap {
+    /// Reads and types `path`. Unknown keys, missing keys and wrong types come back as
+    /// [`Error::Input`] with the line the TOML parser points at.
+    pub fn load<T: DeserializeOwned>(path: &Path) -> Result<(T, SourceMap)> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Input {
+            file: path.to_path_buf(),
+            line: None,
+            key: String::new(),
+            message: format!("cannot read file: {e}"),
+        })?;
+        Self::parse(path, &text)
+    }
+
+    /// Like [`SourceMap::load`] on text already in memory (`path` is used in messages and to
+    /// resolve relative paths inside the file).
+    pub fn parse<T: DeserializeOwned>(path: &Path, text: &str) -> Result<(T, SourceMap)> {
+        let value: T = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| line_of_offset(text, s.start));
+            Error::Input {
+                file: path.to_path_buf(),
+                line,
+                key: String::new(),
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        let mut lines = Vec::new();
+        if let Ok(table) = DeTable::parse(text) {
+            collect_lines(text, "", table.get_ref(), &mut lines);
+        }
+        Ok((
+            value,
+            SourceMap {
+                file: path.to_path_buf(),
+                lines,
+            },
+        ))
+    }
+
+    /// The 1-based line of a key path such as `segment[1].section.ea_n`, or of its nearest
+    /// enclosing table when the key itself is absent.
+    pub fn line(&self, key: &str) -> Option<usize> {
+        let mut probe = key.to_string();
+        loop {
+            if let Some((_, l)) = self.lines.iter().find(|(k, _)| *k == probe) {
+                return Some(*l);
+            }
+            match probe.rfind(['.', '[']) {
+                Some(cut) => probe.truncate(cut),
+                None => return None,
+            }
+        }
+    }
+
+    /// An input error at `key` with the key's line.
+    pub fn error(&self, key: &str, message: impl std::fmt::Display) -> Error {
+        Error::Input {
+            file: self.file.clone(),
+            line: self.line(key),
+            key: key.to_string(),
+            message: message.to_string(),
+        }
+    }
+
+    /// A path written inside the file, resolved against the file's folder.
+    pub fn resolve(&self, relative: &Path) -> PathBuf {
+        if relative.is_absolute() {
+            relative.to_path_buf()
+        } else {
+            self.file
+                .parent()
+                .unwrap_or_else(|| Path::new("."))
+                .join(relative)
+        }
+    }
+}
+
+fn line_of_offset(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+fn collect_lines(text: &str, prefix: &str, table: &DeTable<'_>, out: &mut Vec<(String, usize)>) {
+    for (k, v) in table.iter() {
+        let path = if prefix.is_empty() {
+            k.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", k.get_ref())
+        };
+        out.push((path.clone(), line_of_offset(text, k.span().start)));
+        collect_value(text, &path, v.get_ref(), out);
+    }
+}
+
+fn collect_value(text: &str, path: &str, value: &DeValue<'_>, out: &mut Vec<(String, usize)>) {
+    match value {
+        DeValue::Table(t) => collect_lines(text, path, t, out),
+        DeValue::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                let p = format!("{path}[{i}]");
+                out.push((p.clone(), line_of_offset(text, item.span().start)));
+                collect_value(text, &p, item.get_ref(), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Range checks shared by all input types: each returns the error for `key` if `value` is out of
+/// its allowed range.
+pub trait Check {
+    fn positive(&self, key: &str, value: f64) -> Result<()>;
+    fn non_negative(&self, key: &str, value: f64) -> Result<()>;
+    fn within(&self, key: &str, value: f64, lo: f64, hi: f64) -> Result<()>;
+}
+
+impl Check for SourceMap {
+    fn positive(&self, key: &str, value: f64) -> Result<()> {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("must be a finite number > 0 (got {value})")))
+        }
+    }
+    fn non_negative(&self, key: &str, value: f64) -> Result<()> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("must be a finite number ≥ 0 (got {value})")))
+        }
+    }
+    fn within(&self, key: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
+        if value.is_finite() && value >= lo && value <= hi {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("must lie in [{lo}, {hi}] (got {value})")))
+        }
+    }
+}
