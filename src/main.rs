@@ -16,6 +16,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Pitch a 2-D airfoil section about its quarter chord (oscillating-airfoil test of the
+    /// aerodynamic models) and report the last cycle.
+    Airfoil {
+        /// The case file (TOML: [airfoil], [motion], [model]).
+        file: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn emit<R: Serialize + Display>(report: R, json: bool) {
@@ -31,7 +40,9 @@ fn emit<R: Serialize + Display>(report: R, json: bool) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let outcome: bladesail::Result<()> = match cli.command {};
+    let outcome: bladesail::Result<()> = match cli.command {
+        Command::Airfoil { file, json } => commands::airfoil::run(&file).map(|r| emit(r, json)),
+    };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
