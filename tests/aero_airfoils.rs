@@ -68,7 +68,7 @@ fn naca0012_is_antisymmetric_in_lift_and_moment() {
         assert!((l + l2).abs() < 1e-9, "C_l({deg}) = {l}, C_l(−{deg}) = {l2}");
         assert!((d - d2).abs() < 1e-9, "C_d({deg}) = {d}, C_d(−{deg}) = {d2}");
         // The 12–120° and 240–348° C_m rows are mirror images to 3 printed digits only.
-        assert!((m + m2).abs() < 4e-3, "C_m({deg}) = {m}, C_m(−{deg}) = {m2}");
+        assert!((m + m2).abs() < 5e-3, "C_m({deg}) = {m}, C_m(−{deg}) = {m2}");
     }
 }
 

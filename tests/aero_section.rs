@@ -165,3 +165,25 @@ fn reverse_flow_through_section_loads() {
     assert!((deg + 175.0).abs() < 1e-9, "α = {deg}° (≡ 185°)");
     assert!((l.cl - 0.5).abs() < 1e-9 && (l.cm - 0.25).abs() < 1e-9);
 }
+
+/// `density_factor` scales every load (Table 9.4 uses 1.28); `dynamic_pressure = "in-plane"`
+/// takes lift from |V_app,23|² while the full option uses |V_app|² (04 §0.3).
+#[test]
+fn density_factor_and_dynamic_pressure_options() {
+    use bladesail::physics::aero::DynamicPressure;
+    let v_rel = Vec3::new(-20.0, 40.0, -2.0); // spanwise flow along +e1 relative to the section
+    let base = loads(&qs(), v_rel, Vec3::zeros());
+    let dense = loads(&AeroConfig { density_factor: 1.28, ..qs() }, v_rel, Vec3::zeros());
+    assert!((dense.force_per_length_n_m - 1.28 * base.force_per_length_n_m).norm() < 1e-9);
+    let in_plane = loads(&AeroConfig { dynamic_pressure: DynamicPressure::InPlane, ..qs() }, v_rel, Vec3::zeros());
+    let lift = |l: &bladesail::physics::aero::SectionLoads| {
+        let (s, c) = l.alpha_rad.sin_cos();
+        l.force_per_length_n_m.dot(&Vec3::new(0.0, s, c))
+    };
+    let (v2, v23) = (v_rel.norm_squared(), v_rel.y.hypot(v_rel.z).powi(2));
+    assert!((base.alpha_rad - in_plane.alpha_rad).abs() < 1e-12, "α is an in-plane angle");
+    let ratio = lift(&in_plane) / lift(&base);
+    let mach_effect = in_plane.cl / base.cl; // the slope a(M) also sees the smaller Mach number
+    assert!((ratio - v23 / v2 * mach_effect).abs() < 1e-9, "lift ratio {ratio}");
+    assert!(in_plane.mach < base.mach);
+}

@@ -175,7 +175,7 @@ impl AirfoilTable {
             values,
             derived: Vec::new(),
         };
-        table.derived = (0..table.mach.len()).map(|i| table.derive(i)).collect();
+        table.derived = (0..table.mach.len()).map(|i| table.row_properties(i)).collect();
         Ok(table)
     }
 
@@ -223,7 +223,7 @@ impl AirfoilTable {
         }
     }
 
-    fn derive(&self, im: usize) -> TableProperties {
+    fn row_properties(&self, im: usize) -> TableProperties {
         let d = 2f64.to_radians();
         let cl = |a: f64| self.at_row(im, a).cl;
         let slope_at = |a: f64| (cl(a + d) - cl(a - d)) / (2.0 * d);
