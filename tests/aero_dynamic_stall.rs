@@ -9,7 +9,10 @@ use bladesail::physics::linalg::Vec3;
 use bladesail::spec::airfoil::Motion;
 
 fn lb() -> AeroConfig {
-    AeroConfig { kind: AeroModel::LeishmanBeddoes, ..AeroConfig::default() }
+    AeroConfig {
+        kind: AeroModel::LeishmanBeddoes,
+        ..AeroConfig::default()
+    }
 }
 
 fn cycle(airfoil: &Airfoil, mean: f64, amp: f64, k: f64, mach: f64) -> AirfoilReport {
@@ -31,7 +34,13 @@ fn cycle(airfoil: &Airfoil, mean: f64, amp: f64, k: f64, mach: f64) -> AirfoilRe
 /// the downstroke carries less normal force than the upstroke (a hysteresis loop).
 #[test]
 fn deep_stall_cycle_overshoots_the_static_maximum_with_hysteresis() {
-    let r = cycle(&Airfoil::Naca0012(FitOptions::default()), 10.3, 8.1, 0.075, 0.379);
+    let r = cycle(
+        &Airfoil::Naca0012(FitOptions::default()),
+        10.3,
+        8.1,
+        0.075,
+        0.379,
+    );
     assert!(
         r.cn_max > 1.1 * r.cn_static_max,
         "peak C_n {} must exceed the static maximum {} (Fig. 5.6)",
@@ -42,20 +51,31 @@ fn deep_stall_cycle_overshoots_the_static_maximum_with_hysteresis() {
     assert!((1.2..2.2).contains(&r.cn_max), "C_n,max = {}", r.cn_max);
     // Loop: ∮ C_n dα over the cycle, and upstroke vs downstroke at the same α.
     let n = r.alpha_deg.len();
-    let area: f64 = (0..n).map(|i| {
-        let j = (i + 1) % n;
-        0.5 * (r.cn[i] + r.cn[j]) * (r.alpha_deg[j] - r.alpha_deg[i]).to_radians()
-    }).sum();
+    let area: f64 = (0..n)
+        .map(|i| {
+            let j = (i + 1) % n;
+            0.5 * (r.cn[i] + r.cn[j]) * (r.alpha_deg[j] - r.alpha_deg[i]).to_radians()
+        })
+        .sum();
     assert!(area > 0.01, "clockwise hysteresis loop, area {area}");
     let at = |up: bool, deg: f64| {
         (0..n)
             .filter(|&i| (r.alpha_deg[(i + 1) % n] > r.alpha_deg[i]) == up)
-            .min_by(|&a, &b| (r.alpha_deg[a] - deg).abs().total_cmp(&(r.alpha_deg[b] - deg).abs()))
+            .min_by(|&a, &b| {
+                (r.alpha_deg[a] - deg)
+                    .abs()
+                    .total_cmp(&(r.alpha_deg[b] - deg).abs())
+            })
             .map(|i| r.cn[i])
             .unwrap()
     };
     for deg in [12.0, 14.0, 15.0] {
-        assert!(at(true, deg) > at(false, deg) + 0.05, "C_n at {deg}°: up {} down {}", at(true, deg), at(false, deg));
+        assert!(
+            at(true, deg) > at(false, deg) + 0.05,
+            "C_n at {deg}°: up {} down {}",
+            at(true, deg),
+            at(false, deg)
+        );
     }
 }
 
@@ -80,19 +100,40 @@ fn moment_break_with_the_lb_1989_critical_normal_force() {
     config.lb.cn1 = Some(1.45);
     let strong = oscillate(&airfoil, &config, 0.5, &motion);
     let default = oscillate(&airfoil, &lb(), 0.5, &motion);
-    assert!((-0.25..-0.1).contains(&strong.cm_min), "C_m,min = {} with C_N1 = 1.45", strong.cm_min);
+    assert!(
+        (-0.25..-0.1).contains(&strong.cm_min),
+        "C_m,min = {} with C_N1 = 1.45",
+        strong.cm_min
+    );
     let static_min = airfoil.coefficients(18.4f64.to_radians(), 0.379).cm;
-    assert!(default.cm_min < static_min + 0.01, "default C_m,min {} vs static {static_min}", default.cm_min);
+    assert!(
+        default.cm_min < static_min + 0.01,
+        "default C_m,min {} vs static {static_min}",
+        default.cm_min
+    );
 }
 
 /// 04 §8 item 4 (Fig. 5.4): NACA 0012, α = 2.1° + 8.2° sin ωt, k = 0.074, M = 0.383, attached:
 /// C_n within ±10 % of the reconstruction's −0.53 … 0.96, with a thin loop.
 #[test]
 fn attached_cycle_of_fig_5_4() {
-    let r = cycle(&Airfoil::Naca0012(FitOptions::default()), 2.1, 8.2, 0.074, 0.383);
+    let r = cycle(
+        &Airfoil::Naca0012(FitOptions::default()),
+        2.1,
+        8.2,
+        0.074,
+        0.383,
+    );
     let cn_min = r.cn.iter().copied().fold(f64::INFINITY, f64::min);
-    assert!((r.cn_max - 0.96).abs() < 0.096, "C_n,max = {} (04 §8: 0.96 ± 10 %)", r.cn_max);
-    assert!((cn_min + 0.53).abs() < 0.053, "C_n,min = {cn_min} (04 §8: −0.53 ± 10 %)");
+    assert!(
+        (r.cn_max - 0.96).abs() < 0.096,
+        "C_n,max = {} (04 §8: 0.96 ± 10 %)",
+        r.cn_max
+    );
+    assert!(
+        (cn_min + 0.53).abs() < 0.053,
+        "C_n,min = {cn_min} (04 §8: −0.53 ± 10 %)"
+    );
 }
 
 fn steady(config: &AeroConfig, airfoil: &Airfoil, alpha_deg: f64) -> (f64, f64) {
@@ -111,13 +152,23 @@ fn steady(config: &AeroConfig, airfoil: &Airfoil, alpha_deg: f64) -> (f64, f64) 
 /// (mirrored section, α2 = 7°, slope 0.1/deg; C_m = 0.5 C_l about c/4 as in Eq. 5.6).
 #[test]
 fn steady_attached_limits_forward_and_reverse() {
-    for airfoil in [Airfoil::Naca0012(FitOptions::default()), Airfoil::Naca64a010(FitOptions::default())] {
+    for airfoil in [
+        Airfoil::Naca0012(FitOptions::default()),
+        Airfoil::Naca64a010(FitOptions::default()),
+    ] {
         for deg in [3.0, -4.0, 183.0, 177.0] {
             let (cl, cm) = steady(&lb(), &airfoil, deg);
             let (qs, _) = steady(&AeroConfig::default(), &airfoil, deg);
-            assert!((cl - qs).abs() < 0.06 * qs.abs(), "{}: C_l({deg}°) L-B {cl} vs static {qs}", airfoil.name());
+            assert!(
+                (cl - qs).abs() < 0.06 * qs.abs(),
+                "{}: C_l({deg}°) L-B {cl} vs static {qs}",
+                airfoil.name()
+            );
             if deg > 90.0 {
-                assert!((cm - 0.5 * cl).abs() < 0.02 * cl.abs() + 2e-3, "reverse C_m = {cm}, C_l = {cl}");
+                assert!(
+                    (cm - 0.5 * cl).abs() < 0.02 * cl.abs() + 2e-3,
+                    "reverse C_m = {cm}, C_l = {cl}"
+                );
             }
         }
     }
@@ -130,6 +181,9 @@ fn deep_stall_outside_the_windows_is_quasi_steady() {
     for deg in [45.0, 90.0, 135.0, -60.0] {
         let (cl, cm) = steady(&lb(), &airfoil, deg);
         let (qs, qs_m) = steady(&AeroConfig::default(), &airfoil, deg);
-        assert!((cl - qs).abs() < 1e-9 && (cm - qs_m).abs() < 1e-9, "{deg}°: {cl} vs {qs}");
+        assert!(
+            (cl - qs).abs() < 1e-9 && (cm - qs_m).abs() < 1e-9,
+            "{deg}°: {cl} vs {qs}"
+        );
     }
 }

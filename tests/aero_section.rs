@@ -19,7 +19,15 @@ fn naca0012() -> Airfoil {
     Airfoil::Naca0012(FitOptions::default())
 }
 fn loads(config: &AeroConfig, v_rel: Vec3, omega: Vec3) -> bladesail::physics::aero::SectionLoads {
-    section_loads(config, &naca0012(), &geom(0.5), v_rel, omega, &mut AeroState::default(), 0.0)
+    section_loads(
+        config,
+        &naca0012(),
+        &geom(0.5),
+        v_rel,
+        omega,
+        &mut AeroState::default(),
+        0.0,
+    )
 }
 
 /// 00-design §6: a section moving leading edge first (+e2) through air with a small upward
@@ -30,14 +38,25 @@ fn forward_flow_with_upward_inflow_gives_small_positive_alpha() {
     // v_rel = section velocity − wind: section at +speed e2, wind +inflow e3.
     let l = loads(&qs(), Vec3::new(0.0, speed, -inflow), Vec3::zeros());
     let expected = (inflow / speed).atan();
-    assert!((l.alpha_rad - expected).abs() < 1e-12, "α = {} rad, expected {expected}", l.alpha_rad);
+    assert!(
+        (l.alpha_rad - expected).abs() < 1e-12,
+        "α = {} rad, expected {expected}",
+        l.alpha_rad
+    );
     assert!(l.alpha_rad > 0.0 && l.alpha_rad < 0.1);
     let mach = speed.hypot(inflow) / SOUND;
     let slope_per_deg = 0.1 / (1.0 - mach * mach).sqrt() - 0.01 * mach; // Eq. 5.2
-    assert!((l.cl - slope_per_deg * expected.to_degrees()).abs() < 1e-9, "C_l = a α (Eq. 5.3): {}", l.cl);
+    assert!(
+        (l.cl - slope_per_deg * expected.to_degrees()).abs() < 1e-9,
+        "C_l = a α (Eq. 5.3): {}",
+        l.cl
+    );
     let f = l.force_per_length_n_m;
     assert!(f.z > 0.0, "lift up: f3 = {}", f.z);
-    assert!(f.z > 10.0 * f.y.abs(), "the force is mostly normal to the chord: {f:?}");
+    assert!(
+        f.z > 10.0 * f.y.abs(),
+        "the force is mostly normal to the chord: {f:?}"
+    );
     assert!((l.mach - speed.hypot(inflow) / SOUND).abs() < 1e-12);
 }
 
@@ -52,7 +71,11 @@ fn cardinal_wind_directions() {
         (Vec3::new(0.0, 0.0, -10.0), -90.0),
     ] {
         let l = loads(&qs(), -v_app, Vec3::zeros());
-        assert!((l.alpha_rad.to_degrees() - alpha_deg).abs() < 1e-9, "{v_app:?}: α = {}", l.alpha_rad.to_degrees());
+        assert!(
+            (l.alpha_rad.to_degrees() - alpha_deg).abs() < 1e-9,
+            "{v_app:?}: α = {}",
+            l.alpha_rad.to_degrees()
+        );
     }
     // At α = 0 the drag lies along −e2 and the lift along +e3 (04 §0.1).
     let at0 = loads(&qs(), Vec3::new(0.0, 10.0, 0.0), Vec3::zeros());
@@ -78,20 +101,48 @@ fn force_resolution_matches_eq_5_11() {
         speed_of_sound_m_s: SOUND,
     };
     let af = naca0012();
-    for v_rel in [Vec3::new(4.0, 30.0, -5.0), Vec3::new(-12.0, -20.0, 8.0), Vec3::new(2.0, 5.0, -40.0)] {
-        let l = section_loads(&qs(), &af, &g, v_rel, Vec3::zeros(), &mut AeroState::default(), 0.0);
+    for v_rel in [
+        Vec3::new(4.0, 30.0, -5.0),
+        Vec3::new(-12.0, -20.0, 8.0),
+        Vec3::new(2.0, 5.0, -40.0),
+    ] {
+        let l = section_loads(
+            &qs(),
+            &af,
+            &g,
+            v_rel,
+            Vec3::zeros(),
+            &mut AeroState::default(),
+            0.0,
+        );
         let v = -v_rel;
         let vm = v.norm();
         let (sin_phi, cos_phi) = (-v.x / vm, v.y.hypot(v.z) / vm);
         let (sa, ca) = l.alpha_rad.sin_cos();
         let c = af.coefficients(l.alpha_rad, l.mach);
         let q = 0.5 * RHO * vm * vm;
-        let (lift, drag, m) = (q * g.chord_m * c.cl, q * g.chord_m * c.cd, q * g.chord_m * g.chord_m * c.cm);
-        let f = Vec3::new(-drag * sin_phi, lift * sa - drag * cos_phi * ca, lift * ca + drag * cos_phi * sa);
-        assert!((l.force_per_length_n_m - f).norm() < 1e-9 * f.norm(), "{:?} vs Eq. 5.11 {f:?}", l.force_per_length_n_m);
+        let (lift, drag, m) = (
+            q * g.chord_m * c.cl,
+            q * g.chord_m * c.cd,
+            q * g.chord_m * g.chord_m * c.cm,
+        );
+        let f = Vec3::new(
+            -drag * sin_phi,
+            lift * sa - drag * cos_phi * ca,
+            lift * ca + drag * cos_phi * sa,
+        );
+        assert!(
+            (l.force_per_length_n_m - f).norm() < 1e-9 * f.norm(),
+            "{:?} vs Eq. 5.11 {f:?}",
+            l.force_per_length_n_m
+        );
         let m1 = m + g.quarter_chord_m * f.z;
         assert!((l.moment_per_length_nm_m.x - m1).abs() < 1e-9 * m1.abs().max(1.0));
-        assert!((l.cl - c.cl).abs() < 1e-12 && (l.cd - c.cd).abs() < 1e-12 && (l.cm - c.cm).abs() < 1e-12);
+        assert!(
+            (l.cl - c.cl).abs() < 1e-12
+                && (l.cd - c.cd).abs() < 1e-12
+                && (l.cm - c.cm).abs() < 1e-12
+        );
     }
 }
 
@@ -110,7 +161,15 @@ fn still_air_gives_zero_loads_and_holds_the_state() {
     let mut config = qs();
     config.kind = AeroModel::LeishmanBeddoes;
     let mut state = AeroState::default();
-    let l = section_loads(&config, &naca0012(), &geom(0.5), Vec3::new(3.0, 1e-5, 0.0), Vec3::zeros(), &mut state, 0.01);
+    let l = section_loads(
+        &config,
+        &naca0012(),
+        &geom(0.5),
+        Vec3::new(3.0, 1e-5, 0.0),
+        Vec3::zeros(),
+        &mut state,
+        0.01,
+    );
     assert_eq!(l.force_per_length_n_m, Vec3::zeros());
     assert!(l.cl == 0.0 && l.cd == 0.0);
     assert_eq!(state, AeroState::default());
@@ -125,7 +184,10 @@ fn apparent_mass_loads_of_pure_pitch() {
     config.noncirculatory = true;
     let mut with_nc = AeroState::default();
     let mut without = AeroState::default();
-    let plain = AeroConfig { noncirculatory: false, ..config };
+    let plain = AeroConfig {
+        noncirculatory: false,
+        ..config
+    };
     let (chord, speed, dt) = (0.5, 50.0, 1e-5);
     let b = 0.5 * chord;
     // θ(t) = θ̈0 t²/2 + θ̇0 t around θ = 0: constant θ̈.
@@ -142,14 +204,25 @@ fn apparent_mass_loads_of_pure_pitch() {
         let step = if j == 0 { 0.0 } else { dt };
         let a = section_loads(&config, &af, &g, v_rel, om, &mut with_nc, step);
         let p = section_loads(&plain, &af, &g, v_rel, om, &mut without, step);
-        last = (a.force_per_length_n_m - p.force_per_length_n_m, a.moment_per_length_nm_m - p.moment_per_length_nm_m);
+        last = (
+            a.force_per_length_n_m - p.force_per_length_n_m,
+            a.moment_per_length_nm_m - p.moment_per_length_nm_m,
+        );
         if j == 2 {
             let rate_now = rate;
             let pi_rho = std::f64::consts::PI * RHO;
             let lift = pi_rho * b * b * (speed * rate_now + 0.5 * b * accel);
             let moment = -pi_rho * b * b * b * (speed * rate_now + 0.375 * b * accel);
-            assert!((last.0.z - lift).abs() < 2e-3 * lift.abs(), "L^nc = {} vs {lift}", last.0.z);
-            assert!((last.1.x - moment).abs() < 2e-3 * moment.abs(), "M^nc = {} vs {moment}", last.1.x);
+            assert!(
+                (last.0.z - lift).abs() < 2e-3 * lift.abs(),
+                "L^nc = {} vs {lift}",
+                last.0.z
+            );
+            assert!(
+                (last.1.x - moment).abs() < 2e-3 * moment.abs(),
+                "M^nc = {} vs {moment}",
+                last.1.x
+            );
         }
     }
     assert!(last.0.z != 0.0);
@@ -160,7 +233,11 @@ fn apparent_mass_loads_of_pure_pitch() {
 #[test]
 fn reverse_flow_through_section_loads() {
     // Section moving trailing edge first (−e2) with air coming down onto it.
-    let l = loads(&qs(), Vec3::new(0.0, -30.0, 30.0 * 5f64.to_radians().tan()), Vec3::zeros());
+    let l = loads(
+        &qs(),
+        Vec3::new(0.0, -30.0, 30.0 * 5f64.to_radians().tan()),
+        Vec3::zeros(),
+    );
     let deg = l.alpha_rad.to_degrees();
     assert!((deg + 175.0).abs() < 1e-9, "α = {deg}° (≡ 185°)");
     assert!((l.cl - 0.5).abs() < 1e-9 && (l.cm - 0.25).abs() < 1e-9);
@@ -173,17 +250,37 @@ fn density_factor_and_dynamic_pressure_options() {
     use bladesail::physics::aero::DynamicPressure;
     let v_rel = Vec3::new(-20.0, 40.0, -2.0); // spanwise flow along +e1 relative to the section
     let base = loads(&qs(), v_rel, Vec3::zeros());
-    let dense = loads(&AeroConfig { density_factor: 1.28, ..qs() }, v_rel, Vec3::zeros());
+    let dense = loads(
+        &AeroConfig {
+            density_factor: 1.28,
+            ..qs()
+        },
+        v_rel,
+        Vec3::zeros(),
+    );
     assert!((dense.force_per_length_n_m - 1.28 * base.force_per_length_n_m).norm() < 1e-9);
-    let in_plane = loads(&AeroConfig { dynamic_pressure: DynamicPressure::InPlane, ..qs() }, v_rel, Vec3::zeros());
+    let in_plane = loads(
+        &AeroConfig {
+            dynamic_pressure: DynamicPressure::InPlane,
+            ..qs()
+        },
+        v_rel,
+        Vec3::zeros(),
+    );
     let lift = |l: &bladesail::physics::aero::SectionLoads| {
         let (s, c) = l.alpha_rad.sin_cos();
         l.force_per_length_n_m.dot(&Vec3::new(0.0, s, c))
     };
     let (v2, v23) = (v_rel.norm_squared(), v_rel.y.hypot(v_rel.z).powi(2));
-    assert!((base.alpha_rad - in_plane.alpha_rad).abs() < 1e-12, "α is an in-plane angle");
+    assert!(
+        (base.alpha_rad - in_plane.alpha_rad).abs() < 1e-12,
+        "α is an in-plane angle"
+    );
     let ratio = lift(&in_plane) / lift(&base);
     let mach_effect = in_plane.cl / base.cl; // the slope a(M) also sees the smaller Mach number
-    assert!((ratio - v23 / v2 * mach_effect).abs() < 1e-9, "lift ratio {ratio}");
+    assert!(
+        (ratio - v23 / v2 * mach_effect).abs() < 1e-9,
+        "lift ratio {ratio}"
+    );
     assert!(in_plane.mach < base.mach);
 }

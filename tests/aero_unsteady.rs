@@ -14,7 +14,11 @@ fn naca0012() -> Airfoil {
     Airfoil::Naca0012(FitOptions::default())
 }
 fn unsteady(noncirculatory: bool) -> AeroConfig {
-    AeroConfig { kind: AeroModel::Unsteady, noncirculatory, ..AeroConfig::default() }
+    AeroConfig {
+        kind: AeroModel::Unsteady,
+        noncirculatory,
+        ..AeroConfig::default()
+    }
 }
 
 /// C_l/(aα) after a step in α at constant speed, sampled every `ds` semichords up to `s_end`.
@@ -25,7 +29,15 @@ fn step_response(ds: f64, s_end: f64) -> Vec<(f64, f64)> {
     let config = unsteady(false);
     let dt = ds * chord / (2.0 * speed);
     let mut state = AeroState::default();
-    section_loads(&config, &af, &g, Vec3::new(0.0, speed, 0.0), Vec3::zeros(), &mut state, 0.0);
+    section_loads(
+        &config,
+        &af,
+        &g,
+        Vec3::new(0.0, speed, 0.0),
+        Vec3::zeros(),
+        &mut state,
+        0.0,
+    );
     let v_rel = Vec3::new(0.0, speed * alpha.cos(), -speed * alpha.sin());
     let a = af.attached_slope_per_rad(speed / 340.0);
     let n = (s_end / ds).round() as usize;
@@ -42,14 +54,33 @@ fn step_response(ds: f64, s_end: f64) -> Vec<(f64, f64)> {
 #[test]
 fn wagner_step_starts_at_half_and_tends_to_one() {
     let fine = step_response(0.02, 200.0);
-    assert!((fine[0].1 - 0.5).abs() < 0.01, "φ(0⁺) = {} (Eq. 5.17: 0.5)", fine[0].1);
+    assert!(
+        (fine[0].1 - 0.5).abs() < 0.01,
+        "φ(0⁺) = {} (Eq. 5.17: 0.5)",
+        fine[0].1
+    );
     let at = |r: &[(f64, f64)], s: f64| r.iter().find(|p| (p.0 - s).abs() < 1e-9).unwrap().1;
-    assert!((at(&fine, 10.0) - 0.879).abs() < 3e-3, "φ(10) = {} (04 §8: 0.879)", at(&fine, 10.0));
+    assert!(
+        (at(&fine, 10.0) - 0.879).abs() < 3e-3,
+        "φ(10) = {} (04 §8: 0.879)",
+        at(&fine, 10.0)
+    );
     assert!((at(&fine, 10.0) - wagner(10.0)).abs() < 3e-3);
-    assert!(fine.last().unwrap().1 > 0.995, "φ(200) = {}", fine.last().unwrap().1);
-    assert!(fine.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-12), "monotone rise");
+    assert!(
+        fine.last().unwrap().1 > 0.995,
+        "φ(200) = {}",
+        fine.last().unwrap().1
+    );
+    assert!(
+        fine.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-12),
+        "monotone rise"
+    );
     let coarse = step_response(0.2, 10.0);
-    assert!((at(&coarse, 10.0) - at(&fine, 10.0)).abs() < 2e-3, "Δs refinement changes φ(10) by {}", at(&coarse, 10.0) - at(&fine, 10.0));
+    assert!(
+        (at(&coarse, 10.0) - at(&fine, 10.0)).abs() < 2e-3,
+        "Δs refinement changes φ(10) by {}",
+        at(&coarse, 10.0) - at(&fine, 10.0)
+    );
 }
 
 // --- Theodorsen's function C(k) = H1(k)/(H1(k) + i H0(k)), H_n = J_n − i Y_n (small-k series). ---
@@ -71,7 +102,7 @@ fn bessel_small(x: f64) -> (f64, f64, f64, f64) {
         j0 += t0;
         j1 += t1;
         y0s -= t0 * harmonic; // Σ (−1)^{m+1} H_m (x/2)^{2m}/(m!)²
-        // ψ(m+1) + ψ(m+2) = −2γ + H_m + H_{m+1}
+                              // ψ(m+1) + ψ(m+2) = −2γ + H_m + H_{m+1}
         y1s += t1 * (-2.0 * EULER_GAMMA + 2.0 * harmonic + 1.0 / (m + 1) as f64);
     }
     let log_term = (h.ln() + EULER_GAMMA) * 2.0 / PI;
@@ -112,9 +143,15 @@ fn theodorsen_function_reference_values() {
     assert!((y0 + 1.534_238).abs() < 1e-5 && (y1 + 6.458_951).abs() < 1e-5);
     // 04 §8 item 3: exact 0.870 − 0.156i and Jones 0.861 − 0.152i at k = 0.074.
     let c = theodorsen(0.074);
-    assert!((c.0 - 0.870).abs() < 2e-3 && (c.1 + 0.156).abs() < 2e-3, "C(0.074) = {c:?}");
+    assert!(
+        (c.0 - 0.870).abs() < 2e-3 && (c.1 + 0.156).abs() < 2e-3,
+        "C(0.074) = {c:?}"
+    );
     let j = jones(0.074);
-    assert!((j.0 - 0.861).abs() < 2e-3 && (j.1 + 0.152).abs() < 2e-3, "Jones C(0.074) = {j:?}");
+    assert!(
+        (j.0 - 0.861).abs() < 2e-3 && (j.1 + 0.152).abs() < 2e-3,
+        "Jones C(0.074) = {j:?}"
+    );
 }
 
 fn pitching(k: f64, noncirculatory: bool) -> (f64, f64, f64) {
@@ -149,7 +186,14 @@ fn expected(c: (f64, f64), k: f64, a: f64, noncirculatory: bool) -> (f64, f64) {
     }
 }
 
-fn compare(k: f64, noncirculatory: bool, reference: (f64, f64), amp_tol: f64, phase_tol_deg: f64, what: &str) {
+fn compare(
+    k: f64,
+    noncirculatory: bool,
+    reference: (f64, f64),
+    amp_tol: f64,
+    phase_tol_deg: f64,
+    what: &str,
+) {
     let (ratio, phase, a) = pitching(k, noncirculatory);
     let h = expected(reference, k, a, noncirculatory);
     let (amp_ref, phase_ref) = (h.0.hypot(h.1), h.1.atan2(h.0).to_degrees());
@@ -168,8 +212,22 @@ fn compare(k: f64, noncirculatory: bool, reference: (f64, f64), amp_tol: f64, ph
 /// approximation itself differs from the exact C(k) by 0.5 % and 0.6° here.
 #[test]
 fn harmonic_pitching_at_k_0_1_matches_theodorsen() {
-    compare(0.1, true, theodorsen(0.1), 0.03, 0.03f64.to_degrees(), "exact Theodorsen");
-    compare(0.1, false, theodorsen(0.1), 0.03, 0.03f64.to_degrees(), "exact Theodorsen, circulatory");
+    compare(
+        0.1,
+        true,
+        theodorsen(0.1),
+        0.03,
+        0.03f64.to_degrees(),
+        "exact Theodorsen",
+    );
+    compare(
+        0.1,
+        false,
+        theodorsen(0.1),
+        0.03,
+        0.03f64.to_degrees(),
+        "exact Theodorsen, circulatory",
+    );
 }
 
 /// The AMT recursion reproduces the transfer function of its own indicial function (Jones
@@ -178,6 +236,13 @@ fn harmonic_pitching_at_k_0_1_matches_theodorsen() {
 fn harmonic_pitching_matches_the_jones_transfer_function() {
     for k in [0.074, 0.1, 0.3] {
         compare(k, false, jones(k), 0.005, 0.3, "Jones C(k)");
-        compare(k, true, jones(k), 0.005, 0.3, "Jones C(k) with apparent mass");
+        compare(
+            k,
+            true,
+            jones(k),
+            0.005,
+            0.3,
+            "Jones C(k) with apparent mass",
+        );
     }
 }

@@ -44,19 +44,36 @@ pub struct AirfoilReport {
 /// Reads `file` and runs its motion.
 pub fn run(file: &Path) -> Result<AirfoilReport> {
     let (case, airfoil) = AirfoilCase::load(file)?;
-    Ok(oscillate(&airfoil, &case.model, case.airfoil.chord_m, &case.motion))
+    Ok(oscillate(
+        &airfoil,
+        &case.model,
+        case.airfoil.chord_m,
+        &case.motion,
+    ))
 }
 
 /// Steps the pitching section through `motion.cycles` cycles from a steady start at α_mean and
 /// reports the last one.
-pub fn oscillate(airfoil: &Airfoil, config: &AeroConfig, chord_m: f64, motion: &Motion) -> AirfoilReport {
+pub fn oscillate(
+    airfoil: &Airfoil,
+    config: &AeroConfig,
+    chord_m: f64,
+    motion: &Motion,
+) -> AirfoilReport {
     let speed = motion.mach * motion.speed_of_sound_m_s;
     let omega = 2.0 * motion.reduced_frequency * speed / chord_m;
     let n = motion.steps_per_cycle as usize;
     let dt = 2.0 * PI / omega / n as f64;
-    let geom = SectionGeometry::quarter_chord_reference(chord_m, motion.air_density_kg_m3, motion.speed_of_sound_m_s);
+    let geom = SectionGeometry::quarter_chord_reference(
+        chord_m,
+        motion.air_density_kg_m3,
+        motion.speed_of_sound_m_s,
+    );
     let q_c = 0.5 * motion.air_density_kg_m3 * config.density_factor * speed * speed * chord_m;
-    let (mean, amp) = (motion.alpha_mean_deg.to_radians(), motion.alpha_amp_deg.to_radians());
+    let (mean, amp) = (
+        motion.alpha_mean_deg.to_radians(),
+        motion.alpha_amp_deg.to_radians(),
+    );
 
     let mut state = AeroState::default();
     let total = motion.cycles as usize * n;
@@ -69,7 +86,15 @@ pub fn oscillate(airfoil: &Airfoil, config: &AeroConfig, chord_m: f64, motion: &
         let (sin_t, cos_t) = theta.sin_cos();
         let v_rel = Vec3::new(0.0, speed * cos_t, -speed * sin_t);
         let rate = Vec3::new(amp * omega * c, 0.0, 0.0);
-        let loads = section_loads(config, airfoil, &geom, v_rel, rate, &mut state, if j == 0 { 0.0 } else { dt });
+        let loads = section_loads(
+            config,
+            airfoil,
+            &geom,
+            v_rel,
+            rate,
+            &mut state,
+            if j == 0 { 0.0 } else { dt },
+        );
         if j + n <= total {
             continue;
         }
@@ -85,7 +110,8 @@ pub fn oscillate(airfoil: &Airfoil, config: &AeroConfig, chord_m: f64, motion: &
         rows.alpha_deg.push(theta.to_degrees());
         rows.cl.push(cl);
         rows.cd.push(f.dot(&wind_dir) / q_c);
-        rows.cm.push(loads.moment_per_length_nm_m.x / (q_c * chord_m));
+        rows.cm
+            .push(loads.moment_per_length_nm_m.x / (q_c * chord_m));
         rows.cn.push(f.z / q_c);
         rows.cn_static.push(st.cl * cos_t + st.cd * sin_t);
     }

@@ -75,7 +75,12 @@ impl AirfoilCase {
         map.within("motion.alpha_amp_deg", m.alpha_amp_deg, 0.0, 90.0)?;
         map.within("motion.reduced_frequency", m.reduced_frequency, 1e-4, 10.0)?;
         map.within("motion.cycles", f64::from(m.cycles), 1.0, 1000.0)?;
-        map.within("motion.steps_per_cycle", f64::from(m.steps_per_cycle), 8.0, 1e5)?;
+        map.within(
+            "motion.steps_per_cycle",
+            f64::from(m.steps_per_cycle),
+            8.0,
+            1e5,
+        )?;
         map.positive("motion.speed_of_sound_m_s", m.speed_of_sound_m_s)?;
         map.positive("motion.air_density_kg_m3", m.air_density_kg_m3)?;
         check_aero_config(&map, "model", &case.model)?;
@@ -113,18 +118,26 @@ pub fn check_aero_config(map: &SourceMap, prefix: &str, config: &AeroConfig) -> 
 /// input file's folder.
 pub fn build_airfoil(map: &SourceMap, prefix: &str, section: &AirfoilSection) -> Result<Airfoil> {
     map.positive(&format!("{prefix}.chord_m"), section.chord_m)?;
-    let has_fit_options =
-        section.cd0.is_some() || section.reverse_lift_end_deg.is_some() || section.cm_reverse_fit.is_some();
+    let has_fit_options = section.cd0.is_some()
+        || section.reverse_lift_end_deg.is_some()
+        || section.cm_reverse_fit.is_some();
     match (&section.name, &section.table) {
         (Some(name), None) => {
             let defaults = FitOptions::default();
             let options = FitOptions {
                 cd0: section.cd0.unwrap_or(defaults.cd0),
-                reverse_lift_end_deg: section.reverse_lift_end_deg.unwrap_or(defaults.reverse_lift_end_deg),
+                reverse_lift_end_deg: section
+                    .reverse_lift_end_deg
+                    .unwrap_or(defaults.reverse_lift_end_deg),
                 cm_reverse_fit: section.cm_reverse_fit.unwrap_or(defaults.cm_reverse_fit),
             };
             map.non_negative(&format!("{prefix}.cd0"), options.cd0)?;
-            map.within(&format!("{prefix}.reverse_lift_end_deg"), options.reverse_lift_end_deg, 187.0, 210.0)?;
+            map.within(
+                &format!("{prefix}.reverse_lift_end_deg"),
+                options.reverse_lift_end_deg,
+                187.0,
+                210.0,
+            )?;
             Ok(match name {
                 AirfoilName::Naca0012 => Airfoil::Naca0012(options),
                 AirfoilName::Naca64a010 => Airfoil::Naca64a010(options),
@@ -137,7 +150,9 @@ pub fn build_airfoil(map: &SourceMap, prefix: &str, section: &AirfoilSection) ->
                     "cd0, reverse_lift_end_deg and cm_reverse_fit apply to the built-in curves only",
                 ));
             }
-            Ok(Airfoil::Table(Arc::new(AirfoilTable::load(&map.resolve(table))?)))
+            Ok(Airfoil::Table(Arc::new(AirfoilTable::load(
+                &map.resolve(table),
+            )?)))
         }
         _ => Err(map.error(
             prefix,

@@ -256,7 +256,8 @@ fn lift_64a010(deg: f64, alpha: Angle, o: &FitOptions) -> f64 {
 fn drag_prouty(deg: f64, alpha: Angle, mc: &MachConstants, o: &FitOptions) -> f64 {
     let low = |x: f64| {
         let x2 = x * x;
-        o.cd0 + (65.8 * x2 - 0.226 * x2 * x2 + 0.0046 * x2 * x2 * x2) * 1e-6
+        o.cd0
+            + (65.8 * x2 - 0.226 * x2 * x2 + 0.0046 * x2 * x2 * x2) * 1e-6
             + K3 * excess_pow(x, mc.alpha_d, K4)
     };
     if deg < 20.0 {

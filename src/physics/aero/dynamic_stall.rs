@@ -120,17 +120,31 @@ pub(crate) fn step(
     input: &LbInput,
     state: &mut AeroState,
 ) -> Coefficients {
-    let LbInput { mach, alpha, alpha_eff, cn_nc, ds } = *input;
+    let LbInput {
+        mach,
+        alpha,
+        alpha_eff,
+        cn_nc,
+        ds,
+    } = *input;
     let first = state.started < 0.5;
     let reverse = alpha.abs() > 0.5 * PI;
     // Reduced (mirrored) angles in [−π/2, π/2].
     let to_reduced = |a: f64| if reverse { wrap_pi(a - PI) } else { a };
     let alpha_r = to_reduced(alpha);
     let alpha_e = to_reduced(alpha_eff);
-    let alpha_r_prev = if first { alpha_r } else { to_reduced(state.alpha_prev) };
+    let alpha_r_prev = if first {
+        alpha_r
+    } else {
+        to_reduced(state.alpha_prev)
+    };
     let (slope, alpha1, cn1) = if reverse {
         let a2 = lb.alpha2;
-        (airfoil.reverse_slope_per_rad(mach), a2, airfoil.coefficients(PI + a2, mach).cl)
+        (
+            airfoil.reverse_slope_per_rad(mach),
+            a2,
+            airfoil.coefficients(PI + a2, mach).cl,
+        )
     } else {
         let a1 = airfoil.stall_angle_rad(mach);
         (
@@ -200,7 +214,11 @@ pub(crate) fn step(
     };
 
     // Flag updates for the next step (04 §4.5 state machine).
-    let mut tau = if le_old { state.tau_v + lb.tau_v_rate * ds } else { state.tau_v };
+    let mut tau = if le_old {
+        state.tau_v + lb.tau_v_rate * ds
+    } else {
+        state.tau_v
+    };
     let mut le = le_old;
     if !le_old && cn_lag.abs() > cn1 {
         le = true;

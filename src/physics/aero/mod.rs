@@ -114,7 +114,11 @@ pub struct SectionGeometry {
 
 impl SectionGeometry {
     /// A section whose reference line lies at the quarter chord.
-    pub fn quarter_chord_reference(chord_m: f64, air_density_kg_m3: f64, speed_of_sound_m_s: f64) -> Self {
+    pub fn quarter_chord_reference(
+        chord_m: f64,
+        air_density_kg_m3: f64,
+        speed_of_sound_m_s: f64,
+    ) -> Self {
         SectionGeometry {
             chord_m,
             quarter_chord_m: 0.0,
@@ -221,7 +225,11 @@ pub fn section_loads(
     let rho = geom.air_density_kg_m3 * config.density_factor;
     let c = geom.chord_m;
     let first = state.started < 0.5;
-    let ds = if first { 0.0 } else { (v_flow + state.v_flow_prev) * dt_s / c };
+    let ds = if first {
+        0.0
+    } else {
+        (v_flow + state.v_flow_prev) * dt_s / c
+    };
 
     let (coefficients, nc_lift, nc_moment) = match config.kind {
         AeroModel::QuasiSteady => (airfoil.coefficients_at(alpha, mach), 0.0, 0.0),
@@ -275,14 +283,19 @@ pub fn section_loads(
     let lift_dir = Vec3::new(0.0, alpha.sin, alpha.cos);
     let drag_dir = v_app / v_full;
     // Eq. 5.11 in vector form, plus the apparent-mass normal force.
-    let mut force = q_lift * c * coefficients.cl * lift_dir + q_drag * c * coefficients.cd * drag_dir;
+    let mut force =
+        q_lift * c * coefficients.cl * lift_dir + q_drag * c * coefficients.cd * drag_dir;
     force.z += nc_lift;
     let y4 = geom.quarter_chord_m;
     let m_c4 = q_lift * c * c * coefficients.cm + nc_moment;
     let moment = Vec3::new(
         m_c4 + y4 * force.z,
         0.0,
-        if config.spanwise_drag_moment { -y4 * force.x } else { 0.0 },
+        if config.spanwise_drag_moment {
+            -y4 * force.x
+        } else {
+            0.0
+        },
     );
     SectionLoads {
         force_per_length_n_m: force,
@@ -299,7 +312,12 @@ pub fn section_loads(
 /// effective-flow frame; rotating them by α − α_eff into the geometric wind frame turns part of
 /// the lift into the lag-induced drag. In the linear range this is C_l = a α_eff cos(α − α_eff),
 /// C_d,ind = a α_eff sin(α − α_eff) of 04 §3.1, with the static viscous drag added [I].
-fn effective_flow_coefficients(airfoil: &Airfoil, alpha: Angle, alpha_eff: f64, mach: f64) -> Coefficients {
+fn effective_flow_coefficients(
+    airfoil: &Airfoil,
+    alpha: Angle,
+    alpha_eff: f64,
+    mach: f64,
+) -> Coefficients {
     let e = airfoil.coefficients(alpha_eff, mach);
     let (s, c) = (alpha.rad - alpha_eff).sin_cos();
     Coefficients {

@@ -94,7 +94,11 @@ impl AirfoilTable {
             if fields.len() != HEADER.len() {
                 return Err(err(
                     line,
-                    format!("expected {} comma-separated values, found {}", HEADER.len(), fields.len()),
+                    format!(
+                        "expected {} comma-separated values, found {}",
+                        HEADER.len(),
+                        fields.len()
+                    ),
                 ));
             }
             let mut v = [0.0; 5];
@@ -103,14 +107,22 @@ impl AirfoilTable {
                     .parse::<f64>()
                     .ok()
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| err(line, format!("`{name}` must be a finite number (got `{f}`)")))?;
+                    .ok_or_else(|| {
+                        err(
+                            line,
+                            format!("`{name}` must be a finite number (got `{f}`)"),
+                        )
+                    })?;
             }
             let [a, m, cl, cd, cm] = v;
             let new_block = mach.last().is_none_or(|&last| m != last);
             if new_block {
                 if let Some(&last) = mach.last() {
                     if m < last {
-                        return Err(err(line, format!("Mach {m} after {last}: Mach blocks must increase")));
+                        return Err(err(
+                            line,
+                            format!("Mach {m} after {last}: Mach blocks must increase"),
+                        ));
                     }
                     if in_block != alpha_deg.len() {
                         return Err(err(
@@ -153,7 +165,10 @@ impl AirfoilTable {
         if in_block != alpha_deg.len() {
             return Err(err(
                 last_line,
-                format!("the last Mach block has {in_block} angles, the first block {}", alpha_deg.len()),
+                format!(
+                    "the last Mach block has {in_block} angles, the first block {}",
+                    alpha_deg.len()
+                ),
             ));
         }
         let first = alpha_deg[0];
@@ -175,7 +190,9 @@ impl AirfoilTable {
             values,
             derived: Vec::new(),
         };
-        table.derived = (0..table.mach.len()).map(|i| table.row_properties(i)).collect();
+        table.derived = (0..table.mach.len())
+            .map(|i| table.row_properties(i))
+            .collect();
         Ok(table)
     }
 
