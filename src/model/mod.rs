@@ -1,1 +1,4 @@
-//! model
+//! Input specifications turned into constants: sections, meshes, frames.
+
+pub mod beam;
+pub mod section;

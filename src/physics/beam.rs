@@ -56,7 +56,8 @@ pub struct ElementLoad {
     /// Distributed applied force per unit length (aerodynamic or other follower load).
     pub force_per_length: Vec3,
     pub moment_per_length: Vec3,
-    /// Actuation `[F^a; M^a]` with the section law `F = S·ε − F^a` (Table C.3 sign).
+    /// Actuation `[F^a; M^a]` with the section law `F = S·ε − F^a` (Table C.3 sign): the
+    /// strains are `compliance·([F; M] + [F^a; M^a])`.
     pub actuation: Vec6,
     /// Its rate, which the kinematical equations (3.80–3.81) carry explicitly.
     pub actuation_rate: Vec6,
@@ -138,11 +139,12 @@ pub fn rotate_node(c: &Mat3, x: &NodeValues) -> NodeValues {
     out
 }
 
-/// Strains `[γ; κ] = compliance·([F; M] − [F^a; M^a])` (Eq. 3.72 with the Table C.3 sign).
+/// Strains `[γ; κ] = compliance·([F; M] + [F^a; M^a])`: Eq. 3.72 with the section law
+/// `F = S·ε − F^a` of Table C.3, the sign the active-beam test of Table 4.2 fixes (`01` §13).
 #[inline]
 pub fn section_strains(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> Vec6 {
     let fm: Vec6 = x.fixed_rows::<6>(FORCE).into_owned();
-    e.compliance * (fm - load.actuation)
+    e.compliance * (fm + load.actuation)
 }
 
 /// `A`, the constant rate matrix of Eq. 4.4: force and moment rows carry damping and inertia, the
@@ -179,6 +181,7 @@ pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> No
     let mu = d[(0, 0)];
     let force_load = load.force_per_length + mu * g;
     let moment_load = load.moment_per_length - q * g;
+    // γ̇, κ̇ carry the actuation rate with the sign of the section law (Eq. 3.80–3.81).
     let rate_strain = e.compliance * load.actuation_rate;
     let e1g = E1 + gamma;
 
@@ -189,9 +192,9 @@ pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> No
         &(-big_k.cross(&m) - e1g.cross(&f) - moment_load + w.cross(&h) + v.cross(&p)),
     );
     z.fixed_rows_mut::<3>(ROW_CURVATURE)
-        .copy_from(&(-big_k.cross(&w) - rate_strain.fixed_rows::<3>(3)));
+        .copy_from(&(-big_k.cross(&w) + rate_strain.fixed_rows::<3>(3)));
     z.fixed_rows_mut::<3>(ROW_STRAIN)
-        .copy_from(&(-big_k.cross(&v) - e1g.cross(&w) - rate_strain.fixed_rows::<3>(0)));
+        .copy_from(&(-big_k.cross(&v) - e1g.cross(&w) + rate_strain.fixed_rows::<3>(0)));
     z.fixed_rows_mut::<3>(ROW_GRAVITY)
         .copy_from(&(-big_k.cross(&g)));
     z
@@ -234,7 +237,7 @@ pub fn element_z_jacobian(e: &ElementConstants, x: &NodeValues, load: &ElementLo
     put(ROW_MOMENT, MOMENT, -sk_k + sk_m * t + sk_f * s);
     put(ROW_MOMENT, VELOCITY, sk_w * qt - sk_p + sk_v * d);
     put(ROW_MOMENT, ANGULAR_VELOCITY, -sk_h + sk_w * i + sk_v * q);
-    put(ROW_MOMENT, GRAVITY, -q);
+    put(ROW_MOMENT, GRAVITY, q);
 
     put(ROW_CURVATURE, FORCE, sk_w * st);
     put(ROW_CURVATURE, MOMENT, sk_w * t);
@@ -356,4 +359,12 @@ pub fn element_jacobian(
         d_right.fixed_columns_mut::<3>(at).copy_from(&cols);
     }
     (d_left, d_right)
+}
+
+/// Kinetic plus strain energy per unit length at an element midpoint (Eq. 3.82, with actuation
+/// as in `01` §7): `½[V;Ω]ᵀ·inertia·[V;Ω] + ½([F;M]+F^a)ᵀ·compliance·([F;M]+F^a)`.
+pub fn element_energy_density(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> f64 {
+    let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
+    let fm: Vec6 = x.fixed_rows::<6>(FORCE).into_owned() + load.actuation;
+    0.5 * vw.dot(&(e.inertia * vw)) + 0.5 * fm.dot(&(e.compliance * fm))
 }

@@ -1,1 +1,9 @@
-//! solver
+//! Solvers: generalized-α time integration, Newton on block-tridiagonal systems, steady solves,
+//! modal analysis.
+
+pub mod beam_solver;
+pub mod beam_system;
+pub mod block_tridiagonal;
+pub mod gen_alpha;
+pub mod newton;
+pub mod modal;

@@ -1,0 +1,339 @@
+//! Steady and transient solution of one hingeless beam with prescribed root motion.
+
+use super::beam_system::{
+    element_midpoint, node_values, spatial_residuals, BeamSystem, LoadScales, RootValues, TipLoad,
+};
+use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
+use super::newton::{self, NewtonOptions, NewtonOutcome, Scales};
+use crate::error::{Error, Result};
+use crate::model::beam::BeamModel;
+use crate::physics::beam::{
+    element_energy_density, ElementHistory, ElementLoad, NodeValues, StepWeights, GRAVITY, NODE_DOF,
+};
+use crate::physics::linalg::{Mat3, Vec3};
+use crate::physics::recovery::{recover_shape, DeformedShape, DisplacementRule};
+
+/// Prescribed root motion: spinning about the root's e3 (the hub axis) through a hub centre
+/// `hub_offset_m` inboard of the root.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RootMotion {
+    pub angular_velocity_rad_s: f64,
+    pub hub_offset_m: f64,
+}
+
+impl RootMotion {
+    /// Root frame at time t: root components → components in the initial root frame.
+    pub fn orientation(&self, t: f64) -> Mat3 {
+        let (s, c) = (self.angular_velocity_rad_s * t).sin_cos();
+        Mat3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+    }
+
+    /// `V_0 = Ω e3 × (e·e1)`, `Ω_0 = Ω e3`, `g_0 = C^{root,I} g` in root components.
+    pub fn values(&self, t: f64, gravity: &Vec3) -> RootValues {
+        let w = self.angular_velocity_rad_s;
+        RootValues {
+            velocity: Vec3::new(0.0, w * self.hub_offset_m, 0.0),
+            angular_velocity: Vec3::new(0.0, 0.0, w),
+            gravity: self.orientation(t).transpose() * gravity,
+        }
+    }
+}
+
+/// A beam with its loads and root motion: everything a lane needs besides its state.
+#[derive(Clone, Debug)]
+pub struct BeamProblem {
+    pub model: BeamModel,
+    pub root: RootMotion,
+    pub tip: TipLoad,
+    /// Distributed follower loads per element (force and moment per unit length, in B).
+    pub distributed: Vec<(Vec3, Vec3)>,
+    /// Gravity in the initial root frame.
+    pub gravity: Vec3,
+    pub newton: NewtonOptions,
+    pub displacement_rule: DisplacementRule,
+}
+
+/// A converged solution at one time.
+#[derive(Clone, Debug)]
+pub struct BeamState {
+    pub time_s: f64,
+    /// Nodal unknowns, block k = `[F_k, M_k, V_{k+1}, Ω_{k+1}, g_{k+1}]`.
+    pub unknowns: Vec<NodeValues>,
+    pub root: RootValues,
+    pub tip_components: (Vec3, Vec3),
+    pub elements: Vec<ElementStep>,
+    pub loads: Vec<ElementLoad>,
+}
+
+impl BeamProblem {
+    /// Element loads at load factor `lambda` (distributed loads and actuation scale with it).
+    pub fn element_loads(&self, lambda: f64) -> Vec<ElementLoad> {
+        self.model
+            .actuation
+            .iter()
+            .zip(self.distributed.iter())
+            .map(|(a, (f, m))| ElementLoad {
+                force_per_length: lambda * f,
+                moment_per_length: lambda * m,
+                actuation: lambda * a,
+                actuation_rate: Default::default(),
+            })
+            .collect()
+    }
+
+    pub fn scales(&self) -> Scales<NODE_DOF> {
+        let tip_speed = self.root.angular_velocity_rad_s.abs() * (self.model.length_m() + self.root.hub_offset_m);
+        LoadScales::estimate(&self.model, tip_speed, self.gravity.norm(), &self.tip).scales(self.model.length_m())
+    }
+
+    /// Deformed shape of a state in the root frame.
+    pub fn shape(&self, state: &BeamState) -> DeformedShape {
+        let mids: Vec<NodeValues> = state.elements.iter().map(|e| e.midpoint).collect();
+        recover_shape(&self.model, &mids, &state.loads, Mat3::identity(), self.displacement_rule)
+    }
+
+    /// Σ Δ·(T + U) over the elements (Eq. 4.11's energy).
+    pub fn energy(&self, state: &BeamState) -> f64 {
+        self.model
+            .elements
+            .iter()
+            .zip(state.elements.iter().zip(state.loads.iter()))
+            .map(|(e, (s, l))| e.length_m * element_energy_density(e, &s.midpoint, l))
+            .sum()
+    }
+
+    /// The undeformed beam at rest or in rigid rotation at time t: F = M = 0, V and Ω of the
+    /// rigidly moving root frame, gravity carried along the undeformed geometry.
+    pub fn rigid_state(&self, t: f64, moving: bool) -> BeamState {
+        let n = self.model.element_count();
+        let mut root = self.root.values(t, &self.gravity);
+        if !moving {
+            root.velocity = Vec3::zeros();
+            root.angular_velocity = Vec3::zeros();
+        }
+        let root_in_hub = Vec3::new(self.root.hub_offset_m, 0.0, 0.0);
+        let unknowns = (0..n)
+            .map(|k| {
+                // Node k+1 in element (k+1)'s frame (the tip node in the last element's frame).
+                let frame = if k + 1 < n {
+                    self.model.frame_at_left[k + 1]
+                } else {
+                    let e = &self.model.elements[k];
+                    self.model.frame_at_left[k]
+                        * crate::physics::linalg::cayley(&(crate::physics::linalg::skew(&e.curvature) * e.length_m)).transpose()
+                };
+                let r = root_in_hub + self.model.node_position_m[k + 1];
+                let mut x = NodeValues::zeros();
+                x.fixed_rows_mut::<3>(6).copy_from(&(frame.transpose() * root.angular_velocity.cross(&r)));
+                x.fixed_rows_mut::<3>(9).copy_from(&(frame.transpose() * root.angular_velocity));
+                x.fixed_rows_mut::<3>(GRAVITY).copy_from(&(frame.transpose() * root.gravity));
+                x
+            })
+            .collect();
+        let loads = self.element_loads(1.0);
+        self.converged_state(t, unknowns, root, (self.tip.force, self.tip.moment), loads, None)
+    }
+
+    /// Packs a converged solution with its per-element step values; `rate` from the scheme, or
+    /// zero (steady).
+    fn converged_state(
+        &self,
+        t: f64,
+        unknowns: Vec<NodeValues>,
+        root: RootValues,
+        tip_components: (Vec3, Vec3),
+        loads: Vec<ElementLoad>,
+        rate: Option<(&GenAlpha, f64, &[ElementStep])>,
+    ) -> BeamState {
+        let parts = spatial_residuals(&self.model, &unknowns, &root, (&tip_components.0, &tip_components.1), &loads);
+        let elements = parts
+            .into_iter()
+            .enumerate()
+            .map(|(k, (midpoint, difference, spatial))| {
+                let rate = match rate {
+                    Some((scheme, dt, prev)) => scheme.rate(dt, &midpoint, &prev[k]),
+                    None => NodeValues::zeros(),
+                };
+                ElementStep {
+                    midpoint,
+                    difference,
+                    rate,
+                    spatial,
+                }
+            })
+            .collect();
+        BeamState {
+            time_s: t,
+            unknowns,
+            root,
+            tip_components,
+            elements,
+            loads,
+        }
+    }
+
+    /// Steady solution (`Ẋ = 0`) at time t, loads (and hub speed) applied in `load_steps`
+    /// equal increments; an increment whose Newton iterations fail is bisected up to 10 times.
+    pub fn steady(&self, t: f64, load_steps: usize, start: Option<&BeamState>) -> Result<BeamState> {
+        let n = self.model.element_count();
+        let scales = self.scales();
+        let mut y = start.map_or_else(|| vec![NodeValues::zeros(); n], |s| s.unknowns.clone());
+        let histories = vec![ElementHistory::zero(); n];
+        let options = NewtonOptions {
+            max_iterations: self.newton.max_iterations.max(50),
+            ..self.newton
+        };
+        let mut reached = if start.is_some() { 1.0 } else { 0.0 };
+        let mut increment = 1.0 / load_steps.max(1) as f64;
+        let mut bisections = 0;
+        let mut last: Option<(RootValues, (Vec3, Vec3), Vec<ElementLoad>, NewtonOutcome)> = None;
+        while reached < 1.0 || last.is_none() {
+            let lambda = (reached + increment).min(1.0);
+            let loads = self.element_loads(lambda);
+            let mut root = self.root.values(t, &self.gravity);
+            root.velocity *= lambda;
+            root.angular_velocity *= lambda;
+            root.gravity *= lambda;
+            let tip = TipLoad {
+                force: lambda * self.tip.force,
+                moment: lambda * self.tip.moment,
+                frame: self.tip.frame,
+            };
+            let mut trial = y.clone();
+            let mut system = BeamSystem::new(&self.model, root, tip, &loads, &loads, &histories, StepWeights::STEADY, &trial);
+            let outcome = newton::solve(&mut system, &mut trial, &scales, &options);
+            if outcome.converged {
+                y = trial;
+                reached = lambda;
+                last = Some((root, system.tip_components, loads, outcome));
+            } else {
+                bisections += 1;
+                if bisections > 10 {
+                    return Err(Error::Convergence {
+                        time_s: t,
+                        iterations: outcome.iterations,
+                        residual: outcome.residual,
+                        increment: outcome.increment,
+                        context: format!("steady solve at load factor {lambda:.4}"),
+                    });
+                }
+                increment *= 0.5;
+            }
+        }
+        let (root, tip_components, loads, _) = last.expect("at least one increment converged");
+        Ok(self.converged_state(t, y, root, tip_components, loads, None))
+    }
+}
+
+/// Statistics of a transient run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StepStatistics {
+    pub steps: usize,
+    pub newton_iterations: usize,
+    pub halvings: usize,
+}
+
+/// Time marching of one beam by the first-order generalized-α scheme, with step halving on
+/// Newton failure (`02-solver.md` §2.5).
+pub struct Transient<'p> {
+    pub problem: &'p BeamProblem,
+    pub scheme: GenAlpha,
+    pub state: BeamState,
+    pub statistics: StepStatistics,
+    /// Bisections allowed inside one requested step.
+    pub max_halvings: usize,
+}
+
+impl<'p> Transient<'p> {
+    pub fn new(problem: &'p BeamProblem, rho_inf: f64, averaging: Averaging, initial: BeamState) -> Self {
+        Transient {
+            problem,
+            scheme: GenAlpha::new(rho_inf, averaging),
+            state: initial,
+            statistics: StepStatistics::default(),
+            max_halvings: 6,
+        }
+    }
+
+    /// Advances by `dt`, halving the step where Newton fails.
+    pub fn advance(&mut self, dt: f64) -> Result<()> {
+        self.advance_with(dt, 0, &|_, _| None)
+    }
+
+    /// As [`Transient::advance`], with a time-dependent tip load `tip_at(problem, t)` (None: the
+    /// problem's constant tip load).
+    pub fn advance_with(&mut self, dt: f64, depth: usize, tip_at: &dyn Fn(&BeamProblem, f64) -> Option<TipLoad>) -> Result<()> {
+        match self.try_step(dt, tip_at) {
+            Ok(()) => Ok(()),
+            Err(failure) if depth < self.max_halvings => {
+                let _ = failure;
+                self.statistics.halvings += 1;
+                self.advance_with(0.5 * dt, depth + 1, tip_at)?;
+                self.advance_with(0.5 * dt, depth + 1, tip_at)
+            }
+            Err(failure) => Err(failure),
+        }
+    }
+
+    fn try_step(&mut self, dt: f64, tip_at: &dyn Fn(&BeamProblem, f64) -> Option<TipLoad>) -> Result<()> {
+        let p = self.problem;
+        let t = self.state.time_s + dt;
+        let root = p.root.values(t, &p.gravity);
+        let tip = tip_at(p, t).unwrap_or(p.tip);
+        let loads = self.state.loads.clone();
+        let loads_eval: Vec<ElementLoad> = match self.scheme.averaging {
+            Averaging::ZAveraged => loads.clone(),
+            Averaging::StateAveraged => self
+                .state
+                .loads
+                .iter()
+                .zip(loads.iter())
+                .map(|(old, new)| ElementLoad::blend(old, new, 1.0 - self.scheme.alpha_f))
+                .collect(),
+        };
+        let histories: Vec<ElementHistory> = p
+            .model
+            .elements
+            .iter()
+            .zip(p.model.rate_matrices.iter())
+            .zip(self.state.elements.iter())
+            .map(|((e, a), prev)| self.scheme.history(dt, e.length_m, a, prev))
+            .collect();
+        let weights = self.scheme.weights(dt);
+        let mut y = self.state.unknowns.clone();
+        let mut system = BeamSystem::new(&p.model, root, tip, &loads, &loads_eval, &histories, weights, &y);
+        let outcome = newton::solve(&mut system, &mut y, &p.scales(), &p.newton);
+        self.statistics.newton_iterations += outcome.iterations;
+        if !outcome.converged {
+            return Err(Error::Convergence {
+                time_s: t,
+                iterations: outcome.iterations,
+                residual: outcome.residual,
+                increment: outcome.increment,
+                context: format!("transient step Δt = {dt:.3e} s"),
+            });
+        }
+        let tip_components = system.tip_components;
+        let prev = std::mem::take(&mut self.state.elements);
+        self.state = p.converged_state(t, y, root, tip_components, loads, Some((&self.scheme, dt, &prev)));
+        self.statistics.steps += 1;
+        Ok(())
+    }
+}
+
+/// The tip node's values of a state (in the tip frame).
+pub fn tip_node(state: &BeamState) -> NodeValues {
+    node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, state.unknowns.len())
+}
+
+/// The root node's values of a state (in the root frame).
+pub fn root_node(state: &BeamState) -> NodeValues {
+    node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, 0)
+}
+
+/// Midpoint of element k of a state.
+pub fn midpoint(problem: &BeamProblem, state: &BeamState, k: usize) -> NodeValues {
+    let left = node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, k);
+    let right = node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, k + 1);
+    element_midpoint(&problem.model, &left, &right, k).0
+}

@@ -1,0 +1,262 @@
+//! The Newton system of one beam: nodal unknowns root to tip, elements assembled into a
+//! block-tridiagonal Jacobian (`01-beam-and-multibody.md` §12.2–12.5).
+//!
+//! Block k holds `[F_k, M_k, V_{k+1}, Ω_{k+1}, g_{k+1}]`: element k touches the V, Ω, g half of
+//! block k−1, all of block k and the F, M half of block k+1. The root supplies `V_0, Ω_0, g_0`
+//! (essential conditions), the tip `F_N, M_N` (natural conditions).
+
+use super::block_tridiagonal::BlockTridiagonal;
+use super::newton::{BlockSystem, Scales};
+use crate::model::beam::BeamModel;
+use crate::physics::beam::{
+    element_jacobian, element_residual, element_spatial_residual, ElementHistory, ElementLoad,
+    NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF, ROW_CURVATURE,
+    ROW_FORCE, ROW_GRAVITY, ROW_MOMENT, ROW_STRAIN, VELOCITY,
+};
+use crate::physics::linalg::{cayley, skew, Mat3, Vec3};
+
+/// Essential boundary values at the root, in the root section frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RootValues {
+    pub velocity: Vec3,
+    pub angular_velocity: Vec3,
+    pub gravity: Vec3,
+}
+
+/// How a tip load keeps its direction.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TipLoadFrame {
+    /// Given in the deformed tip frame B: it turns with the tip.
+    #[default]
+    Follower,
+    /// Given in the root frame: a dead load. Its tip components follow the recovered tip
+    /// orientation at every Newton iteration (quasi-Newton: that dependence is not in the
+    /// Jacobian, so convergence is linear in proportion to the load's rotation sensitivity).
+    Fixed,
+}
+
+/// Concentrated loads at the tip.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TipLoad {
+    pub force: Vec3,
+    pub moment: Vec3,
+    pub frame: TipLoadFrame,
+}
+
+/// Everything that varies per element and time level besides the unknowns.
+#[derive(Clone, Debug)]
+pub struct ElementLevel {
+    pub load: ElementLoad,
+    pub history: ElementHistory,
+}
+
+/// One Newton problem: a beam at one time level.
+pub struct BeamSystem<'a> {
+    pub model: &'a BeamModel,
+    pub root: RootValues,
+    pub tip: TipLoad,
+    /// Loads at the new level.
+    pub loads: &'a [ElementLoad],
+    /// Loads where the spatial operator is evaluated (state-averaged variant), else `loads`.
+    pub loads_eval: &'a [ElementLoad],
+    pub histories: &'a [ElementHistory],
+    pub weights: StepWeights,
+    /// Tip F, M in the tip frame as last assembled (updated each iteration for dead loads).
+    pub tip_components: (Vec3, Vec3),
+}
+
+/// The values of node k from the unknowns and the boundary conditions.
+pub fn node_values(
+    y: &[NodeValues],
+    root: &RootValues,
+    tip_force: &Vec3,
+    tip_moment: &Vec3,
+    k: usize,
+) -> NodeValues {
+    let n = y.len();
+    let mut x = NodeValues::zeros();
+    if k < n {
+        x.fixed_rows_mut::<6>(FORCE).copy_from(&y[k].fixed_rows::<6>(FORCE));
+    } else {
+        x.fixed_rows_mut::<3>(FORCE).copy_from(tip_force);
+        x.fixed_rows_mut::<3>(MOMENT).copy_from(tip_moment);
+    }
+    if k == 0 {
+        x.fixed_rows_mut::<3>(VELOCITY).copy_from(&root.velocity);
+        x.fixed_rows_mut::<3>(ANGULAR_VELOCITY).copy_from(&root.angular_velocity);
+        x.fixed_rows_mut::<3>(GRAVITY).copy_from(&root.gravity);
+    } else {
+        x.fixed_rows_mut::<9>(VELOCITY).copy_from(&y[k - 1].fixed_rows::<9>(VELOCITY));
+    }
+    x
+}
+
+/// Midpoint value and nodal difference of element k (right node rotated into its frame).
+pub fn element_midpoint(model: &BeamModel, left: &NodeValues, right: &NodeValues, k: usize) -> (NodeValues, NodeValues) {
+    let right = crate::physics::beam::rotate_node(&model.elements[k].frame_break, right);
+    (0.5 * (left + right), right - left)
+}
+
+impl<'a> BeamSystem<'a> {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        model: &'a BeamModel,
+        root: RootValues,
+        tip: TipLoad,
+        loads: &'a [ElementLoad],
+        loads_eval: &'a [ElementLoad],
+        histories: &'a [ElementHistory],
+        weights: StepWeights,
+        y: &[NodeValues],
+    ) -> Self {
+        let mut system = BeamSystem {
+            model,
+            root,
+            tip,
+            loads,
+            loads_eval,
+            histories,
+            weights,
+            tip_components: (tip.force, tip.moment),
+        };
+        system.update_tip_components(y);
+        system
+    }
+
+    /// For a dead load, the tip components follow the tip frame recovered from `y` (a fixed
+    /// point the Newton iterations converge to together with the unknowns).
+    fn update_tip_components(&mut self, y: &[NodeValues]) {
+        if self.tip.frame == TipLoadFrame::Fixed {
+            let c = tip_frame(self.model, y, &self.root, self.loads, self.tip_components);
+            self.tip_components = (c.transpose() * self.tip.force, c.transpose() * self.tip.moment);
+        }
+    }
+}
+
+/// Deformed tip frame (B components → root components) from the current unknowns, by the Cayley
+/// recursion of Eq. C.3 with `tip` as the tip node's F, M.
+fn tip_frame(model: &BeamModel, y: &[NodeValues], root: &RootValues, loads: &[ElementLoad], tip: (Vec3, Vec3)) -> Mat3 {
+    let n = model.element_count();
+    let mut frame = Mat3::identity();
+    for k in 0..n {
+        if k > 0 {
+            frame *= model.elements[k - 1].frame_break;
+        }
+        let left = node_values(y, root, &tip.0, &tip.1, k);
+        let right = node_values(y, root, &tip.0, &tip.1, k + 1);
+        let (mid, _) = element_midpoint(model, &left, &right, k);
+        let e = &model.elements[k];
+        let strain = crate::physics::beam::section_strains(e, &mid, &loads[k]);
+        let big_k = e.curvature + strain.fixed_rows::<3>(3);
+        frame *= cayley(&(skew(&big_k) * e.length_m)).transpose();
+    }
+    frame
+}
+
+impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
+    fn assemble(
+        &mut self,
+        y: &[NodeValues],
+        residual: &mut [NodeValues],
+        jacobian: &mut BlockTridiagonal<NODE_DOF>,
+    ) {
+        let n = y.len();
+        self.update_tip_components(y);
+        let (tip_force, tip_moment) = self.tip_components;
+        let mut left = node_values(y, &self.root, &tip_force, &tip_moment, 0);
+        for k in 0..n {
+            let right = node_values(y, &self.root, &tip_force, &tip_moment, k + 1);
+            let e = &self.model.elements[k];
+            let a = &self.model.rate_matrices[k];
+            let args = (&self.loads[k], &self.loads_eval[k], &self.weights, &self.histories[k]);
+            residual[k] = element_residual(e, a, &left, &right, args.0, args.1, args.2, args.3);
+            let (d_left, d_right) = element_jacobian(e, a, &left, &right, args.0, args.1, args.2, args.3);
+            let diag = &mut jacobian.diagonal[k];
+            diag.fixed_columns_mut::<6>(FORCE).copy_from(&d_left.fixed_columns::<6>(FORCE));
+            diag.fixed_columns_mut::<9>(VELOCITY).copy_from(&d_right.fixed_columns::<9>(VELOCITY));
+            if k > 0 {
+                let lower = &mut jacobian.lower[k];
+                lower.fill(0.0);
+                lower.fixed_columns_mut::<9>(VELOCITY).copy_from(&d_left.fixed_columns::<9>(VELOCITY));
+            }
+            if k + 1 < n {
+                let upper = &mut jacobian.upper[k];
+                upper.fill(0.0);
+                upper.fixed_columns_mut::<6>(FORCE).copy_from(&d_right.fixed_columns::<6>(FORCE));
+            }
+            left = right;
+        }
+    }
+}
+
+/// The spatial residual `G = B·dX + Δ·Z` of every element at a converged state (the Z-averaged
+/// history of the next step).
+pub fn spatial_residuals(model: &BeamModel, y: &[NodeValues], root: &RootValues, tip: (&Vec3, &Vec3), loads: &[ElementLoad]) -> Vec<(NodeValues, NodeValues, NodeValues)> {
+    (0..model.element_count())
+        .map(|k| {
+            let left = node_values(y, root, tip.0, tip.1, k);
+            let right = node_values(y, root, tip.0, tip.1, k + 1);
+            let (mid, diff) = element_midpoint(model, &left, &right, k);
+            let g = element_spatial_residual(&model.elements[k], &mid, &diff, &loads[k]);
+            (mid, diff, g)
+        })
+        .collect()
+}
+
+/// Characteristic magnitudes of the unknowns of a beam, from its properties and the expected
+/// loads: speeds from the hub motion and gravity, forces and moments from the loads with floors
+/// from the section stiffness.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadScales {
+    pub speed_m_s: f64,
+    pub force_n: f64,
+    pub moment_nm: f64,
+    pub gravity_m_s2: f64,
+}
+
+impl LoadScales {
+    pub fn estimate(model: &BeamModel, max_tip_speed_m_s: f64, gravity: f64, tip: &TipLoad) -> LoadScales {
+        let length = model.length_m();
+        let mu = model.mass_per_length.iter().cloned().fold(0.0, f64::max);
+        let speed = max_tip_speed_m_s.max((gravity * length).sqrt()).max(0.1 * length);
+        let bending = model
+            .elements
+            .iter()
+            .map(|e| 1.0 / e.compliance[(4, 4)].max(e.compliance[(5, 5)]).max(f64::MIN_POSITIVE))
+            .fold(f64::INFINITY, f64::min);
+        let actuation_force = model.actuation.iter().map(|a| a.fixed_rows::<3>(0).amax()).fold(0.0, f64::max);
+        let actuation_moment = model.actuation.iter().map(|a| a.fixed_rows::<3>(3).amax()).fold(0.0, f64::max);
+        let force = (mu * gravity * length)
+            .max(mu * max_tip_speed_m_s * max_tip_speed_m_s)
+            .max(tip.force.amax())
+            .max(tip.moment.amax() / length)
+            .max(actuation_force)
+            .max(actuation_moment / length)
+            .max(1e-3 * bending / (length * length));
+        LoadScales {
+            speed_m_s: speed,
+            force_n: force,
+            moment_nm: force * length,
+            gravity_m_s2: gravity.max(1.0),
+        }
+    }
+
+    /// Column and row scales of a 15-value block.
+    pub fn scales(&self, length_m: f64) -> Scales<NODE_DOF> {
+        let mut unknown = NodeValues::zeros();
+        let mut equation = NodeValues::zeros();
+        let groups = [
+            (FORCE, ROW_FORCE, self.force_n),
+            (MOMENT, ROW_MOMENT, self.moment_nm),
+            (VELOCITY, ROW_STRAIN, self.speed_m_s),
+            (ANGULAR_VELOCITY, ROW_CURVATURE, self.speed_m_s / length_m),
+            (GRAVITY, ROW_GRAVITY, self.gravity_m_s2),
+        ];
+        for (col, row, s) in groups {
+            unknown.fixed_rows_mut::<3>(col).fill(s);
+            equation.fixed_rows_mut::<3>(row).fill(s);
+        }
+        Scales { unknown, equation }
+    }
+}

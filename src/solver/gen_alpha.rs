@@ -1,0 +1,84 @@
+//! The first-order generalized-α scheme of Ch. 4 §4.5 (Eq. 4.14–4.17).
+
+use crate::physics::beam::{ElementHistory, ElementMatrix, NodeValues, StepWeights, ROW_GRAVITY};
+
+/// Where the nonlinear term is evaluated (`02-solver.md` §2.2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Averaging {
+    /// Thesis Eq. 4.14 as printed: `(1−α_f)·Z(X^j) + α_f·Z(X^{j−1})`; at ρ∞ = 1 the trapezoidal
+    /// rule.
+    #[default]
+    ZAveraged,
+    /// `Z((1−α_f)·X^j + α_f·X^{j−1})` (Jansen–Whiting–Hulbert); at ρ∞ = 1 the implicit midpoint
+    /// rule, which conserves the discrete energy of the undamped beam.
+    StateAveraged,
+}
+
+/// Parameters of the scheme from the spectral radius at infinity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GenAlpha {
+    pub alpha_m: f64,
+    pub alpha_f: f64,
+    pub gamma: f64,
+    pub averaging: Averaging,
+}
+
+impl GenAlpha {
+    /// Eq. 4.16 with the eigenvalue at infinity `λ∞ = −ρ∞`, `ρ∞ ∈ [0, 1]`.
+    pub fn new(rho_inf: f64, averaging: Averaging) -> GenAlpha {
+        let lambda = -rho_inf;
+        let alpha_m = (3.0 * lambda + 1.0) / (2.0 * (lambda - 1.0));
+        let alpha_f = lambda / (lambda - 1.0);
+        GenAlpha {
+            alpha_m,
+            alpha_f,
+            gamma: 0.5 - alpha_m + alpha_f,
+            averaging,
+        }
+    }
+
+    pub fn weights(&self, dt: f64) -> StepWeights {
+        let (spatial, state_average) = match self.averaging {
+            Averaging::ZAveraged => (1.0 - self.alpha_f, 0.0),
+            Averaging::StateAveraged => (1.0, self.alpha_f),
+        };
+        StepWeights {
+            rate: 1.0 - self.alpha_m,
+            rate_gain: 1.0 / (self.gamma * dt),
+            spatial,
+            state_average,
+        }
+    }
+
+    /// Eq. 4.15 solved for the new rate: `Ẋ^j = (X^j − X^{j−1} − Δt(1−γ)Ẋ^{j−1})/(γΔt)`.
+    pub fn rate(&self, dt: f64, midpoint: &NodeValues, prev: &ElementStep) -> NodeValues {
+        (midpoint - prev.midpoint - dt * (1.0 - self.gamma) * prev.rate) / (self.gamma * dt)
+    }
+
+    /// The parts of Eq. 4.14 that belong to the previous level, for one element.
+    pub fn history(&self, dt: f64, length_m: f64, rate_matrix: &ElementMatrix, prev: &ElementStep) -> ElementHistory {
+        let mut residual_offset = self.alpha_m * length_m * (rate_matrix * prev.rate);
+        if self.averaging == Averaging::ZAveraged {
+            residual_offset += self.alpha_f * prev.spatial;
+        }
+        // The gravity transport rows hold at the new level alone.
+        residual_offset.fixed_rows_mut::<3>(ROW_GRAVITY).fill(0.0);
+        ElementHistory {
+            rate_offset: -(prev.midpoint + dt * (1.0 - self.gamma) * prev.rate) / (self.gamma * dt),
+            residual_offset,
+            midpoint_prev: prev.midpoint,
+            difference_prev: prev.difference,
+        }
+    }
+}
+
+/// What one element keeps from an accepted step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ElementStep {
+    pub midpoint: NodeValues,
+    pub difference: NodeValues,
+    pub rate: NodeValues,
+    /// `G = B·dX + Δ·Z` at that level.
+    pub spatial: NodeValues,
+}
