@@ -1,1 +1,3 @@
-//! output
+//! Results: Parquet histories and tables, spectra, plots, reports.
+
+pub mod spectrum;

@@ -242,6 +242,8 @@ pub struct Transient<'p> {
     pub statistics: StepStatistics,
     /// Bisections allowed inside one requested step.
     pub max_halvings: usize,
+    /// A time-dependent tip load in place of the problem's constant one.
+    tip_schedule: Option<Box<dyn Fn(f64) -> TipLoad + 'p>>,
 }
 
 impl<'p> Transient<'p> {
@@ -252,34 +254,37 @@ impl<'p> Transient<'p> {
             state: initial,
             statistics: StepStatistics::default(),
             max_halvings: 6,
+            tip_schedule: None,
         }
+    }
+
+    /// Replaces the problem's constant tip load by `tip(t)`.
+    pub fn with_tip_schedule(mut self, tip: impl Fn(f64) -> TipLoad + 'p) -> Self {
+        self.tip_schedule = Some(Box::new(tip));
+        self
     }
 
     /// Advances by `dt`, halving the step where Newton fails.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
-        self.advance_with(dt, 0, &|_, _| None)
+        self.advance_halving(dt, 0)
     }
 
-    /// As [`Transient::advance`], with a time-dependent tip load `tip_at(problem, t)` (None: the
-    /// problem's constant tip load).
-    pub fn advance_with(&mut self, dt: f64, depth: usize, tip_at: &dyn Fn(&BeamProblem, f64) -> Option<TipLoad>) -> Result<()> {
-        match self.try_step(dt, tip_at) {
-            Ok(()) => Ok(()),
-            Err(failure) if depth < self.max_halvings => {
-                let _ = failure;
+    fn advance_halving(&mut self, dt: f64, depth: usize) -> Result<()> {
+        match self.try_step(dt) {
+            Err(_) if depth < self.max_halvings => {
                 self.statistics.halvings += 1;
-                self.advance_with(0.5 * dt, depth + 1, tip_at)?;
-                self.advance_with(0.5 * dt, depth + 1, tip_at)
+                self.advance_halving(0.5 * dt, depth + 1)?;
+                self.advance_halving(0.5 * dt, depth + 1)
             }
-            Err(failure) => Err(failure),
+            outcome => outcome,
         }
     }
 
-    fn try_step(&mut self, dt: f64, tip_at: &dyn Fn(&BeamProblem, f64) -> Option<TipLoad>) -> Result<()> {
+    fn try_step(&mut self, dt: f64) -> Result<()> {
         let p = self.problem;
         let t = self.state.time_s + dt;
         let root = p.root.values(t, &p.gravity);
-        let tip = tip_at(p, t).unwrap_or(p.tip);
+        let tip = self.tip_schedule.as_ref().map_or(p.tip, |f| f(t));
         let loads = self.state.loads.clone();
         let loads_eval: Vec<ElementLoad> = match self.scheme.averaging {
             Averaging::ZAveraged => loads.clone(),

@@ -25,8 +25,11 @@ pub struct Scales<const B: usize> {
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct NewtonOptions {
-    /// Converged when the scaled increment and the scaled residual are both below this.
+    /// Converged when the scaled increment is below this ...
     pub tolerance: f64,
+    /// ... and the scaled residual below this (its round-off floor is higher: it sums terms as
+    /// large as the largest internal load).
+    pub residual_tolerance: f64,
     pub max_iterations: usize,
 }
 
@@ -34,8 +37,15 @@ impl Default for NewtonOptions {
     fn default() -> Self {
         NewtonOptions {
             tolerance: 1e-10,
+            residual_tolerance: 1e-8,
             max_iterations: 20,
         }
+    }
+}
+
+impl NewtonOptions {
+    fn met(&self, outcome: &NewtonOutcome) -> bool {
+        outcome.increment <= self.tolerance && outcome.residual <= self.residual_tolerance
     }
 }
 
@@ -79,7 +89,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         if !outcome.residual.is_finite() {
             return outcome;
         }
-        if outcome.residual <= options.tolerance && outcome.increment <= options.tolerance {
+        if options.met(&outcome) {
             outcome.converged = true;
             return outcome;
         }
@@ -104,6 +114,6 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
     // One last residual at the final iterate decides convergence.
     system.assemble(y, &mut residual, &mut jacobian);
     outcome.residual = scaled_norm(&residual, &scales.equation);
-    outcome.converged = outcome.residual <= options.tolerance && outcome.increment <= options.tolerance;
+    outcome.converged = options.met(&outcome);
     outcome
 }
