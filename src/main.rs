@@ -16,6 +16,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run one beam problem (static, modal or transient) from a TOML file.
+    Beam {
+        file: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Folder for the transient history (default: results/<name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn emit<R: Serialize + Display>(report: R, json: bool) {
@@ -31,7 +41,11 @@ fn emit<R: Serialize + Display>(report: R, json: bool) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let outcome: bladesail::Result<()> = match cli.command {};
+    let outcome = match cli.command {
+        Command::Beam { file, json, out } => {
+            commands::beam::run(&file, out.as_deref()).map(|r| emit(r, json))
+        }
+    };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -67,9 +67,8 @@ impl BeamModel {
         let mut node_arc_m = vec![0.0];
         let mut frame = Mat3::identity();
         for (k, s) in specs.iter().enumerate() {
-            if k > 0 {
-                frame *= s.kink;
-            }
+            // The first element's kink places the root section in the root (hub) frame.
+            frame *= s.kink;
             frame_at_left.push(frame);
             let k_skew = skew(&s.curvature_per_m) * s.length_m;
             let half = frame * cayley(&(0.5 * k_skew)).transpose();
@@ -92,6 +91,11 @@ impl BeamModel {
         }
     }
 
+    /// The root section frame b_0: b_0 components → root components.
+    pub fn root_section_frame(&self) -> Mat3 {
+        self.frame_at_left[0]
+    }
+
     pub fn element_count(&self) -> usize {
         self.elements.len()
     }
@@ -109,4 +113,10 @@ pub fn kink_frame(sweep_rad: f64, anhedral_rad: f64) -> Mat3 {
     let sweep = Mat3::new(cl, sl, 0.0, -sl, cl, 0.0, 0.0, 0.0, 1.0);
     let anhedral = Mat3::new(ca, 0.0, sa, 0.0, 1.0, 0.0, -sa, 0.0, ca);
     sweep * anhedral
+}
+
+/// A rotation of the section by `θ` about b1 (nose up toward +b3 for θ > 0).
+pub fn twist_frame(twist_rad: f64) -> Mat3 {
+    let (s, c) = twist_rad.sin_cos();
+    Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 }

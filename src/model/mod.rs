@@ -1,4 +1,6 @@
 //! Input specifications turned into constants: sections, meshes, frames.
 
 pub mod beam;
+pub mod beam_input;
+pub mod beamdyn;
 pub mod section;

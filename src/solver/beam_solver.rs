@@ -28,13 +28,15 @@ impl RootMotion {
         Mat3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
     }
 
-    /// `V_0 = Ω e3 × (e·e1)`, `Ω_0 = Ω e3`, `g_0 = C^{root,I} g` in root components.
-    pub fn values(&self, t: f64, gravity: &Vec3) -> RootValues {
+    /// `V_0 = Ω e3 × (e·e1)`, `Ω_0 = Ω e3`, `g_0 = C^{root,I} g`, in the components of the root
+    /// section frame `section` (b_0 components → root components).
+    pub fn values(&self, t: f64, gravity: &Vec3, section: &Mat3) -> RootValues {
         let w = self.angular_velocity_rad_s;
+        let to_section = section.transpose();
         RootValues {
-            velocity: Vec3::new(0.0, w * self.hub_offset_m, 0.0),
-            angular_velocity: Vec3::new(0.0, 0.0, w),
-            gravity: self.orientation(t).transpose() * gravity,
+            velocity: to_section * Vec3::new(0.0, w * self.hub_offset_m, 0.0),
+            angular_velocity: to_section * Vec3::new(0.0, 0.0, w),
+            gravity: to_section * (self.orientation(t).transpose() * gravity),
         }
     }
 }
@@ -89,7 +91,7 @@ impl BeamProblem {
     /// Deformed shape of a state in the root frame.
     pub fn shape(&self, state: &BeamState) -> DeformedShape {
         let mids: Vec<NodeValues> = state.elements.iter().map(|e| e.midpoint).collect();
-        recover_shape(&self.model, &mids, &state.loads, Mat3::identity(), self.displacement_rule)
+        recover_shape(&self.model, &mids, &state.loads, self.model.root_section_frame(), self.displacement_rule)
     }
 
     /// Σ Δ·(T + U) over the elements (Eq. 4.11's energy).
@@ -106,7 +108,7 @@ impl BeamProblem {
     /// rigidly moving root frame, gravity carried along the undeformed geometry.
     pub fn rigid_state(&self, t: f64, moving: bool) -> BeamState {
         let n = self.model.element_count();
-        let mut root = self.root.values(t, &self.gravity);
+        let mut root = self.root.values(t, &self.gravity, &self.model.root_section_frame());
         if !moving {
             root.velocity = Vec3::zeros();
             root.angular_velocity = Vec3::zeros();
@@ -123,10 +125,12 @@ impl BeamProblem {
                         * crate::physics::linalg::cayley(&(crate::physics::linalg::skew(&e.curvature) * e.length_m)).transpose()
                 };
                 let r = root_in_hub + self.model.node_position_m[k + 1];
+                let section = self.model.root_section_frame();
+                let (w, g) = (section * root.angular_velocity, section * root.gravity);
                 let mut x = NodeValues::zeros();
-                x.fixed_rows_mut::<3>(6).copy_from(&(frame.transpose() * root.angular_velocity.cross(&r)));
-                x.fixed_rows_mut::<3>(9).copy_from(&(frame.transpose() * root.angular_velocity));
-                x.fixed_rows_mut::<3>(GRAVITY).copy_from(&(frame.transpose() * root.gravity));
+                x.fixed_rows_mut::<3>(6).copy_from(&(frame.transpose() * w.cross(&r)));
+                x.fixed_rows_mut::<3>(9).copy_from(&(frame.transpose() * w));
+                x.fixed_rows_mut::<3>(GRAVITY).copy_from(&(frame.transpose() * g));
                 x
             })
             .collect();
@@ -190,7 +194,7 @@ impl BeamProblem {
         while reached < 1.0 || last.is_none() {
             let lambda = (reached + increment).min(1.0);
             let loads = self.element_loads(lambda);
-            let mut root = self.root.values(t, &self.gravity);
+            let mut root = self.root.values(t, &self.gravity, &self.model.root_section_frame());
             root.velocity *= lambda;
             root.angular_velocity *= lambda;
             root.gravity *= lambda;
@@ -283,7 +287,7 @@ impl<'p> Transient<'p> {
     fn try_step(&mut self, dt: f64) -> Result<()> {
         let p = self.problem;
         let t = self.state.time_s + dt;
-        let root = p.root.values(t, &p.gravity);
+        let root = p.root.values(t, &p.gravity, &p.model.root_section_frame());
         let tip = self.tip_schedule.as_ref().map_or(p.tip, |f| f(t));
         let loads = self.state.loads.clone();
         let loads_eval: Vec<ElementLoad> = match self.scheme.averaging {

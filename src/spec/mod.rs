@@ -3,3 +3,4 @@
 pub mod source;
 
 pub use source::{Check, SourceMap};
+pub mod beam;

@@ -1,0 +1,150 @@
+//! A beam file's segments (or BeamDyn tables) turned into elements, with every check that needs
+//! more than serde: ranges, positive-definite stiffness, consistent choices.
+
+use super::beam::{kink_frame, twist_frame, ElementSpec};
+use super::beamdyn;
+use super::section::{MassProperties, SectionConstants, Stiffness};
+use crate::error::Result;
+use crate::physics::linalg::{Mat3, Mat6, Vec3, Vec6};
+use crate::spec::beam::{BeamFile, SectionSpec};
+use crate::spec::{Check, SourceMap};
+
+/// The elements root to tip.
+pub fn elements(file: &BeamFile, src: &SourceMap) -> Result<Vec<ElementSpec>> {
+    match (&file.beamdyn, file.segment.is_empty()) {
+        (Some(_), false) => Err(src.error("beamdyn", "give either [[segment]] tables or a [beamdyn] table, not both")),
+        (None, true) => Err(src.error("segment", "at least one [[segment]] table (or a [beamdyn] table) is required")),
+        (Some(bd), true) => beamdyn_elements(bd, src),
+        (None, false) => {
+            let mut out = Vec::new();
+            for (i, seg) in file.segment.iter().enumerate() {
+                let key = |k: &str| format!("segment[{i}].{k}");
+                src.positive(&key("length_m"), seg.length_m)?;
+                if !(1..=100_000).contains(&seg.elements) {
+                    return Err(src.error(&key("elements"), format!("must be an integer in [1, 100000] (got {})", seg.elements)));
+                }
+                for (k, v) in [("sweep_deg", seg.sweep_deg), ("anhedral_deg", seg.anhedral_deg), ("twist_deg", seg.twist_deg)] {
+                    src.within(&key(k), v, -90.0, 90.0)?;
+                }
+                for (j, c) in seg.curvature_per_m.iter().enumerate() {
+                    if !c.is_finite() {
+                        return Err(src.error(&key("curvature_per_m"), format!("component {j} must be finite")));
+                    }
+                }
+                let section = section_constants(&seg.section, src, &key("section"))?;
+                let kink = kink_frame(seg.sweep_deg.to_radians(), seg.anhedral_deg.to_radians()) * twist_frame(seg.twist_deg.to_radians());
+                let length = seg.length_m / seg.elements as f64;
+                for e in 0..seg.elements {
+                    out.push(ElementSpec {
+                        length_m: length,
+                        section: section.clone(),
+                        curvature_per_m: Vec3::from(seg.curvature_per_m),
+                        kink: if e == 0 { kink } else { Mat3::identity() },
+                    });
+                }
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// The sectional constants of a `[segment.section]` table at `key`.
+pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<SectionConstants> {
+    let k = |name: &str| format!("{key}.{name}");
+    let classical = [("ea_n", s.ea_n), ("gj_nm2", s.gj_nm2), ("ei_flap_nm2", s.ei_flap_nm2), ("ei_lag_nm2", s.ei_lag_nm2)];
+    let stiffness = match s.stiffness_matrix {
+        Some(m) => {
+            if let Some((name, _)) = classical.iter().chain([("ga2_n", s.ga2_n), ("ga3_n", s.ga3_n)].iter()).find(|(_, v)| v.is_some()) {
+                return Err(src.error(&k(name), "give either `stiffness_matrix` or the classical stiffnesses, not both"));
+            }
+            Stiffness::Matrix(Mat6::from_fn(|r, c| m[r][c]))
+        }
+        None => {
+            for (name, v) in classical {
+                match v {
+                    None => return Err(src.error(&k(name), "missing: give `stiffness_matrix` (6×6) or all of ea_n, gj_nm2, ei_flap_nm2, ei_lag_nm2")),
+                    Some(v) => src.positive(&k(name), v)?,
+                }
+            }
+            for (name, v) in [("ga2_n", s.ga2_n), ("ga3_n", s.ga3_n)] {
+                if let Some(v) = v {
+                    src.positive(&k(name), v)?;
+                }
+            }
+            Stiffness::Classical {
+                ea: s.ea_n.unwrap_or_default(),
+                gj: s.gj_nm2.unwrap_or_default(),
+                ei_flap: s.ei_flap_nm2.unwrap_or_default(),
+                ei_lag: s.ei_lag_nm2.unwrap_or_default(),
+                ga2: s.ga2_n,
+                ga3: s.ga3_n,
+            }
+        }
+    };
+    let compliance = stiffness
+        .compliance()
+        .ok_or_else(|| src.error(&k("stiffness_matrix"), "must be symmetric positive definite"))?;
+    src.positive(&k("mass_per_length_kg_m"), s.mass_per_length_kg_m)?;
+    src.non_negative(&k("i_flap_kg_m"), s.i_flap_kg_m)?;
+    src.non_negative(&k("i_lag_kg_m"), s.i_lag_kg_m)?;
+    for (name, values) in [("cg_offset_m", &s.cg_offset_m[..]), ("actuation", &s.actuation[..])] {
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(src.error(&k(name), "components must be finite"));
+        }
+    }
+    let mass = MassProperties {
+        mass_per_length: s.mass_per_length_kg_m,
+        i_flap: s.i_flap_kg_m,
+        i_lag: s.i_lag_kg_m,
+        i_cross: s.i_cross_kg_m,
+        cg_offset: s.cg_offset_m,
+    };
+    Ok(SectionConstants {
+        compliance,
+        inertia: mass.inertia_matrix(),
+        actuation: Vec6::from_row_slice(&s.actuation),
+    })
+}
+
+fn beamdyn_elements(bd: &crate::spec::beam::BeamDynSpec, src: &SourceMap) -> Result<Vec<ElementSpec>> {
+    if !(1..=100_000).contains(&bd.elements) {
+        return Err(src.error("beamdyn.elements", format!("must be an integer in [1, 100000] (got {})", bd.elements)));
+    }
+    let primary_path = src.resolve(&bd.primary);
+    let primary = beamdyn::read_primary(&primary_path)?;
+    let stations = beamdyn::read_blade(&primary.blade_file)?;
+    let kp = &primary.key_points;
+    if kp.len() < 2 || kp.iter().any(|p| p[0].abs() > 1e-9 || p[1].abs() > 1e-9) {
+        return Err(src.error("beamdyn.primary", "only straight reference lines along z (kp_xr = kp_yr = 0) are supported"));
+    }
+    let length = kp.last().map(|p| p[2]).unwrap_or(0.0) - kp[0][2];
+    let twist_at = |s: f64| -> f64 {
+        let z = kp[0][2] + s;
+        let hi = kp.iter().position(|p| p[2] >= z).unwrap_or(kp.len() - 1).max(1);
+        let (a, b) = (kp[hi - 1], kp[hi]);
+        let w = ((z - a[2]) / (b[2] - a[2])).clamp(0.0, 1.0);
+        (a[3] * (1.0 - w) + b[3] * w).to_radians()
+    };
+    let n = bd.elements;
+    let dx = length / n as f64;
+    (0..n)
+        .map(|k| {
+            let mid = (k as f64 + 0.5) * dx;
+            let (stiff, mass) = beamdyn::interpolate(&stations, mid / length);
+            let compliance = Stiffness::Matrix(beamdyn::to_bladesail_frame(&stiff))
+                .compliance()
+                .ok_or_else(|| src.error("beamdyn.primary", format!("the blade file's stiffness at η = {:.4} is not positive definite", mid / length)))?;
+            let twist_rate = (twist_at((k + 1) as f64 * dx) - twist_at(k as f64 * dx)) / dx;
+            Ok(ElementSpec {
+                length_m: dx,
+                section: SectionConstants {
+                    compliance,
+                    inertia: beamdyn::to_bladesail_frame(&mass),
+                    actuation: Vec6::zeros(),
+                },
+                curvature_per_m: Vec3::new(twist_rate, 0.0, 0.0),
+                kink: if k == 0 { twist_frame(twist_at(0.0)) } else { Mat3::identity() },
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,146 @@
+//! Reading BeamDyn input files (OpenFAST): the primary file's key points and initial twist, and
+//! the blade file's stations of 6×6 stiffness and mass matrices, so that blades people already
+//! have run unchanged.
+
+use crate::error::{Error, Result};
+use crate::physics::linalg::Mat6;
+use std::path::{Path, PathBuf};
+
+/// The reference line and blade file of a BeamDyn primary input file.
+#[derive(Clone, Debug)]
+pub struct BeamDynPrimary {
+    /// Key points `(x, y, z, initial twist in degrees)`.
+    pub key_points: Vec<[f64; 4]>,
+    pub blade_file: PathBuf,
+}
+
+/// One station of a BeamDyn blade file, in BeamDyn's section frame (x flapwise normal, y
+/// chordwise, z along the reference line).
+#[derive(Clone, Debug)]
+pub struct BeamDynStation {
+    pub eta: f64,
+    pub stiffness: Mat6,
+    pub mass: Mat6,
+}
+
+fn err(file: &Path, line: Option<usize>, message: impl Into<String>) -> Error {
+    Error::Input {
+        file: file.to_path_buf(),
+        line,
+        key: String::new(),
+        message: message.into(),
+    }
+}
+
+fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| err(path, None, format!("cannot read file: {e}")))
+}
+
+fn numbers(path: &Path, line_no: usize, line: &str, count: usize) -> Result<Vec<f64>> {
+    let values: Vec<f64> = line
+        .split_whitespace()
+        .take(count)
+        .map(|t| t.parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| err(path, Some(line_no), format!("expected {count} numbers, found `{}`", line.trim())))?;
+    if values.len() < count || values.iter().any(|v| !v.is_finite()) {
+        return Err(err(path, Some(line_no), format!("expected {count} finite numbers, found `{}`", line.trim())));
+    }
+    Ok(values)
+}
+
+pub fn read_primary(path: &Path) -> Result<BeamDynPrimary> {
+    let text = read(path)?;
+    let lines: Vec<&str> = text.lines().collect();
+    let kp_line = lines
+        .iter()
+        .position(|l| l.contains("kp_total"))
+        .ok_or_else(|| err(path, None, "no `kp_total` line (is this a BeamDyn primary file?)"))?;
+    let kp_total = numbers(path, kp_line + 1, lines[kp_line], 1)?[0] as usize;
+    // member line, then two header lines, then the key points.
+    let first = kp_line + 4;
+    let mut key_points = Vec::with_capacity(kp_total);
+    for i in first..first + kp_total {
+        let line = lines.get(i).ok_or_else(|| err(path, Some(i + 1), "file ends inside the key points"))?;
+        let v = numbers(path, i + 1, line, 4)?;
+        key_points.push([v[0], v[1], v[2], v[3]]);
+    }
+    let blade_line = lines
+        .iter()
+        .position(|l| l.contains("BldFile"))
+        .ok_or_else(|| err(path, None, "no `BldFile` line"))?;
+    let name = lines[blade_line]
+        .split('"')
+        .nth(1)
+        .ok_or_else(|| err(path, Some(blade_line + 1), "BldFile must be a quoted file name"))?;
+    let blade_file = path.parent().unwrap_or_else(|| Path::new(".")).join(name);
+    Ok(BeamDynPrimary { key_points, blade_file })
+}
+
+pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {
+    let text = read(path)?;
+    let lines: Vec<&str> = text.lines().collect();
+    let count_line = lines
+        .iter()
+        .position(|l| l.contains("station_total"))
+        .ok_or_else(|| err(path, None, "no `station_total` line (is this a BeamDyn blade file?)"))?;
+    let stations = numbers(path, count_line + 1, lines[count_line], 1)?[0] as usize;
+    let start = lines
+        .iter()
+        .position(|l| l.contains("Distributed Properties"))
+        .ok_or_else(|| err(path, None, "no `Distributed Properties` section"))?;
+    // Numeric lines after the section header: per station, η then 6 + 6 matrix rows.
+    let rows: Vec<(usize, &str)> = lines
+        .iter()
+        .enumerate()
+        .skip(start + 1)
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| (i + 1, *l))
+        .collect();
+    let mut out = Vec::with_capacity(stations);
+    for s in 0..stations {
+        let base = s * 13;
+        let at = |j: usize| rows.get(base + j).copied().ok_or_else(|| err(path, None, format!("file ends inside station {}", s + 1)));
+        let (ln, eta_line) = at(0)?;
+        let eta = numbers(path, ln, eta_line, 1)?[0];
+        let matrix = |offset: usize| -> Result<Mat6> {
+            let mut m = Mat6::zeros();
+            for r in 0..6 {
+                let (ln, line) = at(offset + r)?;
+                let v = numbers(path, ln, line, 6)?;
+                for c in 0..6 {
+                    m[(r, c)] = v[c];
+                }
+            }
+            Ok(m)
+        };
+        let stiffness = matrix(1)?;
+        let mass = matrix(7)?;
+        if let Some(prev) = out.last().map(|p: &BeamDynStation| p.eta) {
+            if eta <= prev {
+                return Err(err(path, Some(ln), format!("station η must increase (got {eta} after {prev})")));
+            }
+        }
+        out.push(BeamDynStation { eta, stiffness, mass });
+    }
+    Ok(out)
+}
+
+/// BeamDyn's section order `[x, y, z]` (x flapwise normal, y chordwise, z axial) to ours
+/// `[b1, b2, b3] = [z, −y, x]`, for both the force and the moment triples.
+pub fn to_bladesail_frame(m: &Mat6) -> Mat6 {
+    let mut t = Mat6::zeros();
+    for (ours, theirs, sign) in [(0, 2, 1.0), (1, 1, -1.0), (2, 0, 1.0)] {
+        t[(ours, theirs)] = sign;
+        t[(ours + 3, theirs + 3)] = sign;
+    }
+    t * m * t.transpose()
+}
+
+/// Linear interpolation of the station matrices at `eta`.
+pub fn interpolate(stations: &[BeamDynStation], eta: f64) -> (Mat6, Mat6) {
+    let hi = stations.iter().position(|s| s.eta >= eta).unwrap_or(stations.len() - 1).max(1);
+    let (a, b) = (&stations[hi - 1], &stations[hi]);
+    let w = ((eta - a.eta) / (b.eta - a.eta)).clamp(0.0, 1.0);
+    (a.stiffness * (1.0 - w) + b.stiffness * w, a.mass * (1.0 - w) + b.mass * w)
+}

@@ -1,0 +1,200 @@
+//! `bladesail beam FILE.toml`: one beam problem, written so that any beam from the literature can
+//! be put down (see `docs/beam.md` for every key).
+
+use crate::physics::recovery::DisplacementRule;
+use crate::solver::beam_system::TipLoadFrame;
+use crate::solver::gen_alpha::Averaging;
+use serde::Deserialize;
+use std::path::PathBuf;
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BeamFile {
+    /// Name of the output folder `results/<name>/` (default: the file stem).
+    pub name: Option<String>,
+    /// Straight segments root to tip.
+    #[serde(default)]
+    pub segment: Vec<SegmentSpec>,
+    /// Instead of segments: a BeamDyn primary file (key points, twist) whose blade file gives
+    /// the section tables.
+    pub beamdyn: Option<BeamDynSpec>,
+    #[serde(default)]
+    pub root: RootSpec,
+    #[serde(default)]
+    pub load: LoadSpec,
+    #[serde(default)]
+    pub damping: DampingSpec,
+    pub analysis: AnalysisSpec,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BeamDynSpec {
+    /// BeamDyn primary input file (relative to this file).
+    pub primary: PathBuf,
+    /// Uniform elements along the reference line.
+    pub elements: usize,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSpec {
+    pub length_m: f64,
+    pub elements: usize,
+    /// Aft sweep at the segment's start, relative to the previous segment.
+    #[serde(default)]
+    pub sweep_deg: f64,
+    /// Anhedral (tip down) at the segment's start.
+    #[serde(default)]
+    pub anhedral_deg: f64,
+    /// Twist of the section about the reference line at the segment's start.
+    #[serde(default)]
+    pub twist_deg: f64,
+    /// Initial twist rate and curvatures `k` (Eq. 3.3–3.4), b components.
+    #[serde(default)]
+    pub curvature_per_m: [f64; 3],
+    pub section: SectionSpec,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectionSpec {
+    /// 6×6 stiffness, order `[γ11, 2γ12, 2γ13, κ1, κ2, κ3]` (N, N·m, N·m²).
+    pub stiffness_matrix: Option<[[f64; 6]; 6]>,
+    pub ea_n: Option<f64>,
+    pub gj_nm2: Option<f64>,
+    pub ei_flap_nm2: Option<f64>,
+    pub ei_lag_nm2: Option<f64>,
+    /// Transverse shear stiffness; absent: shear-rigid (classical) section.
+    pub ga2_n: Option<f64>,
+    pub ga3_n: Option<f64>,
+    pub mass_per_length_kg_m: f64,
+    pub i_flap_kg_m: f64,
+    pub i_lag_kg_m: f64,
+    #[serde(default)]
+    pub i_cross_kg_m: f64,
+    /// Mass-centre offset (x2 chordwise toward the leading edge, x3 flapwise).
+    #[serde(default)]
+    pub cg_offset_m: [f64; 2],
+    /// `[F1, F2, F3, M1, M2, M3]` actuation with the section law `F = S·ε − F_a` (N, N·m).
+    #[serde(default)]
+    pub actuation: [f64; 6],
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RootSpec {
+    /// Spin about the root's e3 (the hub axis); 0: clamped.
+    #[serde(default)]
+    pub rpm: f64,
+    /// Distance from the spin axis to the root along e1.
+    #[serde(default)]
+    pub hub_offset_m: f64,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum GravitySpec {
+    /// `true`: 9.81 m/s² along −e3 of the root frame.
+    On(bool),
+    /// A vector in the root frame at t = 0 (m/s²).
+    Vector([f64; 3]),
+}
+
+impl Default for GravitySpec {
+    fn default() -> Self {
+        GravitySpec::On(false)
+    }
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSpec {
+    #[serde(default)]
+    pub tip_force_n: [f64; 3],
+    #[serde(default)]
+    pub tip_moment_nm: [f64; 3],
+    #[serde(default)]
+    pub tip_load_frame: TipLoadFrame,
+    /// Follower distributed force and moment per unit length, in B.
+    #[serde(default)]
+    pub distributed_force_n_m: [f64; 3],
+    #[serde(default)]
+    pub distributed_moment_nm_m: [f64; 3],
+    #[serde(default)]
+    pub gravity: GravitySpec,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// Mass-proportional Rayleigh coefficient η (Eq. 3.76).
+    #[serde(default)]
+    pub eta: f64,
+    /// Stiffness-proportional Rayleigh coefficient δ (Eq. 3.76).
+    #[serde(default)]
+    pub delta: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AnalysisKind {
+    Static,
+    Modal,
+    Transient,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialState {
+    /// Undeformed and at rest; gravity and loads act from t = 0 (the thesis's sudden release).
+    Rest,
+    /// Undeformed in rigid rotation at the root speed (the thesis's jump start, case 1(a)).
+    RigidRotation,
+    /// The steady solution under all loads.
+    Steady,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisSpec {
+    pub kind: AnalysisKind,
+    pub dt_s: Option<f64>,
+    pub t_end_s: Option<f64>,
+    /// Spectral radius at infinity ρ∞ = −λ∞ ∈ [0, 1] (Eq. 4.16).
+    #[serde(default = "default_rho_inf")]
+    pub rho_inf: f64,
+    #[serde(default)]
+    pub averaging: Averaging,
+    #[serde(default = "default_modes")]
+    pub modes: usize,
+    pub initial_state: Option<InitialState>,
+    /// Nodes (0 = root) whose displacement goes to the transient history besides the tip's.
+    #[serde(default)]
+    pub history_nodes: Vec<usize>,
+    /// Equal load increments of the static solve.
+    #[serde(default = "default_load_steps")]
+    pub load_steps: usize,
+    #[serde(default)]
+    pub displacement_rule: DisplacementRule,
+    #[serde(default = "default_tolerance")]
+    pub newton_tolerance: f64,
+    #[serde(default = "default_iterations")]
+    pub newton_max_iterations: usize,
+}
+
+fn default_rho_inf() -> f64 {
+    0.5
+}
+fn default_modes() -> usize {
+    6
+}
+fn default_load_steps() -> usize {
+    1
+}
+fn default_tolerance() -> f64 {
+    1e-10
+}
+fn default_iterations() -> usize {
+    20
+}
