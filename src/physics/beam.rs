@@ -254,6 +254,17 @@ pub fn element_z_jacobian(e: &ElementConstants, x: &NodeValues, load: &ElementLo
     jac
 }
 
+/// The unknown whose nodal difference an equation row carries: its own group, but Ω for the
+/// curvature rows and V for the strain rows.
+#[inline]
+fn spatial_partner(row: usize) -> usize {
+    match row {
+        ROW_CURVATURE..ROW_STRAIN => row - ROW_CURVATURE + ANGULAR_VELOCITY,
+        ROW_STRAIN..ROW_GRAVITY => row - ROW_STRAIN + VELOCITY,
+        _ => row,
+    }
+}
+
 /// `B·dX`: minus the nodal difference, with the curvature row taking Ω and the strain row V.
 #[inline]
 fn spatial_difference(d: &NodeValues) -> NodeValues {
@@ -263,16 +274,6 @@ fn spatial_difference(d: &NodeValues) -> NodeValues {
     out.fixed_rows_mut::<3>(ROW_STRAIN)
         .copy_from(&(-part(d, VELOCITY)));
     out
-}
-
-/// `∂(B·dX)/∂dX`.
-fn spatial_difference_matrix() -> ElementMatrix {
-    let mut b = -ElementMatrix::identity();
-    let minus_i3 = -Mat3::identity();
-    b.fixed_view_mut::<6, 6>(ROW_CURVATURE, VELOCITY).fill(0.0);
-    b.fixed_view_mut::<3, 3>(ROW_CURVATURE, ANGULAR_VELOCITY).copy_from(&minus_i3);
-    b.fixed_view_mut::<3, 3>(ROW_STRAIN, VELOCITY).copy_from(&minus_i3);
-    b
 }
 
 /// The steady (spatial) residual `G = B·(x_r − x_l) + Δ·Z(X̄)` of one element, with `x_r` already
@@ -337,26 +338,31 @@ pub fn element_jacobian(
     let mid_eval = (1.0 - s) * midpoint + s * history.midpoint_prev;
     let along = weights.spatial * (1.0 - s);
 
-    // ∂r/∂X̄ and ∂r/∂dX on the dynamic rows ...
-    let mut d_mid = e.length_m * weights.rate * weights.rate_gain * rate_matrix
-        + along * e.length_m * element_z_jacobian(e, &mid_eval, load_eval);
-    let mut d_diff = along * spatial_difference_matrix();
-    // ... and on the gravity rows, evaluated at the new level with unit weight.
-    let transport = e.length_m * element_z_jacobian(e, &midpoint, load);
-    let b = spatial_difference_matrix();
-    d_mid
-        .fixed_rows_mut::<3>(ROW_GRAVITY)
-        .copy_from(&transport.fixed_rows::<3>(ROW_GRAVITY));
-    d_diff
-        .fixed_rows_mut::<3>(ROW_GRAVITY)
-        .copy_from(&b.fixed_rows::<3>(ROW_GRAVITY));
-
-    let d_left = 0.5 * d_mid - d_diff;
-    let mut d_right = 0.5 * d_mid + d_diff;
+    // ∂r/∂X̄ on the dynamic rows, and on the gravity rows at the new level with unit weight.
+    let mut d_mid = element_z_jacobian(e, &mid_eval, load_eval) * (along * e.length_m);
+    d_mid += rate_matrix * (e.length_m * weights.rate * weights.rate_gain);
+    let transport = element_z_jacobian(e, &midpoint, load);
+    for j in 0..NODE_DOF {
+        for i in ROW_GRAVITY..NODE_DOF {
+            d_mid[(i, j)] = e.length_m * transport[(i, j)];
+        }
+    }
+    // ∂r/∂left = ½·∂r/∂X̄ − ∂r/∂dX and ∂r/∂right = (½·∂r/∂X̄ + ∂r/∂dX)·C^k, with
+    // ∂r/∂dX = w·B a signed permutation (−1 on each equation's own unknown).
+    let mut d_left = 0.5 * d_mid;
+    let mut d_right = d_left;
+    for row in 0..NODE_DOF {
+        let w = if row >= ROW_GRAVITY { 1.0 } else { along };
+        let col = spatial_partner(row);
+        d_left[(row, col)] += w;
+        d_right[(row, col)] -= w;
+    }
     // The right node enters through C^k on each 3-vector.
-    for at in [FORCE, MOMENT, VELOCITY, ANGULAR_VELOCITY, GRAVITY] {
-        let cols = d_right.fixed_columns::<3>(at) * e.frame_break;
-        d_right.fixed_columns_mut::<3>(at).copy_from(&cols);
+    if e.frame_break != Mat3::identity() {
+        for at in [FORCE, MOMENT, VELOCITY, ANGULAR_VELOCITY, GRAVITY] {
+            let cols = d_right.fixed_columns::<3>(at) * e.frame_break;
+            d_right.fixed_columns_mut::<3>(at).copy_from(&cols);
+        }
     }
     (d_left, d_right)
 }

@@ -159,7 +159,7 @@ impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
         &mut self,
         y: &[NodeValues],
         residual: &mut [NodeValues],
-        jacobian: &mut BlockTridiagonal<NODE_DOF>,
+        mut jacobian: Option<&mut BlockTridiagonal<NODE_DOF>>,
     ) {
         let n = y.len();
         self.update_tip_components(y);
@@ -169,24 +169,28 @@ impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
             let right = node_values(y, &self.root, &tip_force, &tip_moment, k + 1);
             let e = &self.model.elements[k];
             let a = &self.model.rate_matrices[k];
-            let args = (&self.loads[k], &self.loads_eval[k], &self.weights, &self.histories[k]);
-            residual[k] = element_residual(e, a, &left, &right, args.0, args.1, args.2, args.3);
-            let (d_left, d_right) = element_jacobian(e, a, &left, &right, args.0, args.1, args.2, args.3);
-            let diag = &mut jacobian.diagonal[k];
-            diag.fixed_columns_mut::<6>(FORCE).copy_from(&d_left.fixed_columns::<6>(FORCE));
-            diag.fixed_columns_mut::<9>(VELOCITY).copy_from(&d_right.fixed_columns::<9>(VELOCITY));
-            if k > 0 {
-                let lower = &mut jacobian.lower[k];
-                lower.fill(0.0);
-                lower.fixed_columns_mut::<9>(VELOCITY).copy_from(&d_left.fixed_columns::<9>(VELOCITY));
-            }
-            if k + 1 < n {
-                let upper = &mut jacobian.upper[k];
-                upper.fill(0.0);
-                upper.fixed_columns_mut::<6>(FORCE).copy_from(&d_right.fixed_columns::<6>(FORCE));
+            let (load, load_eval, history) = (&self.loads[k], &self.loads_eval[k], &self.histories[k]);
+            residual[k] = element_residual(e, a, &left, &right, load, load_eval, &self.weights, history);
+            if let Some(jac) = jacobian.as_deref_mut() {
+                let (d_left, d_right) = element_jacobian(e, a, &left, &right, load, load_eval, &self.weights, history);
+                let diag = &mut jac.diagonal[k];
+                diag.fixed_columns_mut::<6>(FORCE).copy_from(&d_left.fixed_columns::<6>(FORCE));
+                diag.fixed_columns_mut::<9>(VELOCITY).copy_from(&d_right.fixed_columns::<9>(VELOCITY));
+                if k > 0 {
+                    jac.lower[k].fixed_columns_mut::<9>(VELOCITY).copy_from(&d_left.fixed_columns::<9>(VELOCITY));
+                }
+                if k + 1 < n {
+                    jac.upper[k].fixed_columns_mut::<6>(FORCE).copy_from(&d_right.fixed_columns::<6>(FORCE));
+                }
             }
             left = right;
         }
+    }
+
+    /// Element k couples to block k−1 through its left node's V, Ω, g and to block k+1 through
+    /// its right node's F, M.
+    fn jacobian(&self, blocks: usize) -> BlockTridiagonal<NODE_DOF> {
+        BlockTridiagonal::with_sparsity(blocks, VELOCITY..NODE_DOF, FORCE..VELOCITY)
     }
 }
 

@@ -2,22 +2,36 @@
 //! Newton matrix of a beam ordered root to tip, never formed densely.
 
 use nalgebra::{SMatrix, SVector};
+use std::ops::Range;
 
 /// `lower[k]·x[k−1] + diagonal[k]·x[k] + upper[k]·x[k+1] = rhs[k]`; `lower[0]` and
-/// `upper[n−1]` are ignored.
+/// `upper[n−1]` are ignored. The off-diagonal blocks may be zero outside a range of columns
+/// (the same for all blocks), which the solve exploits.
 #[derive(Clone, Debug)]
 pub struct BlockTridiagonal<const B: usize> {
     pub lower: Vec<SMatrix<f64, B, B>>,
     pub diagonal: Vec<SMatrix<f64, B, B>>,
     pub upper: Vec<SMatrix<f64, B, B>>,
+    lower_columns: Range<usize>,
+    upper_columns: Range<usize>,
+    pivots: Vec<[usize; B]>,
 }
 
 impl<const B: usize> BlockTridiagonal<B> {
     pub fn zeros(blocks: usize) -> Self {
+        Self::with_sparsity(blocks, 0..B, 0..B)
+    }
+
+    /// Off-diagonal blocks whose only nonzero columns are `lower_columns` and `upper_columns`;
+    /// entries outside them must stay zero.
+    pub fn with_sparsity(blocks: usize, lower_columns: Range<usize>, upper_columns: Range<usize>) -> Self {
         BlockTridiagonal {
             lower: vec![SMatrix::zeros(); blocks],
             diagonal: vec![SMatrix::zeros(); blocks],
             upper: vec![SMatrix::zeros(); blocks],
+            lower_columns,
+            upper_columns,
+            pivots: Vec::new(),
         }
     }
 
@@ -28,13 +42,8 @@ impl<const B: usize> BlockTridiagonal<B> {
     /// Scales row `i` of every block row by `rows[i]` and column `j` of every block column by
     /// `cols[j]` (the same scaling in each block).
     pub fn scale(&mut self, rows: &SVector<f64, B>, cols: &SVector<f64, B>) {
-        let apply = |m: &mut SMatrix<f64, B, B>| {
-            for j in 0..B {
-                for i in 0..B {
-                    m[(i, j)] *= rows[i] * cols[j];
-                }
-            }
-        };
+        let factors = rows * cols.transpose();
+        let apply = |m: &mut SMatrix<f64, B, B>| m.component_mul_assign(&factors);
         self.lower.iter_mut().for_each(apply);
         self.diagonal.iter_mut().for_each(apply);
         self.upper.iter_mut().for_each(apply);
@@ -57,32 +66,61 @@ impl<const B: usize> BlockTridiagonal<B> {
             .collect()
     }
 
-    /// Solves in place; the blocks are overwritten by their factors. Each diagonal block is
-    /// factored by LU with partial pivoting; `None` if one is singular.
-    pub fn solve(&mut self, rhs: &mut [SVector<f64, B>]) -> Option<()> {
+    /// Factors in place (block LU: the blocks are overwritten by their factors); `None` if a
+    /// diagonal block is singular. [`BlockTridiagonal::solve_factored`] then solves for any
+    /// right-hand side.
+    pub fn factor(&mut self) -> Option<()> {
         let n = self.blocks();
+        self.pivots.resize(n, [0; B]);
         for k in 0..n {
             if k > 0 {
-                // upper[k−1] already holds diagonal[k−1]⁻¹·upper[k−1].
-                let l = self.lower[k];
-                self.diagonal[k] -= l * self.upper[k - 1];
-                let r_prev = rhs[k - 1];
-                rhs[k] -= l * r_prev;
+                // upper[k−1] already holds diagonal[k−1]⁻¹·upper[k−1]; only its upper columns
+                // and the lower block's own columns can be nonzero.
+                let l = &self.lower[k];
+                let x = &self.upper[k - 1];
+                for j in self.upper_columns.clone() {
+                    let mut column = self.diagonal[k].column_mut(j);
+                    for m in self.lower_columns.clone() {
+                        column.axpy(-x[(m, j)], &l.column(m), 1.0);
+                    }
+                }
             }
-            let pivots = lu_factor(&mut self.diagonal[k])?;
+            self.pivots[k] = lu_factor(&mut self.diagonal[k])?;
             if k + 1 < n {
-                for j in 0..B {
+                for j in self.upper_columns.clone() {
                     let mut col: SVector<f64, B> = self.upper[k].column(j).into_owned();
-                    lu_solve(&self.diagonal[k], &pivots, &mut col);
+                    lu_solve(&self.diagonal[k], &self.pivots[k], &mut col);
                     self.upper[k].set_column(j, &col);
                 }
             }
-            lu_solve(&self.diagonal[k], &pivots, &mut rhs[k]);
+        }
+        Some(())
+    }
+
+    /// Solves with the factors of [`BlockTridiagonal::factor`], in place.
+    pub fn solve_factored(&self, rhs: &mut [SVector<f64, B>]) {
+        let n = self.blocks();
+        for k in 0..n {
+            if k > 0 {
+                let r_prev = rhs[k - 1];
+                for m in self.lower_columns.clone() {
+                    rhs[k].axpy(-r_prev[m], &self.lower[k].column(m), 1.0);
+                }
+            }
+            lu_solve(&self.diagonal[k], &self.pivots[k], &mut rhs[k]);
         }
         for k in (0..n.saturating_sub(1)).rev() {
             let next = rhs[k + 1];
-            rhs[k] -= self.upper[k] * next;
+            for j in self.upper_columns.clone() {
+                rhs[k].axpy(-next[j], &self.upper[k].column(j), 1.0);
+            }
         }
+    }
+
+    /// Factors and solves in place.
+    pub fn solve(&mut self, rhs: &mut [SVector<f64, B>]) -> Option<()> {
+        self.factor()?;
+        self.solve_factored(rhs);
         Some(())
     }
 }
@@ -91,32 +129,33 @@ impl<const B: usize> BlockTridiagonal<B> {
 /// returns the row swaps, or `None` for a singular (or non-finite) matrix.
 pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B]> {
     let mut pivots = [0usize; B];
+    let m = a.as_mut_slice(); // column-major: entry (i, j) at j·B + i
     for j in 0..B {
-        let mut p = j;
-        let mut best = a[(j, j)].abs();
-        for i in j + 1..B {
-            let v = a[(i, j)].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
+        let column = &m[j * B..(j + 1) * B];
+        let (p, best) = column[j..]
+            .iter()
+            .enumerate()
+            .fold((j, 0.0f64), |(bp, bv), (i, v)| if v.abs() > bv { (j + i, v.abs()) } else { (bp, bv) });
         if !(best > 0.0 && best.is_finite()) {
             return None;
         }
         pivots[j] = p;
         if p != j {
-            a.swap_rows(p, j);
+            for c in 0..B {
+                m.swap(c * B + p, c * B + j);
+            }
         }
-        let inv = 1.0 / a[(j, j)];
-        for i in j + 1..B {
-            a[(i, j)] *= inv;
+        let inv = 1.0 / m[j * B + j];
+        for v in &mut m[j * B + j + 1..(j + 1) * B] {
+            *v *= inv;
         }
-        for c in j + 1..B {
-            let u = a[(j, c)];
+        let (head, tail) = m.split_at_mut((j + 1) * B);
+        let multipliers = &head[j * B + j + 1..(j + 1) * B];
+        for c in tail.chunks_exact_mut(B) {
+            let u = c[j];
             if u != 0.0 {
-                for i in j + 1..B {
-                    a[(i, c)] -= a[(i, j)] * u;
+                for (x, l) in c[j + 1..].iter_mut().zip(multipliers) {
+                    *x -= l * u;
                 }
             }
         }
@@ -126,20 +165,24 @@ pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B
 
 /// Solves `A·x = b` in place with the factors of [`lu_factor`].
 pub fn lu_solve<const B: usize>(lu: &SMatrix<f64, B, B>, pivots: &[usize; B], b: &mut SVector<f64, B>) {
+    let m = lu.as_slice();
+    let x = b.as_mut_slice();
     for j in 0..B {
-        b.swap_rows(j, pivots[j]);
+        x.swap(j, pivots[j]);
     }
     for j in 0..B {
-        let bj = b[j];
-        for i in j + 1..B {
-            b[i] -= lu[(i, j)] * bj;
+        let xj = x[j];
+        if xj != 0.0 {
+            for (xi, l) in x[j + 1..].iter_mut().zip(&m[j * B + j + 1..(j + 1) * B]) {
+                *xi -= l * xj;
+            }
         }
     }
     for j in (0..B).rev() {
-        b[j] /= lu[(j, j)];
-        let bj = b[j];
-        for i in 0..j {
-            b[i] -= lu[(i, j)] * bj;
+        x[j] /= m[j * B + j];
+        let xj = x[j];
+        for (xi, u) in x[..j].iter_mut().zip(&m[j * B..j * B + j]) {
+            *xi -= u * xj;
         }
     }
 }

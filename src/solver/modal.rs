@@ -52,8 +52,8 @@ fn jacobian(problem: &BeamProblem, state: &BeamState, weights: StepWeights) -> D
         &state.unknowns,
     );
     let mut residual = vec![NodeValues::zeros(); n];
-    let mut jac = BlockTridiagonal::<NODE_DOF>::zeros(n);
-    system.assemble(&state.unknowns, &mut residual, &mut jac);
+    let mut jac = system.jacobian(n);
+    system.assemble(&state.unknowns, &mut residual, Some(&mut jac));
     dense(&jac)
 }
 

@@ -7,13 +7,18 @@ use nalgebra::SVector;
 
 /// A nonlinear system `r(y) = 0` whose Jacobian is block tridiagonal.
 pub trait BlockSystem<const B: usize> {
-    /// Residual and Jacobian at `y`.
+    /// The residual at `y`, and the Jacobian when asked for.
     fn assemble(
         &mut self,
         y: &[SVector<f64, B>],
         residual: &mut [SVector<f64, B>],
-        jacobian: &mut BlockTridiagonal<B>,
+        jacobian: Option<&mut BlockTridiagonal<B>>,
     );
+
+    /// A new empty Jacobian with this system's block sparsity.
+    fn jacobian(&self, blocks: usize) -> BlockTridiagonal<B> {
+        BlockTridiagonal::zeros(blocks)
+    }
 }
 
 /// Typical magnitudes of the unknowns of a block (column scale) and of the equations (row scale).
@@ -31,6 +36,9 @@ pub struct NewtonOptions {
     /// large as the largest internal load).
     pub residual_tolerance: f64,
     pub max_iterations: usize,
+    /// Keep the factored Jacobian while the iterations contract fast enough (modified Newton);
+    /// `false`: a new Jacobian at every iteration (full Newton, as the thesis).
+    pub reuse_jacobian: bool,
 }
 
 impl Default for NewtonOptions {
@@ -39,6 +47,7 @@ impl Default for NewtonOptions {
             tolerance: 1e-10,
             residual_tolerance: 1e-8,
             max_iterations: 20,
+            reuse_jacobian: true,
         }
     }
 }
@@ -58,6 +67,9 @@ pub struct NewtonOutcome {
     pub increment: f64,
 }
 
+/// Modified Newton refactors when an increment is larger than this fraction of the one before.
+const REFRESH_RATIO: f64 = 0.1;
+
 fn scaled_norm<const B: usize>(v: &[SVector<f64, B>], scale: &SVector<f64, B>) -> f64 {
     v.iter()
         .flat_map(|b| b.iter().zip(scale.iter()).map(|(x, s)| (x / s).abs()))
@@ -74,7 +86,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
 ) -> NewtonOutcome {
     let n = y.len();
     let mut residual = vec![SVector::<f64, B>::zeros(); n];
-    let mut jacobian = BlockTridiagonal::<B>::zeros(n);
+    let mut jacobian = system.jacobian(n);
     let row = scales.equation.map(|s| 1.0 / s);
     let mut outcome = NewtonOutcome {
         converged: false,
@@ -82,9 +94,10 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         residual: f64::INFINITY,
         increment: f64::INFINITY,
     };
+    let mut factored = false;
+    let mut previous_increment = f64::INFINITY;
     for it in 1..=options.max_iterations {
-        system.assemble(y, &mut residual, &mut jacobian);
-        outcome.iterations = it;
+        system.assemble(y, &mut residual, None);
         outcome.residual = scaled_norm(&residual, &scales.equation);
         if !outcome.residual.is_finite() {
             return outcome;
@@ -93,13 +106,23 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
             outcome.converged = true;
             return outcome;
         }
-        jacobian.scale(&row, &scales.unknown);
+        outcome.iterations = it;
+        // A fresh Jacobian at the start, at every iteration for full Newton, and whenever the
+        // last increment shrank by less than REFRESH_RATIO.
+        let stale = !factored || !options.reuse_jacobian || outcome.increment > REFRESH_RATIO * previous_increment;
+        if stale {
+            system.assemble(y, &mut residual, Some(&mut jacobian));
+            jacobian.scale(&row, &scales.unknown);
+            if jacobian.factor().is_none() {
+                outcome.increment = f64::INFINITY;
+                return outcome;
+            }
+            factored = true;
+        }
         let mut delta: Vec<SVector<f64, B>> =
             residual.iter().map(|r| -r.component_mul(&row)).collect();
-        if jacobian.solve(&mut delta).is_none() {
-            outcome.increment = f64::INFINITY;
-            return outcome;
-        }
+        jacobian.solve_factored(&mut delta);
+        previous_increment = if stale { f64::INFINITY } else { outcome.increment };
         outcome.increment = delta
             .iter()
             .flat_map(|d| d.iter())
@@ -112,7 +135,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         }
     }
     // One last residual at the final iterate decides convergence.
-    system.assemble(y, &mut residual, &mut jacobian);
+    system.assemble(y, &mut residual, None);
     outcome.residual = scaled_norm(&residual, &scales.equation);
     outcome.converged = options.met(&outcome);
     outcome
