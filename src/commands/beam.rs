@@ -138,7 +138,12 @@ pub fn build_problem(file: &BeamFile, src: &SourceMap) -> Result<BeamProblem> {
         },
         distributed: vec![distributed; n],
         gravity,
-        newton: NewtonOptions { tolerance: a.newton_tolerance, max_iterations: a.newton_max_iterations, ..NewtonOptions::default() },
+        newton: NewtonOptions {
+            tolerance: a.newton_tolerance,
+            max_iterations: a.newton_max_iterations,
+            reuse_jacobian: a.newton_reuse_jacobian,
+            ..NewtonOptions::default()
+        },
         displacement_rule: a.displacement_rule,
     })
 }

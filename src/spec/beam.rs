@@ -181,6 +181,14 @@ pub struct AnalysisSpec {
     pub newton_tolerance: f64,
     #[serde(default = "default_iterations")]
     pub newton_max_iterations: usize,
+    /// Keep the factored Jacobian while the iterations contract (modified Newton); `false` for a
+    /// new Jacobian every iteration (full Newton, the thesis's).
+    #[serde(default = "default_reuse")]
+    pub newton_reuse_jacobian: bool,
+}
+
+fn default_reuse() -> bool {
+    true
 }
 
 fn default_rho_inf() -> f64 {
