@@ -160,24 +160,44 @@ pub fn element_rate_matrix(e: &ElementConstants) -> ElementMatrix {
     a
 }
 
+/// What the nonlinear terms are made of at an element midpoint: the states, strains `γ`, total
+/// curvature `K = k + κ` and momenta `[P; H]` (Eq. 3.72–3.73).
+struct Midpoint {
+    f: Vec3,
+    m: Vec3,
+    v: Vec3,
+    w: Vec3,
+    g: Vec3,
+    gamma: Vec3,
+    big_k: Vec3,
+    p: Vec3,
+    h: Vec3,
+}
+
+impl Midpoint {
+    fn new(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> Midpoint {
+        let strain = section_strains(e, x, load);
+        let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
+        let ph = e.inertia * vw;
+        Midpoint {
+            f: part(x, FORCE),
+            m: part(x, MOMENT),
+            v: part(x, VELOCITY),
+            w: part(x, ANGULAR_VELOCITY),
+            g: part(x, GRAVITY),
+            gamma: strain.fixed_rows::<3>(0).into_owned(),
+            big_k: e.curvature + strain.fixed_rows::<3>(3),
+            p: ph.fixed_rows::<3>(0).into_owned(),
+            h: ph.fixed_rows::<3>(3).into_owned(),
+        }
+    }
+}
+
 /// `Z(X̄)` of Eq. 4.4 at the element midpoint (`02-solver.md` §0.2), with gravity
 /// `f_g = μ·g`, `m_g = μ·ξ~·g = −Q·g` (§1.5) and the transport rows `−K~·g`.
 pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> NodeValues {
-    let (f, m, v, w, g) = (
-        part(x, FORCE),
-        part(x, MOMENT),
-        part(x, VELOCITY),
-        part(x, ANGULAR_VELOCITY),
-        part(x, GRAVITY),
-    );
-    let strain = section_strains(e, x, load);
-    let gamma = strain.fixed_rows::<3>(0).into_owned();
-    let big_k = e.curvature + strain.fixed_rows::<3>(3);
+    let Midpoint { f, m, v, w, g, gamma, big_k, p, h } = Midpoint::new(e, x, load);
     let (d, q, _, _) = blocks(&e.inertia);
-    let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
-    let ph = e.inertia * vw;
-    let p = ph.fixed_rows::<3>(0).into_owned();
-    let h = ph.fixed_rows::<3>(3).into_owned();
     let mu = d[(0, 0)];
     let force_load = load.force_per_length + mu * g;
     let moment_load = load.moment_per_length - q * g;
@@ -202,22 +222,9 @@ pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> No
 
 /// `∂Z/∂X̄`, the blocks of `02-solver.md` §2.4 plus the gravity columns and rows.
 pub fn element_z_jacobian(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> ElementMatrix {
-    let (f, m, v, w, g) = (
-        part(x, FORCE),
-        part(x, MOMENT),
-        part(x, VELOCITY),
-        part(x, ANGULAR_VELOCITY),
-        part(x, GRAVITY),
-    );
-    let strain = section_strains(e, x, load);
-    let gamma = strain.fixed_rows::<3>(0).into_owned();
-    let big_k = e.curvature + strain.fixed_rows::<3>(3);
+    let Midpoint { f, m, v, w, g, gamma, big_k, p, h } = Midpoint::new(e, x, load);
     let (r, s, st, t) = blocks(&e.compliance);
     let (d, q, qt, i) = blocks(&e.inertia);
-    let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
-    let ph = e.inertia * vw;
-    let p = ph.fixed_rows::<3>(0).into_owned();
-    let h = ph.fixed_rows::<3>(3).into_owned();
     let (sk_k, sk_f, sk_m, sk_v, sk_w, sk_g) =
         (skew(&big_k), skew(&f), skew(&m), skew(&v), skew(&w), skew(&g));
     let (sk_p, sk_h, sk_e) = (skew(&p), skew(&h), skew(&(E1 + gamma)));

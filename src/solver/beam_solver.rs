@@ -5,7 +5,7 @@ use super::beam_system::{
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
 use super::newton::{self, NewtonOptions, NewtonOutcome, Scales};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
     element_energy_density, ElementHistory, ElementLoad, NodeValues, StepWeights, GRAVITY, NODE_DOF,
@@ -213,13 +213,7 @@ impl BeamProblem {
             } else {
                 bisections += 1;
                 if bisections > 10 {
-                    return Err(Error::Convergence {
-                        time_s: t,
-                        iterations: outcome.iterations,
-                        residual: outcome.residual,
-                        increment: outcome.increment,
-                        context: format!("steady solve at load factor {lambda:.4}"),
-                    });
+                    return Err(outcome.failure(t, format!("steady solve at load factor {lambda:.4}")));
                 }
                 increment *= 0.5;
             }
@@ -314,13 +308,7 @@ impl<'p> Transient<'p> {
         let outcome = newton::solve(&mut system, &mut y, &p.scales(), &p.newton);
         self.statistics.newton_iterations += outcome.iterations;
         if !outcome.converged {
-            return Err(Error::Convergence {
-                time_s: t,
-                iterations: outcome.iterations,
-                residual: outcome.residual,
-                increment: outcome.increment,
-                context: format!("transient step Δt = {dt:.3e} s"),
-            });
+            return Err(outcome.failure(t, format!("transient step Δt = {dt:.3e} s")));
         }
         let tip_components = system.tip_components;
         let prev = std::mem::take(&mut self.state.elements);

@@ -70,6 +70,19 @@ pub struct NewtonOutcome {
 /// Modified Newton refactors when an increment is larger than this fraction of the one before.
 const REFRESH_RATIO: f64 = 0.1;
 
+impl NewtonOutcome {
+    /// The error for a solve that did not converge, at time `time_s`.
+    pub fn failure(&self, time_s: f64, context: String) -> crate::error::Error {
+        crate::error::Error::Convergence {
+            time_s,
+            iterations: self.iterations,
+            residual: self.residual,
+            increment: self.increment,
+            context,
+        }
+    }
+}
+
 fn scaled_norm<const B: usize>(v: &[SVector<f64, B>], scale: &SVector<f64, B>) -> f64 {
     v.iter()
         .flat_map(|b| b.iter().zip(scale.iter()).map(|(x, s)| (x / s).abs()))
