@@ -189,8 +189,18 @@ fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &P
         }
     }
     let c = problem.model.root_section_frame();
-    for _ in 0..steps {
+    let progress = indicatif::ProgressBar::new(steps as u64).with_style(
+        indicatif::ProgressStyle::with_template("{spinner} t = {msg} s [{bar:30}] {pos}/{len} steps, ETA {eta}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    let tick = (steps / 200).max(1);
+    for step in 0..steps {
         run.advance(dt)?;
+        if step % tick == 0 {
+            progress.set_position(step as u64);
+            progress.set_message(format!("{:.3}", run.state.time_s));
+        }
         let s = &run.state;
         let shape = problem.shape(s);
         let tip = shape.tip_displacement_m();
@@ -204,6 +214,7 @@ fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &P
             col.1.push(v);
         }
     }
+    progress.finish_and_clear();
     let wall = clock.elapsed().as_secs_f64();
     let history_path = folder.join("history.parquet");
     parquet::write_f64_table(&history_path, &columns)?;
