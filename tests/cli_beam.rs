@@ -131,3 +131,28 @@ fn a_newton_failure_is_an_error_with_time_iterations_and_residual() {
     assert!(stderr.contains("after 1 iterations") && stderr.contains("scaled residual"), "{stderr}");
     assert!(!dir.join("o").join("history.parquet").exists(), "no partial history");
 }
+
+fn column(path: &Path, name: &str) -> Vec<f64> {
+    use arrow_array::{Array, Float64Array};
+    let file = std::fs::File::open(path).unwrap();
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap();
+    let mut out = Vec::new();
+    for batch in reader {
+        let batch = batch.unwrap();
+        let col = batch.column_by_name(name).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().clone();
+        out.extend((0..col.len()).map(|i| col.value(i)));
+    }
+    out
+}
+
+#[test]
+fn the_free_vibration_example_conserves_energy_in_its_history() {
+    // `02-solver.md` §4.5: implicit midpoint conserves Σ Δ(T + U) after the release step.
+    let out = scratch("free-vibration");
+    let v = json(&["beam", &example("free-vibration-energy.toml"), "--json", "--out", out.to_str().unwrap()]);
+    let energy = column(Path::new(v["history_path"].as_str().unwrap()), "energy_j");
+    assert_eq!(energy.len(), 500);
+    let e0 = energy[0];
+    let drift = energy.iter().map(|e| (e - e0).abs() / e0).fold(0.0, f64::max);
+    assert!(e0 > 0.0 && drift < 1e-9, "energy {e0} J, relative drift {drift:e}");
+}

@@ -179,6 +179,11 @@ fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &P
     };
     let clock = std::time::Instant::now();
     let mut run = Transient::new(problem, a.rho_inf, a.averaging, start);
+    if let Some(until) = file.load.tip_load_until_s {
+        src.non_negative("load.tip_load_until_s", until)?;
+        let tip = problem.tip;
+        run = run.with_tip_schedule(move |t| if t <= until { tip } else { TipLoad { force: Vec3::zeros(), moment: Vec3::zeros(), ..tip } });
+    }
     let mut columns: Vec<(String, Vec<f64>)> = ["time_s", "tip_u1_m", "tip_u2_m", "tip_u3_m", "tip_twist_rad", "root_f1_n", "root_f2_n", "root_f3_n", "root_m1_nm", "root_m2_nm", "root_m3_nm", "energy_j"]
         .iter()
         .map(|s| (s.to_string(), Vec::with_capacity(steps)))

@@ -116,6 +116,9 @@ pub struct LoadSpec {
     pub tip_moment_nm: [f64; 3],
     #[serde(default)]
     pub tip_load_frame: TipLoadFrame,
+    /// In a transient the tip load acts until this time and then is removed (0 with
+    /// `initial_state = "steady"`: release from the deflected state); absent: it stays.
+    pub tip_load_until_s: Option<f64>,
     /// Follower distributed force and moment per unit length, in B.
     #[serde(default)]
     pub distributed_force_n_m: [f64; 3],
