@@ -1,6 +1,7 @@
 //! Pure functions of one lane: the beam element, and (with their own modules) articulation,
 //! aerodynamics, airwake, ship motion, speed schedules, actuation and kinematic recovery.
 
+pub mod articulation;
 pub mod beam;
 pub mod linalg;
 pub mod recovery;
