@@ -3,3 +3,8 @@
 
 pub mod beam;
 pub mod linalg;
+pub mod actuation;
+pub mod airwake;
+pub mod ship_motion;
+pub mod speed_schedule;
+pub mod turbulence;

@@ -1,0 +1,370 @@
+//! Actuation voltage schedules V(t) and dV/dt for the active-twist plies
+//! (`06-iatr-and-active-twist.md` §2). The section's actuation vector scales linearly with the
+//! voltage, F_a(V) = (V/2000 V)·F_2000 (Eq. 9.3, linear theory), so a schedule only has to give V
+//! and its rate (the rate enters the beam's kinematical equations).
+//!
+//! Strategies:
+//! * `none`: V = 0.
+//! * `dc` (static, §2.1): `voltage_v` (2000 V in the thesis) switched on at the manoeuvre start
+//!   and left on. The thesis switches it abruptly; `ramp_s` > 0 replaces the step by a linear
+//!   ramp (dV/dt = V/ramp), which a solver with a finite step may prefer.
+//! * `dynamic` (Eqs. 9.11/9.12, §2.3): a DC offset plus a 1/rev cosine locked to the blade
+//!   azimuth and the wind direction while Ω < Ω_switch, and a quarter-cosine decaying (engage) or
+//!   rising (disengage) term between the switch time and the manoeuvre's end; zero before the
+//!   manoeuvre and after it (Ω = 0 or Ω_max). The switch speed is A·Ω_critical with the thesis's
+//!   multipliers A ∈ {0.5, 0.75, …, 2.0}.
+//! * `table`: user (t, V) points joined linearly.
+//!
+//! Jumps of V (DC on/off at the phase boundaries, the t_critical discontinuity of Eq. 9.11) are
+//! not carried as impulses in dV/dt: the rate is that of the piece the time falls in.
+
+use super::speed_schedule::{HubState, Manoeuvre, Phase, RotationSense, SpeedSchedule};
+use crate::error::Result;
+use crate::spec::{Check, SourceMap};
+use serde::Deserialize;
+use std::f64::consts::PI;
+
+/// Voltage on the active plies and its rate.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Voltage {
+    pub v: f64,
+    pub v_dot_v_s: f64,
+}
+
+/// The wind speeds of Table 9.6, kn, and their critical hub speeds Ω_critical, rad/s (gust
+/// factor 0.25, linear deterministic airwake; Eq. 9.9 solved by the thesis).
+pub const TABLE_9_6_WIND_KN: [f64; 4] = [35.0, 45.0, 55.0, 60.0];
+pub const TABLE_9_6_OMEGA_CRITICAL_RAD_S: [f64; 4] = [18.64, 21.64, 24.96, 26.64];
+
+/// Ω_critical (rad/s) at `wind_kn`: the Table 9.6 value at a tabulated wind speed; elsewhere the
+/// fit Ω_c² = 159.8 + 0.1528·V_kn² (rad/s)², which passes the four table values within
+/// 0.025 rad/s (`06-iatr-and-active-twist.md` §2.4, [I] — Eq. 9.9 cannot be re-derived: its
+/// lift slope, compression-load form and twist reference are not in the thesis).
+pub fn thesis_omega_critical(wind_kn: f64) -> f64 {
+    TABLE_9_6_WIND_KN
+        .iter()
+        .position(|&v| (v - wind_kn).abs() < 1e-9)
+        .map(|i| TABLE_9_6_OMEGA_CRITICAL_RAD_S[i])
+        .unwrap_or_else(|| (159.8 + 0.1528 * wind_kn * wind_kn).sqrt())
+}
+
+/// The time the schedule's manoeuvre passes `multiplier`·Ω_critical — t_critical of
+/// Tables 9.6–9.9/H.1–H.3 for engagement, t_d,critical = 2t_s + t_d − t_critical (Eq. 9.10) for
+/// disengagement.
+pub fn critical_time(manoeuvre: &Manoeuvre, omega_critical_rad_s: f64, multiplier: f64) -> f64 {
+    manoeuvre.time_at_speed(multiplier * omega_critical_rad_s)
+}
+
+/// A validated actuation schedule.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Actuation {
+    None,
+    Dc {
+        voltage_v: f64,
+        on_s: f64,
+        ramp_s: f64,
+        off_s: f64,
+    },
+    Dynamic(Dynamic),
+    Table {
+        time_s: Vec<f64>,
+        voltage_v: Vec<f64>,
+    },
+}
+
+/// The dynamic strategy of Eqs. 9.11/9.12, with its switch time resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dynamic {
+    pub phase: Phase,
+    pub dc_offset_v: f64,
+    pub amplitude_v: f64,
+    /// Manoeuvre start t_s and end t_s + t_e, s.
+    pub start_s: f64,
+    pub end_s: f64,
+    /// Switch time between the azimuthal and the slow part, s (t_critical or t_d,critical).
+    pub switch_s: f64,
+    /// The blade azimuth (in the rotor's sense) at which the azimuthal part peaks, rad.
+    pub peak_azimuth_rad: f64,
+}
+
+impl Dynamic {
+    /// The blade azimuth at which the linear airwake's vertical gust is most downward (the
+    /// leeward disc edge, station (c) of Fig. 9.24): the wind blows toward
+    /// ŵ = (−cos ψ_WOD, sin ψ_WOD) in S, so the leeward edge is at ψ = π − s·ψ_WOD with s the
+    /// rotation sign. The thesis's cos(ψ + ψ_wind + π) (Eq. 9.11) is this with s = +1.
+    pub fn leeward_azimuth(wod_rad: f64, rotation: RotationSense) -> f64 {
+        PI - rotation.sign() * wod_rad
+    }
+
+    fn at(&self, t_s: f64, hub: &HubState) -> Voltage {
+        let active = t_s > self.start_s && t_s < self.end_s;
+        if !active {
+            return Voltage::default();
+        }
+        let azimuthal = match self.phase {
+            Phase::Engage => t_s < self.switch_s,
+            Phase::Disengage => t_s >= self.switch_s,
+        };
+        if azimuthal {
+            // Eq. 9.11/9.12 first part: F_1200 + F_2000·cos(ψ(t) + ψ_wind + π).
+            let (s, c) = (hub.psi_rad - self.peak_azimuth_rad).sin_cos();
+            Voltage {
+                v: self.dc_offset_v + self.amplitude_v * c,
+                v_dot_v_s: -self.amplitude_v * s * hub.omega_rad_s,
+            }
+        } else {
+            // Second part: a quarter-cosine, at its peak at the switch time and zero at the far
+            // end of the manoeuvre — cos(π(t − t_c)/(2(t_end − t_c))) on engagement,
+            // cos(π(t − t_dc)/(2(t_dc − t_s))) on disengagement.
+            let span = match self.phase {
+                Phase::Engage => self.end_s - self.switch_s,
+                Phase::Disengage => self.switch_s - self.start_s,
+            };
+            let rate = 0.5 * PI / span.max(f64::MIN_POSITIVE);
+            let (s, c) = (rate * (t_s - self.switch_s)).sin_cos();
+            Voltage {
+                v: self.dc_offset_v + self.amplitude_v * c,
+                v_dot_v_s: -self.amplitude_v * rate * s,
+            }
+        }
+    }
+}
+
+impl Actuation {
+    /// V and dV/dt at `t_s`; `hub` is the hub state at that time (its ψ locks the dynamic
+    /// strategy to the blade azimuth — pass the blade's own azimuth for blade k of Nb).
+    pub fn at(&self, t_s: f64, hub: &HubState) -> Voltage {
+        match self {
+            Actuation::None => Voltage::default(),
+            Actuation::Dc {
+                voltage_v,
+                on_s,
+                ramp_s,
+                off_s,
+            } => {
+                if t_s < *on_s || t_s >= *off_s {
+                    return Voltage::default();
+                }
+                let ramping = t_s < on_s + ramp_s;
+                if ramping {
+                    Voltage {
+                        v: voltage_v * (t_s - on_s) / ramp_s,
+                        v_dot_v_s: voltage_v / ramp_s,
+                    }
+                } else {
+                    Voltage {
+                        v: *voltage_v,
+                        v_dot_v_s: 0.0,
+                    }
+                }
+            }
+            Actuation::Dynamic(d) => d.at(t_s, hub),
+            Actuation::Table { time_s, voltage_v } => {
+                let n = time_s.len();
+                let i = time_s.partition_point(|&ti| ti <= t_s);
+                if i == 0 || i == n {
+                    let v = if i == 0 { voltage_v[0] } else { voltage_v[n - 1] };
+                    return Voltage { v, v_dot_v_s: 0.0 };
+                }
+                let (t0, t1, v0, v1) = (time_s[i - 1], time_s[i], voltage_v[i - 1], voltage_v[i]);
+                let slope = (v1 - v0) / (t1 - t0);
+                Voltage {
+                    v: v0 + slope * (t_s - t0),
+                    v_dot_v_s: slope,
+                }
+            }
+        }
+    }
+}
+
+/// What an actuation schedule needs from the rest of the case to be built.
+#[derive(Debug, Clone, Copy)]
+pub struct ActuationContext<'a> {
+    pub schedule: &'a SpeedSchedule,
+    pub wind_kn: f64,
+    pub wod_deg: f64,
+}
+
+fn default_dc_voltage() -> f64 {
+    2000.0
+}
+fn default_dc_offset() -> f64 {
+    1200.0
+}
+fn default_amplitude() -> f64 {
+    2000.0
+}
+fn default_multiplier() -> f64 {
+    1.0
+}
+
+/// The largest voltage magnitude accepted, V: twice the −800…+3200 V range of the thesis's
+/// dynamic signal; beyond it the linear piezo model is meaningless (depoling).
+pub const MAX_VOLTAGE_V: f64 = 6400.0;
+
+/// The `[actuation]` table.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "strategy", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ActuationSpec {
+    None,
+    Dc {
+        #[serde(default = "default_dc_voltage")]
+        voltage_v: f64,
+        /// Switch-on time, s; default the manoeuvre start.
+        on_s: Option<f64>,
+        #[serde(default)]
+        ramp_s: f64,
+        /// Switch-off time, s; default never. [U] the thesis does not say.
+        off_s: Option<f64>,
+    },
+    Dynamic {
+        #[serde(default = "default_dc_offset")]
+        dc_offset_v: f64,
+        #[serde(default = "default_amplitude")]
+        amplitude_v: f64,
+        /// A in A·Ω_critical.
+        #[serde(default = "default_multiplier")]
+        switch_multiplier: f64,
+        /// Ω_critical, rad/s; default [`thesis_omega_critical`] at the case's wind speed.
+        omega_critical_rad_s: Option<f64>,
+        /// Added to the azimuthal part's peak azimuth (0 = the thesis's +π phase).
+        #[serde(default)]
+        phase_offset_deg: f64,
+    },
+    Table {
+        time_s: Vec<f64>,
+        voltage_v: Vec<f64>,
+    },
+}
+
+impl ActuationSpec {
+    /// Checks ranges (errors name `key`.field and the allowed range) and builds the schedule.
+    pub fn build(
+        &self,
+        src: &SourceMap,
+        key: &str,
+        ctx: &ActuationContext<'_>,
+    ) -> Result<Actuation> {
+        let k = |f: &str| format!("{key}.{f}");
+        let m = MAX_VOLTAGE_V;
+        Ok(match self {
+            ActuationSpec::None => Actuation::None,
+            ActuationSpec::Dc {
+                voltage_v,
+                on_s,
+                ramp_s,
+                off_s,
+            } => {
+                src.within(&k("voltage_v"), *voltage_v, -m, m)?;
+                src.non_negative(&k("ramp_s"), *ramp_s)?;
+                let start = ctx
+                    .schedule
+                    .manoeuvre_info()
+                    .map(|mv| mv.start_s)
+                    .unwrap_or(0.0);
+                let on = on_s.unwrap_or(start);
+                src.non_negative(&k("on_s"), on)?;
+                let off = off_s.unwrap_or(f64::INFINITY);
+                if !(off > on + ramp_s) {
+                    return Err(src.error(
+                        &k("off_s"),
+                        format!("must be later than on_s + ramp_s = {} s (got {off})", on + ramp_s),
+                    ));
+                }
+                Actuation::Dc {
+                    voltage_v: *voltage_v,
+                    on_s: on,
+                    ramp_s: *ramp_s,
+                    off_s: off,
+                }
+            }
+            ActuationSpec::Dynamic {
+                dc_offset_v,
+                amplitude_v,
+                switch_multiplier,
+                omega_critical_rad_s,
+                phase_offset_deg,
+            } => {
+                src.within(&k("dc_offset_v"), *dc_offset_v, -m, m)?;
+                src.within(&k("amplitude_v"), *amplitude_v, 0.0, m)?;
+                src.positive(&k("switch_multiplier"), *switch_multiplier)?;
+                src.within(&k("phase_offset_deg"), *phase_offset_deg, -360.0, 360.0)?;
+                let Some(mv) = ctx.schedule.manoeuvre_info() else {
+                    return Err(src.error(
+                        &k("strategy"),
+                        "`dynamic` actuation is locked to a half-cosine manoeuvre: the \
+                         manoeuvre's profile must be `engage` or `disengage`",
+                    ));
+                };
+                let omega_c = match omega_critical_rad_s {
+                    Some(w) => {
+                        src.positive(&k("omega_critical_rad_s"), *w)?;
+                        *w
+                    }
+                    None => thesis_omega_critical(ctx.wind_kn),
+                };
+                let switch = multiplier_check(src, &k("switch_multiplier"), *switch_multiplier, omega_c, &mv)?;
+                Actuation::Dynamic(Dynamic {
+                    phase: mv.phase,
+                    dc_offset_v: *dc_offset_v,
+                    amplitude_v: *amplitude_v,
+                    start_s: mv.start_s,
+                    end_s: mv.end_s(),
+                    switch_s: switch,
+                    peak_azimuth_rad: Dynamic::leeward_azimuth(
+                        ctx.wod_deg.to_radians(),
+                        ctx.schedule.rotation(),
+                    ) + phase_offset_deg.to_radians(),
+                })
+            }
+            ActuationSpec::Table { time_s, voltage_v } => {
+                if time_s.is_empty() || time_s.len() != voltage_v.len() {
+                    return Err(src.error(
+                        &k("voltage_v"),
+                        format!(
+                            "needs as many values as `time_s` and at least one (got {} times, {} voltages)",
+                            time_s.len(),
+                            voltage_v.len()
+                        ),
+                    ));
+                }
+                for i in 1..time_s.len() {
+                    if !(time_s[i] > time_s[i - 1]) {
+                        return Err(src.error(
+                            &format!("{key}.time_s[{i}]"),
+                            format!("times must increase (got {} after {})", time_s[i], time_s[i - 1]),
+                        ));
+                    }
+                }
+                for (i, v) in voltage_v.iter().enumerate() {
+                    src.within(&format!("{key}.voltage_v[{i}]"), *v, -m, m)?;
+                }
+                Actuation::Table {
+                    time_s: time_s.clone(),
+                    voltage_v: voltage_v.clone(),
+                }
+            }
+        })
+    }
+}
+
+/// The switch time for A·Ω_critical; A·Ω_critical must be reached within the manoeuvre.
+fn multiplier_check(
+    src: &SourceMap,
+    key: &str,
+    multiplier: f64,
+    omega_critical: f64,
+    mv: &Manoeuvre,
+) -> Result<f64> {
+    let limit = mv.omega_max_rad_s / omega_critical;
+    if multiplier * omega_critical >= mv.omega_max_rad_s {
+        return Err(src.error(
+            key,
+            format!(
+                "A·Ω_critical must stay below Ω_max = {:.3} rad/s: A < {limit:.3} (got {multiplier}, Ω_critical = {omega_critical:.3} rad/s)",
+                mv.omega_max_rad_s
+            ),
+        ));
+    }
+    Ok(critical_time(mv, omega_critical, multiplier))
+}

@@ -1,0 +1,807 @@
+//! Ship airwake models: the air velocity (m/s) at a point near the rotor at time t
+//! (`05-environment.md` §1–2). One-way coupling: the rotor does not change the airwake.
+//!
+//! **Frame.** Velocities and points are in the ship (deck) frame S: x to the bow, y to port, z up
+//! (normal to the deck), origin at the rotor hub for points. The returned vector is the velocity
+//! *of the air* (the direction it moves), relative to the ship frame's translation; the solver
+//! subtracts the blade section's own velocity.
+//!
+//! **Wind over deck.** `wod_deg` is the direction the relative wind comes *from*, clockwise from
+//! the bow seen from above (0° head wind, 90° from starboard, 270° from port); in S the
+//! free stream is V(−cos ψ_WOD, sin ψ_WOD, 0) (Eq. 9.13 with no ship motion), so it blows toward
+//! ŵ = (−cos ψ_WOD, sin ψ_WOD).
+//!
+//! Models (`model = …`):
+//! * `horizontal`: the free stream only.
+//! * `constant`: free stream plus a uniform vertical gust +κV.
+//! * `step`: free stream plus +κV over the windward half of the disc (r·ŵ < 0), 0 leeward
+//!   (`step_shape = "windward_half"`, default [U]) or −κV leeward (`"antisymmetric"`).
+//! * `linear` (Newman, Eqs. 1.1–1.3, the thesis's baseline): V_z = −κV (r·ŵ)/R, +κV at the
+//!   windward disc edge, −κV at the leeward edge, linear in between. With a blade at azimuth ψ
+//!   (from the bow, counter-clockwise) this is Eq. 1.3's κVx cos(ψ + ψ_WOD).
+//! * `ship_linear` (Eqs. 9.13, 9.15, 9.16): the inertial wind rotated into the moving ship frame,
+//!   V^S = C^{SI}(−V cos ψ_WOD, V sin ψ_WOD, 0); the linear pattern at the local WOD
+//!   ψ_L = atan2(V_y, −V_x) (Eq. 9.15), weighted by |sin ψ_L| so the cliff-edge gust vanishes for
+//!   bow and stern winds and peaks for beam winds, plus V^S_z (Eq. 9.16). [U] The literal
+//!   Eq. 9.16 weight sin α, with α as the thesis's arctan gives it, flips the gust's sign for
+//!   starboard winds; `gust_weight = "literal_eq_9_16"` reproduces it.
+//! * `crossflow`: a parametric cliff-edge cross-flow with deck-roll dependence — a documented
+//!   **substitute** for A. S. Wall's measured model, whose tables are not available (§2.4).
+//!   Beam wind only (V_Y = V sin(ψ_WOD + yaw), Eq. 9.14) with the instantaneous roll; the axial
+//!   component is V^S_x plus the ship speed (§2.2).
+//! * `grid`: a user's gridded airwake (CFD or wind tunnel): x, y, z, u, v, w on a regular grid,
+//!   CSV or Parquet, trilinearly interpolated.
+//!
+//! Every model may add perfectly correlated turbulence (`[…turbulence]`, see
+//! [`super::turbulence`]): u along ŵ, v along ẑ × ŵ, w along z, delayed by (r·ŵ)/V.
+//!
+//! Ship speed (`ship_speed_kn`, default 0) adds −U_ship to V_x (the ship steams bow-first into
+//! still air). [U] The thesis adds it for the experimental airwake (§2.2); here it is applied
+//! to every model, so leave it 0 where `wind_kn` is already the wind over the deck.
+
+use super::linalg::Vec3;
+use super::ship_motion::{ShipState, KNOT_M_S};
+use super::turbulence::{Turbulence, TurbulenceSpec};
+use crate::error::{Error, Result};
+use crate::spec::{Check, SourceMap};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The thesis's only gust factor (Ch. 9, Tables 9.6–9.9).
+pub const THESIS_GUST_FACTOR: f64 = 0.25;
+
+/// Airwake model names (the `model` key).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(try_from = "String")]
+pub enum AirwakeModel {
+    Horizontal,
+    Constant,
+    Step,
+    Linear,
+    ShipLinear,
+    Crossflow,
+    Grid,
+}
+
+const MODEL_NAMES: [(&str, AirwakeModel); 7] = [
+    ("horizontal", AirwakeModel::Horizontal),
+    ("constant", AirwakeModel::Constant),
+    ("step", AirwakeModel::Step),
+    ("linear", AirwakeModel::Linear),
+    ("ship_linear", AirwakeModel::ShipLinear),
+    ("crossflow", AirwakeModel::Crossflow),
+    ("grid", AirwakeModel::Grid),
+];
+
+impl TryFrom<String> for AirwakeModel {
+    type Error = String;
+    fn try_from(name: String) -> std::result::Result<Self, String> {
+        MODEL_NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, m)| *m)
+            .ok_or_else(|| {
+                let names: Vec<&str> = MODEL_NAMES.iter().map(|(n, _)| *n).collect();
+                format!(
+                    "key `model`: unknown airwake model `{name}`; allowed: {}",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+impl AirwakeModel {
+    pub fn name(self) -> &'static str {
+        MODEL_NAMES.iter().find(|(_, m)| *m == self).unwrap().0
+    }
+    fn uses_gust_factor(self) -> bool {
+        matches!(
+            self,
+            AirwakeModel::Constant | AirwakeModel::Step | AirwakeModel::Linear | AirwakeModel::ShipLinear
+        )
+    }
+}
+
+/// Leeward half of the `step` model. [U] The thesis's figure is lost (§1.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepShape {
+    /// +κV windward, 0 leeward.
+    #[default]
+    WindwardHalf,
+    /// +κV windward, −κV leeward.
+    Antisymmetric,
+}
+
+/// The beam-wind weight of `ship_linear` (Eq. 9.16).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GustWeight {
+    /// |sin ψ_L|: the thesis's stated intent (recommended reading, §1.4).
+    #[default]
+    AbsSin,
+    /// −sin ψ_L: the literal Eq. 9.16 with α = ψ_L + π (gust sign flips for starboard winds).
+    LiteralEq916,
+}
+
+/// Parameters of the `crossflow` substitute (§2.4, all [U, invented]); lengths in units of
+/// `length_scale_m` unless the key says metres. In deck coordinates η = downwind distance from
+/// the windward deck edge and ζ = height above the deck (both / h), and with φ_w the roll that
+/// raises the windward edge (deg):
+///
+/// * lateral V_η/V_Y = 1 − D(φ_w) exp(−ζ/δ(η)), δ = δ₀ + s·η, D = max(D₀ − D₁φ_w, 0) (separation
+///   bubble deficit, reverse flow where D > 1);
+/// * vertical V_ζ/V_Y = U(φ_w) exp(−η/λ) g(ζ) − W(φ_w), U = max(U₀ − U₁φ_w, 0), W = W₁ max(φ_w, 0),
+///   g(ζ) = (ζ/ζ_p) exp(1 − ζ/ζ_p) (cliff-edge upwash peaking at ζ_p, uniform downwash for a
+///   raised windward edge);
+/// * axial: V^S_x − U_ship.
+///
+/// Ship roll is positive starboard-down (right-handed about the bow axis); for a wind from
+/// starboard φ_w = −roll, from port φ_w = +roll (mirror rule y → −y, φ → −φ, [U]).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CrossflowSpec {
+    /// h, m: normalizing length (hangar height or deck half-width; 1 m ≈ 6 m full scale /6).
+    pub length_scale_m: f64,
+    /// Half the deck width, m (the windward edge is at y = ∓ this).
+    pub deck_half_width_m: f64,
+    /// Hub height above the deck, m (5 m full scale /6).
+    pub hub_height_m: f64,
+    /// Hub lateral position from the deck centreline, m, + to port.
+    pub hub_offset_m: f64,
+    /// Fixed deck roll added to the ship's roll, deg (Ch. 9 turbulence study: −10…10°).
+    pub deck_roll_deg: f64,
+    pub upwash_level: f64,
+    pub upwash_gain_per_deg: f64,
+    pub downwash_gain_per_deg: f64,
+    pub deficit_level: f64,
+    pub deficit_gain_per_deg: f64,
+    pub bubble_thickness: f64,
+    pub bubble_growth: f64,
+    pub upwash_decay: f64,
+    pub upwash_peak_height: f64,
+}
+
+impl Default for CrossflowSpec {
+    fn default() -> Self {
+        CrossflowSpec {
+            length_scale_m: 1.0,
+            deck_half_width_m: 1.0,
+            hub_height_m: 0.83,
+            hub_offset_m: 0.0,
+            deck_roll_deg: 0.0,
+            // ≈ κ at 0°, ≈ 0.45 V at −20°, downwash ≈ 0.15 V at +10° (§2.4 placeholders).
+            upwash_level: 0.25,
+            upwash_gain_per_deg: 0.01,
+            downwash_gain_per_deg: 0.015,
+            deficit_level: 0.3,
+            deficit_gain_per_deg: 0.02,
+            bubble_thickness: 0.3,
+            bubble_growth: 0.1,
+            upwash_decay: 2.0,
+            upwash_peak_height: 0.75,
+        }
+    }
+}
+
+/// Whether grid velocities are in m/s or per unit free-stream speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GridVelocity {
+    /// u, v, w divided by the free-stream speed; multiplied by `wind_kn` here.
+    #[default]
+    Normalized,
+    /// u, v, w in m/s; `wind_kn` only sets the turbulence.
+    Absolute,
+}
+
+/// A `grid` airwake's file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// CSV (`.csv`) or Parquet (`.parquet`) file, relative to the case file. `{wod}` in the name
+    /// is replaced by the WOD in three digits (`wake_{wod}.csv` → `wake_270.csv`), so one sweep
+    /// over WOD can read one grid per direction.
+    pub file: String,
+    #[serde(default)]
+    pub velocity: GridVelocity,
+    /// The hub's position in the grid's coordinates, m (grid axes parallel to S).
+    #[serde(default)]
+    pub hub_position_m: [f64; 3],
+}
+
+/// An airwake table (`[environment]` in a case file).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AirwakeSpec {
+    pub model: AirwakeModel,
+    pub wind_kn: f64,
+    #[serde(default)]
+    pub wod_deg: f64,
+    /// κ; default 0.25 (the thesis's only value).
+    pub gust_factor: Option<f64>,
+    #[serde(default)]
+    pub ship_speed_kn: f64,
+    pub step_shape: Option<StepShape>,
+    pub gust_weight: Option<GustWeight>,
+    pub crossflow: Option<CrossflowSpec>,
+    pub grid: Option<GridSpec>,
+    pub turbulence: Option<TurbulenceSpec>,
+}
+
+/// Allowed range of κ. [U] The thesis uses 0.25 only; 0…1 keeps the vertical gust below the
+/// free stream.
+pub const GUST_FACTOR_RANGE: (f64, f64) = (0.0, 1.0);
+/// Allowed wind speeds, kn.
+pub const WIND_KN_RANGE: (f64, f64) = (0.0, 200.0);
+
+#[derive(Debug, Clone, PartialEq)]
+enum Vertical {
+    /// V_z = a + b·s + c·[s < 0] with s = (r·ŵ)/R: covers horizontal, constant, step and
+    /// linear without branching per step.
+    Pattern { a: f64, b: f64, c: f64 },
+    ShipLinear { kappa: f64, weight: GustWeight },
+    Crossflow(Crossflow),
+    Grid(Grid),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Crossflow {
+    p: CrossflowSpec,
+    inv_h: f64,
+    deck_roll_rad: f64,
+}
+
+/// A validated airwake, ready to be evaluated per point and step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Airwake {
+    model: AirwakeModel,
+    wind_m_s: f64,
+    wod_rad: f64,
+    /// Horizontal unit vector the wind blows toward, in S with no ship motion.
+    toward: [f64; 2],
+    ship_speed_m_s: f64,
+    inv_radius: f64,
+    vertical: Vertical,
+    turbulence: Option<Turbulence>,
+}
+
+impl Airwake {
+    /// The deterministic models (horizontal, constant, step, linear) in code form, for tests and
+    /// tools: wind `wind_m_s` from `wod_deg`, gust factor `kappa`, rotor radius `radius_m`.
+    pub fn deck(
+        model: AirwakeModel,
+        wind_m_s: f64,
+        wod_deg: f64,
+        kappa: f64,
+        radius_m: f64,
+        step_shape: StepShape,
+    ) -> Self {
+        let wod_rad = wod_deg.to_radians();
+        let g = kappa * wind_m_s;
+        let (a, b, c) = match model {
+            AirwakeModel::Constant => (g, 0.0, 0.0),
+            AirwakeModel::Linear => (0.0, -g, 0.0),
+            AirwakeModel::Step => match step_shape {
+                StepShape::WindwardHalf => (0.0, 0.0, g),
+                StepShape::Antisymmetric => (-g, 0.0, 2.0 * g),
+            },
+            _ => (0.0, 0.0, 0.0),
+        };
+        Self::with_vertical(model, wind_m_s, wod_rad, radius_m, Vertical::Pattern { a, b, c })
+    }
+
+    fn with_vertical(
+        model: AirwakeModel,
+        wind_m_s: f64,
+        wod_rad: f64,
+        radius_m: f64,
+        vertical: Vertical,
+    ) -> Self {
+        Airwake {
+            model,
+            wind_m_s,
+            wod_rad,
+            toward: [-wod_rad.cos(), wod_rad.sin()],
+            ship_speed_m_s: 0.0,
+            inv_radius: 1.0 / radius_m,
+            vertical,
+            turbulence: None,
+        }
+    }
+
+    pub fn model(&self) -> AirwakeModel {
+        self.model
+    }
+
+    /// Free-stream speed, m/s.
+    pub fn wind_m_s(&self) -> f64 {
+        self.wind_m_s
+    }
+
+    /// The air velocity in S at `point_m` (relative to the hub, in S) at time `t_s`, with the
+    /// ship in state `ship` (pass `ShipState::default()` without ship motion).
+    pub fn velocity(&self, t_s: f64, point_m: &Vec3, ship: &ShipState) -> Vec3 {
+        let [wx, wy] = self.toward;
+        let v = self.wind_m_s;
+        let mut out = match &self.vertical {
+            Vertical::Pattern { a, b, c } => {
+                let s = (point_m.x * wx + point_m.y * wy) * self.inv_radius;
+                let windward = if s < 0.0 { 1.0 } else { 0.0 };
+                Vec3::new(v * wx - self.ship_speed_m_s, v * wy, a + b * s + c * windward)
+            }
+            Vertical::ShipLinear { kappa, weight } => {
+                // Eq. 9.13, then the linear pattern along the local wind (its direction is
+                // (−cos ψ_L, sin ψ_L) = (V_x, V_y)/|V_h|, Eq. 9.15) weighted per Eq. 9.16.
+                let vs = ship.rotation_si() * Vec3::new(v * wx, v * wy, 0.0);
+                let (hx, hy) = (vs.x - self.ship_speed_m_s, vs.y);
+                let h = (hx * hx + hy * hy).sqrt();
+                let inv_h = if h > 0.0 { 1.0 / h } else { 0.0 };
+                let w = match weight {
+                    GustWeight::AbsSin => hy.abs() * inv_h,
+                    GustWeight::LiteralEq916 => -hy * inv_h,
+                };
+                let pattern = -kappa * (point_m.x * hx + point_m.y * hy) * self.inv_radius;
+                Vec3::new(hx, hy, pattern * w + vs.z)
+            }
+            Vertical::Crossflow(cf) => cf.velocity(v, self.wod_rad, self.ship_speed_m_s, point_m, ship),
+            Vertical::Grid(g) => g.velocity(point_m),
+        };
+        if let Some(turb) = &self.turbulence {
+            let along = point_m.x * wx + point_m.y * wy;
+            let [u, vt, w] = turb.frozen(t_s, along);
+            out += Vec3::new(u * wx - vt * wy, u * wy + vt * wx, w);
+        }
+        out
+    }
+
+    /// The air velocity at radius `r_m` on a blade at azimuth `psi_rad` (from the bow, in the
+    /// rotor's sense `rotation`), in the disc plane — a convenience over [`Airwake::velocity`].
+    pub fn velocity_at_blade(
+        &self,
+        t_s: f64,
+        psi_rad: f64,
+        r_m: f64,
+        rotation: super::speed_schedule::RotationSense,
+        ship: &ShipState,
+    ) -> Vec3 {
+        let p = rotation.disc_point(psi_rad, r_m);
+        self.velocity(t_s, &Vec3::new(p[0], p[1], p[2]), ship)
+    }
+
+    /// Samples this airwake (without turbulence) on a regular grid and writes it as a `grid`
+    /// CSV, velocities divided by the free-stream speed (`velocity = "normalized"`). `axes` are
+    /// (first, spacing, count) per axis, points relative to the hub.
+    pub fn grid_csv(&self, axes: [(f64, f64, usize); 3], ship: &ShipState, header: &str) -> String {
+        use std::fmt::Write;
+        let mut quiet = self.clone();
+        quiet.turbulence = None;
+        let mut out = String::new();
+        for line in header.lines() {
+            let _ = writeln!(out, "# {line}");
+        }
+        out.push_str("x_m,y_m,z_m,u,v,w\n");
+        let inv = if self.wind_m_s > 0.0 { 1.0 / self.wind_m_s } else { 1.0 };
+        for i in 0..axes[0].2 {
+            for j in 0..axes[1].2 {
+                for k in 0..axes[2].2 {
+                    let p = Vec3::new(
+                        axes[0].0 + i as f64 * axes[0].1,
+                        axes[1].0 + j as f64 * axes[1].1,
+                        axes[2].0 + k as f64 * axes[2].1,
+                    );
+                    let u = quiet.velocity(0.0, &p, ship) * inv;
+                    let _ = writeln!(out, "{},{},{},{:.6},{:.6},{:.6}", p.x, p.y, p.z, u.x, u.y, u.z);
+                }
+            }
+        }
+        out
+    }
+}
+
+impl Crossflow {
+    fn velocity(&self, v: f64, wod: f64, ship_speed: f64, p: &Vec3, ship: &ShipState) -> Vec3 {
+        let q = &self.p;
+        // Axial: Eq. 9.13's x component plus the ship speed; y and z of Eq. 9.13 are discarded.
+        let vs = ship.rotation_si() * Vec3::new(-v * wod.cos(), v * wod.sin(), 0.0);
+        let axial = vs.x - ship_speed;
+        // Eq. 9.14: the beam component seen through the yaw only.
+        let beam = v * (wod + ship.attitude_rad[2]).sin();
+        let side = if beam < 0.0 { -1.0 } else { 1.0 };
+        let roll_w = (-side * (ship.attitude_rad[0] + self.deck_roll_rad)).to_degrees();
+        let eta = ((side * (q.hub_offset_m + p.y) + q.deck_half_width_m) * self.inv_h).max(0.0);
+        let zeta = ((q.hub_height_m + p.z) * self.inv_h).max(0.0);
+        let deficit = (q.deficit_level - q.deficit_gain_per_deg * roll_w).max(0.0);
+        let delta = q.bubble_thickness + q.bubble_growth * eta;
+        let lateral = 1.0 - deficit * (-zeta / delta).exp();
+        let up = (q.upwash_level - q.upwash_gain_per_deg * roll_w).max(0.0);
+        let down = q.downwash_gain_per_deg * roll_w.max(0.0);
+        let zr = zeta / q.upwash_peak_height;
+        let bump = zr * (1.0 - zr).exp();
+        let vertical = up * (-eta / q.upwash_decay).exp() * bump - down;
+        let b = beam.abs();
+        Vec3::new(axial, side * b * lateral, b * vertical)
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// Gridded airwakes
+
+/// A regular grid of velocities, trilinearly interpolated (clamped to the grid's box outside it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    origin: [f64; 3],
+    inv_spacing: [f64; 3],
+    count: [usize; 3],
+    /// Row-major over (x, y, z), z fastest; already multiplied by the velocity scale.
+    values: Vec<[f64; 3]>,
+    /// The hub in grid coordinates.
+    hub: [f64; 3],
+}
+
+impl Grid {
+    fn velocity(&self, p: &Vec3) -> Vec3 {
+        let mut idx = [0usize; 3];
+        let mut frac = [0.0; 3];
+        for a in 0..3 {
+            let n = self.count[a];
+            let x = ((self.hub[a] + p[a] - self.origin[a]) * self.inv_spacing[a])
+                .clamp(0.0, (n - 1) as f64);
+            let i = (x.floor() as usize).min(n.saturating_sub(2));
+            idx[a] = i;
+            frac[a] = if n > 1 { x - i as f64 } else { 0.0 };
+        }
+        let [ny, nz] = [self.count[1], self.count[2]];
+        let at = |i: usize, j: usize, k: usize| self.values[(i * ny + j) * nz + k];
+        let step = |a: usize| usize::from(self.count[a] > 1);
+        let mut out = [0.0; 3];
+        for (di, wi) in [(0, 1.0 - frac[0]), (step(0), frac[0])] {
+            for (dj, wj) in [(0, 1.0 - frac[1]), (step(1), frac[1])] {
+                for (dk, wk) in [(0, 1.0 - frac[2]), (step(2), frac[2])] {
+                    let v = at(idx[0] + di, idx[1] + dj, idx[2] + dk);
+                    let w = wi * wj * wk;
+                    for c in 0..3 {
+                        out[c] += w * v[c];
+                    }
+                }
+            }
+        }
+        Vec3::new(out[0], out[1], out[2])
+    }
+}
+
+/// Where a grid point came from, for messages: a CSV line or a Parquet row.
+#[derive(Debug, Clone, Copy)]
+enum Origin {
+    Line(usize),
+    Row(usize),
+}
+
+fn grid_error(file: &Path, at: Option<Origin>, message: impl std::fmt::Display) -> Error {
+    let (line, message) = match at {
+        Some(Origin::Line(l)) => (Some(l), message.to_string()),
+        Some(Origin::Row(r)) => (None, format!("row {r}: {message}")),
+        None => (None, message.to_string()),
+    };
+    Error::Input {
+        file: file.to_path_buf(),
+        line,
+        key: String::new(),
+        message,
+    }
+}
+
+const GRID_COLUMNS: [&str; 6] = ["x", "y", "z", "u", "v", "w"];
+
+/// Which grid column a header names: `x`/`x_m`, …, `u`/`u_m_s`, ….
+fn grid_column(name: &str) -> Option<usize> {
+    let name = name.trim().to_ascii_lowercase();
+    GRID_COLUMNS.iter().enumerate().find_map(|(c, base)| {
+        let unit = if c < 3 { "_m" } else { "_m_s" };
+        (name == *base || name == format!("{base}{unit}")).then_some(c)
+    })
+}
+
+fn read_grid_csv(path: &Path, text: &str) -> Result<Vec<(Origin, [f64; 6])>> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let (hline, header) = lines
+        .next()
+        .ok_or_else(|| grid_error(path, None, "empty airwake grid (no header line)"))?;
+    let mut cols = Vec::new();
+    for name in header.split(',') {
+        let c = grid_column(name).ok_or_else(|| {
+            grid_error(
+                path,
+                Some(Origin::Line(hline)),
+                format!("unknown column `{}`; expected x, y, z, u, v, w", name.trim()),
+            )
+        })?;
+        if cols.contains(&c) {
+            return Err(grid_error(path, Some(Origin::Line(hline)), format!("column `{}` given twice", name.trim())));
+        }
+        cols.push(c);
+    }
+    if cols.len() != 6 {
+        return Err(grid_error(
+            path,
+            Some(Origin::Line(hline)),
+            "the header must name the six columns x, y, z, u, v, w",
+        ));
+    }
+    let mut rows = Vec::new();
+    for (lno, line) in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        let at = Some(Origin::Line(lno));
+        if cells.len() != 6 {
+            return Err(grid_error(path, at, format!("row has {} values, expected 6", cells.len())));
+        }
+        let mut row = [0.0; 6];
+        for (cell, &c) in cells.iter().zip(&cols) {
+            let x: f64 = cell
+                .trim()
+                .parse()
+                .map_err(|_| grid_error(path, at, format!("`{}` is not a number", cell.trim())))?;
+            if !x.is_finite() {
+                return Err(grid_error(path, at, format!("non-finite value `{}`", cell.trim())));
+            }
+            row[c] = x;
+        }
+        rows.push((Origin::Line(lno), row));
+    }
+    Ok(rows)
+}
+
+fn read_grid_parquet(path: &Path) -> Result<Vec<(Origin, [f64; 6])>> {
+    use arrow_array::{Array, Float32Array, Float64Array};
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let fail = |m: String| grid_error(path, None, m);
+    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot open: {e}")))?;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+        .and_then(|b| b.build())
+        .map_err(|e| fail(format!("not a readable Parquet file: {e}")))?;
+    let mut rows = Vec::new();
+    for batch in reader {
+        let batch = batch.map_err(|e| fail(format!("cannot read: {e}")))?;
+        let base = rows.len();
+        let mut cols: Vec<Vec<Option<f64>>> = Vec::with_capacity(6);
+        for name in GRID_COLUMNS {
+            let arr = ["", "_m", "_m_s"]
+                .iter()
+                .find_map(|u| batch.column_by_name(&format!("{name}{u}")))
+                .ok_or_else(|| fail(format!("missing column `{name}`; expected x, y, z, u, v, w")))?;
+            let vals: Vec<Option<f64>> = if let Some(a) = arr.as_any().downcast_ref::<Float64Array>() {
+                (0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i))).collect()
+            } else if let Some(a) = arr.as_any().downcast_ref::<Float32Array>() {
+                (0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i) as f64)).collect()
+            } else {
+                return Err(fail(format!("column `{name}` must be Float64 or Float32 (is {})", arr.data_type())));
+            };
+            cols.push(vals);
+        }
+        for r in 0..batch.num_rows() {
+            let at = Some(Origin::Row(base + r + 1));
+            let mut row = [0.0; 6];
+            for c in 0..6 {
+                match cols[c][r] {
+                    Some(x) if x.is_finite() => row[c] = x,
+                    other => {
+                        return Err(grid_error(
+                            path,
+                            at,
+                            format!("column `{}`: missing or non-finite value {other:?}", GRID_COLUMNS[c]),
+                        ))
+                    }
+                }
+            }
+            rows.push((Origin::Row(base + r + 1), row));
+        }
+    }
+    Ok(rows)
+}
+
+/// Reads a gridded airwake (CSV, or Parquet when the name ends in `.parquet`): columns x, y, z
+/// (m) and u, v, w (m/s or normalized), one row per grid point in any order, on a regular grid
+/// (uniform spacing per axis, every point exactly once). Errors name the file and line (or row).
+/// Velocities are multiplied by `scale`; `hub` is the hub position in grid coordinates.
+pub fn read_grid(path: &Path, scale: f64, hub: [f64; 3]) -> Result<Grid> {
+    let rows = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
+        read_grid_parquet(path)?
+    } else {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| grid_error(path, None, format!("cannot read airwake grid: {e}")))?;
+        read_grid_csv(path, &text)?
+    };
+    grid_from_rows(path, &rows, scale, hub)
+}
+
+fn grid_from_rows(path: &Path, rows: &[(Origin, [f64; 6])], scale: f64, hub: [f64; 3]) -> Result<Grid> {
+    if rows.is_empty() {
+        return Err(grid_error(path, None, "the airwake grid has no points"));
+    }
+    let mut origin = [0.0; 3];
+    let mut spacing = [1.0; 3];
+    let mut count = [1usize; 3];
+    for a in 0..3 {
+        let mut xs: Vec<f64> = rows.iter().map(|(_, r)| r[a]).collect();
+        xs.sort_by(f64::total_cmp);
+        let span = xs[xs.len() - 1] - xs[0];
+        let tol = 1e-6 * span.max(1e-3);
+        xs.dedup_by(|b, a| (*b - *a).abs() <= tol);
+        origin[a] = xs[0];
+        count[a] = xs.len();
+        if xs.len() > 1 {
+            spacing[a] = span / (xs.len() - 1) as f64;
+            if let Some(w) = xs.windows(2).find(|w| ((w[1] - w[0]) - spacing[a]).abs() > 1e-6 * spacing[a].max(1e-3) + tol) {
+                return Err(grid_error(
+                    path,
+                    None,
+                    format!(
+                        "{} coordinates are not uniformly spaced (step {} between {} and {}, expected {})",
+                        GRID_COLUMNS[a], w[1] - w[0], w[0], w[1], spacing[a]
+                    ),
+                ));
+            }
+        }
+    }
+    let total = count[0] * count[1] * count[2];
+    let mut values = vec![[f64::NAN; 3]; total];
+    let mut seen = vec![false; total];
+    for (at, r) in rows {
+        let mut id = [0usize; 3];
+        for a in 0..3 {
+            id[a] = ((r[a] - origin[a]) / spacing[a]).round() as usize;
+        }
+        let flat = (id[0] * count[1] + id[1]) * count[2] + id[2];
+        if seen[flat] {
+            return Err(grid_error(
+                path,
+                Some(*at),
+                format!("grid point ({}, {}, {}) given twice", r[0], r[1], r[2]),
+            ));
+        }
+        seen[flat] = true;
+        values[flat] = [r[3] * scale, r[4] * scale, r[5] * scale];
+    }
+    if let Some(missing) = seen.iter().position(|s| !s) {
+        let (i, j, k) = (missing / (count[1] * count[2]), (missing / count[2]) % count[1], missing % count[2]);
+        return Err(grid_error(
+            path,
+            None,
+            format!(
+                "the grid is {}×{}×{} but point ({}, {}, {}) is missing",
+                count[0],
+                count[1],
+                count[2],
+                origin[0] + i as f64 * spacing[0],
+                origin[1] + j as f64 * spacing[1],
+                origin[2] + k as f64 * spacing[2]
+            ),
+        ));
+    }
+    Ok(Grid {
+        origin,
+        inv_spacing: spacing.map(|s| 1.0 / s),
+        count,
+        values,
+        hub,
+    })
+}
+
+/// The grid file for a WOD: `{wod}` replaced by the WOD in three digits.
+pub fn grid_file_for(template: &str, wod_deg: f64) -> String {
+    template.replace("{wod}", &format!("{:03}", wod_deg.round().rem_euclid(360.0) as i64))
+}
+
+// ------------------------------------------------------------------------------------------
+// Validation
+
+impl AirwakeSpec {
+    /// Checks every key (errors name `key`.field and its allowed range, or a data file and
+    /// line), reads grid files, generates turbulence, and builds the airwake for a rotor of
+    /// radius `rotor_radius_m`. `key` is the table's path in the file, e.g. `environment`.
+    pub fn build(&self, src: &SourceMap, key: &str, rotor_radius_m: f64) -> Result<Airwake> {
+        let k = |f: &str| format!("{key}.{f}");
+        let m = self.model;
+        src.within(&k("wind_kn"), self.wind_kn, WIND_KN_RANGE.0, WIND_KN_RANGE.1)?;
+        src.within(&k("wod_deg"), self.wod_deg, 0.0, 360.0)?;
+        src.within(&k("ship_speed_kn"), self.ship_speed_kn, 0.0, 60.0)?;
+        if !(rotor_radius_m.is_finite() && rotor_radius_m > 0.0) {
+            return Err(src.error(key, format!("rotor radius must be > 0 (got {rotor_radius_m})")));
+        }
+        let only = |present: bool, field: &str, models: &str| -> Result<()> {
+            if present {
+                Err(src.error(
+                    &k(field),
+                    format!("is not used by model = \"{}\" (only by {models})", m.name()),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        only(
+            self.gust_factor.is_some() && !m.uses_gust_factor(),
+            "gust_factor",
+            "constant, step, linear, ship_linear",
+        )?;
+        only(self.step_shape.is_some() && m != AirwakeModel::Step, "step_shape", "step")?;
+        only(self.gust_weight.is_some() && m != AirwakeModel::ShipLinear, "gust_weight", "ship_linear")?;
+        only(self.crossflow.is_some() && m != AirwakeModel::Crossflow, "crossflow", "crossflow")?;
+        only(self.grid.is_some() && m != AirwakeModel::Grid, "grid", "grid")?;
+        let kappa = self.gust_factor.unwrap_or(THESIS_GUST_FACTOR);
+        src.within(&k("gust_factor"), kappa, GUST_FACTOR_RANGE.0, GUST_FACTOR_RANGE.1)?;
+        let v = self.wind_kn * KNOT_M_S;
+        let wod = self.wod_deg.to_radians();
+        let mut wake = match m {
+            AirwakeModel::Horizontal | AirwakeModel::Constant | AirwakeModel::Step | AirwakeModel::Linear => {
+                Airwake::deck(m, v, self.wod_deg, kappa, rotor_radius_m, self.step_shape.unwrap_or_default())
+            }
+            AirwakeModel::ShipLinear => Airwake::with_vertical(
+                m,
+                v,
+                wod,
+                rotor_radius_m,
+                Vertical::ShipLinear {
+                    kappa,
+                    weight: self.gust_weight.unwrap_or_default(),
+                },
+            ),
+            AirwakeModel::Crossflow => {
+                let p = self.crossflow.clone().unwrap_or_default();
+                let ck = |f: &str| format!("{key}.crossflow.{f}");
+                src.within(&ck("length_scale_m"), p.length_scale_m, 1e-3, 1e3)?;
+                src.within(&ck("deck_half_width_m"), p.deck_half_width_m, 0.0, 1e3)?;
+                src.within(&ck("hub_height_m"), p.hub_height_m, 0.0, 1e3)?;
+                src.within(&ck("hub_offset_m"), p.hub_offset_m, -1e3, 1e3)?;
+                src.within(&ck("deck_roll_deg"), p.deck_roll_deg, -30.0, 30.0)?;
+                for (f, x) in [
+                    ("upwash_level", p.upwash_level),
+                    ("upwash_gain_per_deg", p.upwash_gain_per_deg),
+                    ("downwash_gain_per_deg", p.downwash_gain_per_deg),
+                    ("deficit_level", p.deficit_level),
+                    ("deficit_gain_per_deg", p.deficit_gain_per_deg),
+                    ("bubble_growth", p.bubble_growth),
+                ] {
+                    src.within(&ck(f), x, 0.0, 2.0)?;
+                }
+                for (f, x) in [
+                    ("bubble_thickness", p.bubble_thickness),
+                    ("upwash_decay", p.upwash_decay),
+                    ("upwash_peak_height", p.upwash_peak_height),
+                ] {
+                    src.within(&ck(f), x, 1e-3, 100.0)?;
+                }
+                let cf = Crossflow {
+                    inv_h: 1.0 / p.length_scale_m,
+                    deck_roll_rad: p.deck_roll_deg.to_radians(),
+                    p,
+                };
+                Airwake::with_vertical(m, v, wod, rotor_radius_m, Vertical::Crossflow(cf))
+            }
+            AirwakeModel::Grid => {
+                let g = self
+                    .grid
+                    .as_ref()
+                    .ok_or_else(|| src.error(&k("grid"), "model = \"grid\" needs a `grid` table with `file`"))?;
+                for (a, x) in g.hub_position_m.iter().enumerate() {
+                    src.within(&format!("{key}.grid.hub_position_m[{a}]"), *x, -1e4, 1e4)?;
+                }
+                let file: PathBuf = src.resolve(Path::new(&grid_file_for(&g.file, self.wod_deg)));
+                let scale = match g.velocity {
+                    GridVelocity::Normalized => v,
+                    GridVelocity::Absolute => 1.0,
+                };
+                let grid = read_grid(&file, scale, g.hub_position_m)?;
+                Airwake::with_vertical(m, v, wod, rotor_radius_m, Vertical::Grid(grid))
+            }
+        };
+        wake.ship_speed_m_s = self.ship_speed_kn * KNOT_M_S;
+        if let Some(t) = &self.turbulence {
+            wake.turbulence = Some(t.build(src, &k("turbulence"), v)?);
+        }
+        Ok(wake)
+    }
+}
