@@ -121,6 +121,7 @@ pub enum GustWeight {
     #[default]
     AbsSin,
     /// −sin ψ_L: the literal Eq. 9.16 with α = ψ_L + π (gust sign flips for starboard winds).
+    #[serde(rename = "literal_eq_9_16")]
     LiteralEq916,
 }
 

@@ -476,23 +476,23 @@ const RESPONSES: [Response; 6] = [
         natural_period_s: 8.0,
         damping_ratio: 1.0,
     },
-    // heave: follows the surface below its natural frequency (T ≈ 5.5 s, ζ ≈ 0.25)
+    // heave: follows the surface below its natural frequency (T ≈ 5.5 s, ζ ≈ 0.4)
     Response {
         gain: 1.0,
         slope: false,
         heading_weight: weight_one,
         phase_rad: 0.0,
         natural_period_s: 5.5,
-        damping_ratio: 0.25,
+        damping_ratio: 0.4,
     },
-    // roll: lightly damped (T ≈ 10 s, ζ ≈ 0.07), wave slope × |sin μ|
+    // roll: lightly damped (T ≈ 10 s, ζ ≈ 0.1), wave slope × |sin μ|
     Response {
         gain: 1.0,
         slope: true,
         heading_weight: weight_sin,
         phase_rad: PI / 2.0,
         natural_period_s: 10.0,
-        damping_ratio: 0.07,
+        damping_ratio: 0.1,
     },
     // pitch: T ≈ 5.5 s, ζ ≈ 0.3, wave slope × |cos μ|
     Response {
@@ -513,6 +513,16 @@ const RESPONSES: [Response; 6] = [
         damping_ratio: 1.0,
     },
 ];
+
+/// Length and beam of the placeholder frigate, m: waves shorter than the hull they cross excite
+/// it less, by 1/(1 + (k L_μ/2π)²) with L_μ = L|cos μ| + B|sin μ| (halved at λ = L_μ). [U]
+const SHIP_LENGTH_M: f64 = 130.0;
+const SHIP_BEAM_M: f64 = 15.0;
+
+fn hull_filter(k: f64, mu: f64) -> f64 {
+    let l = SHIP_LENGTH_M * mu.cos().abs() + SHIP_BEAM_M * mu.sin().abs();
+    1.0 / (1.0 + (k * l / (2.0 * PI)).powi(2))
+}
 
 fn weight_one(_: f64) -> f64 {
     1.0
@@ -600,7 +610,8 @@ impl SeaState {
     /// Generates the sea: `components` jittered frequencies over [0.5 ωp, 4 ωp] (beyond it
     /// < 1 % of the energy), amplitudes aᵢ = √(2 S(ωᵢ) Δω) renormalized so that the elevation
     /// variance is exactly Hs²/16, uniform random phases from the seed, encounter frequencies
-    /// ω_e = ω + (ω²U/g) cos μ (μ = 0 head seas), and the DOF responses of §3.4.
+    /// ω_e = ω + (ω²U/g) cos μ (μ = 0 head seas), and the DOF responses of §3.4 with a hull
+    /// length filter.
     pub fn generate(&self) -> SyntheticSea {
         let mut rng = SplitMix64::new(self.seed);
         let wp = 2.0 * PI / self.peak_period_s;
@@ -637,10 +648,12 @@ impl SeaState {
                 phase_rad: phase,
             });
             let k = w * w / G_M_S2;
+            let hull = hull_filter(k, mu);
             for (dof, resp) in RESPONSES.iter().enumerate() {
                 let exc = resp.gain
                     * if resp.slope { k } else { 1.0 }
                     * (resp.heading_weight)(mu)
+                    * hull
                     * a;
                 let r = we * resp.natural_period_s / (2.0 * PI);
                 let (re, im) = (1.0 - r * r, 2.0 * resp.damping_ratio * r);
