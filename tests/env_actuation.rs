@@ -35,7 +35,12 @@ fn voltage(s: &SpeedSchedule, a: &Actuation, t: f64) -> Voltage {
 #[test]
 fn static_dc_is_2000_v_from_the_manoeuvre_start() {
     // §2.1: a constant 2000 V switched on at the start of the phase.
-    let (s, a) = build("[manoeuvre]\nprofile = \"engage\"\n[actuation]\nstrategy = \"dc\"\n", 45.0, 270.0).unwrap();
+    let (s, a) = build(
+        "[manoeuvre]\nprofile = \"engage\"\n[actuation]\nstrategy = \"dc\"\n",
+        45.0,
+        270.0,
+    )
+    .unwrap();
     assert_eq!(voltage(&s, &a, 2.999).v, 0.0);
     assert_eq!(voltage(&s, &a, 3.0).v, 2000.0);
     assert_eq!(voltage(&s, &a, 9.0).v, 2000.0);
@@ -52,8 +57,15 @@ fn static_dc_is_2000_v_from_the_manoeuvre_start() {
 
 #[test]
 fn dynamic_engagement_follows_eq_9_11() {
-    let (s, a) = build("[manoeuvre]\nprofile = \"engage\"\n[actuation]\nstrategy = \"dynamic\"\n", 35.0, 270.0).unwrap();
-    let Actuation::Dynamic(d) = &a else { panic!("not dynamic") };
+    let (s, a) = build(
+        "[manoeuvre]\nprofile = \"engage\"\n[actuation]\nstrategy = \"dynamic\"\n",
+        35.0,
+        270.0,
+    )
+    .unwrap();
+    let Actuation::Dynamic(d) = &a else {
+        panic!("not dynamic")
+    };
     // t_critical at 35 kn, A = 1: 3.695 s (Table 9.6); the first part lasts ≈ 20 % of t_e.
     assert!((d.switch_s - 3.695).abs() <= 0.001);
     assert!(((d.switch_s - 3.0) / (10.0 / 3.0) - 0.208).abs() < 0.005);
@@ -75,7 +87,9 @@ fn dynamic_engagement_follows_eq_9_11() {
 #[test]
 fn dynamic_disengagement_follows_eq_9_12() {
     let (s, a) = build("[manoeuvre]\nprofile = \"disengage\"\n[actuation]\nstrategy = \"dynamic\"\nswitch_multiplier = 1.0\n", 45.0, 90.0).unwrap();
-    let Actuation::Dynamic(d) = &a else { panic!("not dynamic") };
+    let Actuation::Dynamic(d) = &a else {
+        panic!("not dynamic")
+    };
     // t_d,crit = 28/3 − t_crit = 28/3 − 3.751 s (Table 9.6 at 45 kn).
     assert!((d.switch_s - (28.0 / 3.0 - 3.751)).abs() <= 0.001);
     // Early phase: rises from the offset at t_s to 3200 V at t_d,crit.
@@ -84,7 +98,9 @@ fn dynamic_disengagement_follows_eq_9_12() {
     // Late phase: azimuthal.
     let t = 6.0;
     let hub = s.at(t);
-    assert!((a.at(t, &hub).v - (1200.0 + 2000.0 * (hub.psi_rad + PI / 2.0 + PI).cos())).abs() < 1e-9);
+    assert!(
+        (a.at(t, &hub).v - (1200.0 + 2000.0 * (hub.psi_rad + PI / 2.0 + PI).cos())).abs() < 1e-9
+    );
     check_rate(&s, &a, &[3.5, 5.0, 5.9, 6.2]);
 }
 
@@ -93,7 +109,10 @@ fn check_rate(s: &SpeedSchedule, a: &Actuation, times: &[f64]) {
         let h = 1e-6;
         let fd = (voltage(s, a, t + h).v - voltage(s, a, t - h).v) / (2.0 * h);
         let an = voltage(s, a, t).v_dot_v_s;
-        assert!((fd - an).abs() < 1e-3 * (1.0 + an.abs()), "dV/dt at {t}: {an} vs {fd}");
+        assert!(
+            (fd - an).abs() < 1e-3 * (1.0 + an.abs()),
+            "dV/dt at {t}: {an} vs {fd}"
+        );
     }
 }
 
@@ -103,21 +122,34 @@ fn azimuthal_part_peaks_where_the_linear_airwake_gust_is_most_downward() {
     // of Fig. 9.24 — for every WOD and either sense of rotation.
     for rotation in [RotationSense::Ccw, RotationSense::Cw] {
         for wod in (0..24).map(|i| i as f64 * 15.0) {
-            let rot = if rotation == RotationSense::Ccw { "ccw" } else { "cw" };
+            let rot = if rotation == RotationSense::Ccw {
+                "ccw"
+            } else {
+                "cw"
+            };
             let (s, a) = build(
                 &format!("[manoeuvre]\nprofile = \"engage\"\nrotation = \"{rot}\"\n[actuation]\nstrategy = \"dynamic\"\n"),
                 60.0,
                 wod,
             )
             .unwrap();
-            let wake = Airwake::deck(AirwakeModel::Linear, 60.0 * KNOT_M_S, wod, 0.25, 1.53972, StepShape::WindwardHalf);
+            let wake = Airwake::deck(
+                AirwakeModel::Linear,
+                60.0 * KNOT_M_S,
+                wod,
+                0.25,
+                1.53972,
+                StepShape::WindwardHalf,
+            );
             let mut hub = s.at(3.2);
             let (mut best_v, mut best_gust) = ((0.0, f64::MIN), (0.0, f64::MAX));
             for i in 0..3600 {
                 let psi = i as f64 * PI / 1800.0;
                 hub.psi_rad = psi;
                 let v = a.at(3.2, &hub).v;
-                let gust = wake.velocity_at_blade(0.0, psi, 1.5, rotation, &ShipState::default()).z;
+                let gust = wake
+                    .velocity_at_blade(0.0, psi, 1.5, rotation, &ShipState::default())
+                    .z;
                 if v > best_v.1 {
                     best_v = (psi, v);
                 }
@@ -126,7 +158,12 @@ fn azimuthal_part_peaks_where_the_linear_airwake_gust_is_most_downward() {
                 }
             }
             let diff = (best_v.0 - best_gust.0).rem_euclid(2.0 * PI);
-            assert!(diff.min(2.0 * PI - diff) < 2e-3, "{rot} WOD {wod}: V peaks at {} but gust at {}", best_v.0, best_gust.0);
+            assert!(
+                diff.min(2.0 * PI - diff) < 2e-3,
+                "{rot} WOD {wod}: V peaks at {} but gust at {}",
+                best_v.0,
+                best_gust.0
+            );
         }
     }
 }
@@ -136,13 +173,30 @@ fn bad_actuation_input_names_the_key() {
     let e = build("[manoeuvre]\nprofile = \"engage\"\n[actuation]\nstrategy = \"dynamic\"\nswitch_multiplier = 7.0\n", 60.0, 0.0)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("actuation.switch_multiplier") && e.contains("case.toml:5"), "{e}");
-    let e = build("[manoeuvre]\nprofile = \"froude_rig\"\n[actuation]\nstrategy = \"dynamic\"\n", 60.0, 0.0)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("actuation.strategy") && e.contains("engage"), "{e}");
-    let e = build("[manoeuvre]\nprofile = \"engage\"\n[actuation]\nstrategy = \"dc\"\nvoltage_v = 1e5\n", 60.0, 0.0)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("actuation.voltage_v") && e.contains("6400"), "{e}");
+    assert!(
+        e.contains("actuation.switch_multiplier") && e.contains("case.toml:5"),
+        "{e}"
+    );
+    let e = build(
+        "[manoeuvre]\nprofile = \"froude_rig\"\n[actuation]\nstrategy = \"dynamic\"\n",
+        60.0,
+        0.0,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("actuation.strategy") && e.contains("engage"),
+        "{e}"
+    );
+    let e = build(
+        "[manoeuvre]\nprofile = \"engage\"\n[actuation]\nstrategy = \"dc\"\nvoltage_v = 1e5\n",
+        60.0,
+        0.0,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("actuation.voltage_v") && e.contains("6400"),
+        "{e}"
+    );
 }

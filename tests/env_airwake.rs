@@ -2,7 +2,9 @@
 //! ship-motion form (Eqs. 9.13–9.16), the constant/step/horizontal models, the cross-flow
 //! substitute for Wall's model, gridded airwakes, and input errors.
 
-use bladesail::physics::airwake::{grid_file_for, read_grid, Airwake, AirwakeModel, AirwakeSpec, StepShape};
+use bladesail::physics::airwake::{
+    grid_file_for, read_grid, Airwake, AirwakeModel, AirwakeSpec, StepShape,
+};
 use bladesail::physics::linalg::Vec3;
 use bladesail::physics::ship_motion::{ShipState, KNOT_M_S};
 use bladesail::physics::speed_schedule::RotationSense;
@@ -42,8 +44,16 @@ fn linear_airwake_is_plus_minus_kv_at_the_disc_edges_and_linear_between_for_any_
         // Upwash +κV at the windward edge, −κV at the leeward edge (Fig. 1.14).
         let windward = wake.velocity(0.0, &(-w * R), &ShipState::default());
         let leeward = wake.velocity(0.0, &(w * R), &ShipState::default());
-        assert!((windward.z - k * v).abs() < 1e-12, "WOD {wod}: windward {}", windward.z);
-        assert!((leeward.z + k * v).abs() < 1e-12, "WOD {wod}: leeward {}", leeward.z);
+        assert!(
+            (windward.z - k * v).abs() < 1e-12,
+            "WOD {wod}: windward {}",
+            windward.z
+        );
+        assert!(
+            (leeward.z + k * v).abs() < 1e-12,
+            "WOD {wod}: leeward {}",
+            leeward.z
+        );
         // In-plane: the free stream V(−cos ψ_WOD, sin ψ_WOD) (Eqs. 1.1–1.2, 9.13).
         assert!((windward.xy() - w.xy() * v).norm() < 1e-12);
         // Linear along the wind, zero on the cross-wind diameter (Fig. 9.24 (b), (d)).
@@ -53,7 +63,10 @@ fn linear_airwake_is_plus_minus_kv_at_the_disc_edges_and_linear_between_for_any_
             for c in [-0.9, 0.0, 0.6] {
                 let p = w * (s * R) + cross * (c * R);
                 let vz = wake.velocity(0.0, &p, &ShipState::default()).z;
-                assert!((vz + k * v * s).abs() < 1e-12, "WOD {wod}: V_z({s}, {c}) = {vz}");
+                assert!(
+                    (vz + k * v * s).abs() < 1e-12,
+                    "WOD {wod}: V_z({s}, {c}) = {vz}"
+                );
             }
         }
     }
@@ -63,18 +76,36 @@ fn linear_airwake_is_plus_minus_kv_at_the_disc_edges_and_linear_between_for_any_
 fn linear_airwake_matches_eq_1_3_at_a_blade() {
     // With ψ from the bow counter-clockwise, V_z = κ V x cos(ψ + ψ_WOD); clockwise mirrors it.
     let v = 60.0 * KNOT_M_S;
-    let wake = Airwake::deck(AirwakeModel::Linear, v, 240.0, 0.25, R, StepShape::default());
+    let wake = Airwake::deck(
+        AirwakeModel::Linear,
+        v,
+        240.0,
+        0.25,
+        R,
+        StepShape::default(),
+    );
     for i in 0..36 {
         let psi = i as f64 * PI / 18.0;
         let x = 0.7;
-        let ccw = wake.velocity_at_blade(0.0, psi, x * R, RotationSense::Ccw, &ShipState::default()).z;
+        let ccw = wake
+            .velocity_at_blade(0.0, psi, x * R, RotationSense::Ccw, &ShipState::default())
+            .z;
         assert!((ccw - 0.25 * v * x * (psi + 240f64.to_radians()).cos()).abs() < 1e-12);
-        let cw = wake.velocity_at_blade(0.0, psi, x * R, RotationSense::Cw, &ShipState::default()).z;
+        let cw = wake
+            .velocity_at_blade(0.0, psi, x * R, RotationSense::Cw, &ShipState::default())
+            .z;
         assert!((cw - 0.25 * v * x * (psi - 240f64.to_radians()).cos()).abs() < 1e-12);
     }
     // Head wind: the blade over the bow sees the maximum upwash (05 §1.2 check).
     let head = Airwake::deck(AirwakeModel::Linear, v, 0.0, 0.25, R, StepShape::default());
-    assert!((head.velocity(0.0, &Vec3::new(R, 0.0, 0.0), &ShipState::default()).z - 0.25 * v).abs() < 1e-12);
+    assert!(
+        (head
+            .velocity(0.0, &Vec3::new(R, 0.0, 0.0), &ShipState::default())
+            .z
+            - 0.25 * v)
+            .abs()
+            < 1e-12
+    );
 }
 
 #[test]
@@ -83,7 +114,11 @@ fn horizontal_constant_and_step_models() {
     let w = toward(300.0);
     let up = -w * (0.5 * R);
     let down = w * (0.5 * R);
-    let z = |m, shape, p: &Vec3| Airwake::deck(m, v, 300.0, 0.25, R, shape).velocity(0.0, p, &ShipState::default()).z;
+    let z = |m, shape, p: &Vec3| {
+        Airwake::deck(m, v, 300.0, 0.25, R, shape)
+            .velocity(0.0, p, &ShipState::default())
+            .z
+    };
     assert_eq!(z(AirwakeModel::Horizontal, StepShape::default(), &up), 0.0);
     assert!((z(AirwakeModel::Constant, StepShape::default(), &down) - 0.25 * v).abs() < 1e-12);
     assert!((z(AirwakeModel::Step, StepShape::WindwardHalf, &up) - 0.25 * v).abs() < 1e-12);
@@ -93,7 +128,11 @@ fn horizontal_constant_and_step_models() {
 
 fn ship(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> ShipState {
     ShipState {
-        attitude_rad: Vec3::new(roll_deg.to_radians(), pitch_deg.to_radians(), yaw_deg.to_radians()),
+        attitude_rad: Vec3::new(
+            roll_deg.to_radians(),
+            pitch_deg.to_radians(),
+            yaw_deg.to_radians(),
+        ),
         ..ShipState::default()
     }
 }
@@ -108,18 +147,28 @@ fn ship_linear_airwake_weights_the_gust_by_the_beam_component() {
         let w = toward(wod);
         let windward = wake.velocity(0.0, &(-w * R), &ShipState::default());
         let expect = 0.25 * v * wod.to_radians().sin().abs();
-        assert!((windward.z - expect).abs() < 1e-9, "WOD {wod}: {} vs {expect}", windward.z);
+        assert!(
+            (windward.z - expect).abs() < 1e-9,
+            "WOD {wod}: {} vs {expect}",
+            windward.z
+        );
         assert!((windward.xy() - w.xy() * v).norm() < 1e-9);
     }
     // Literal Eq. 9.16 weight: the gust sign flips for starboard winds (05 §1.4 caveat).
-    let lit = build(&format!("{base}wod_deg = 90\ngust_weight = \"literal_eq_9_16\"\n")).unwrap();
+    let lit = build(&format!(
+        "{base}wod_deg = 90\ngust_weight = \"literal_eq_9_16\"\n"
+    ))
+    .unwrap();
     let w = toward(90.0);
     assert!((lit.velocity(0.0, &(-w * R), &ShipState::default()).z + 0.25 * v).abs() < 1e-9);
     // Rolled ship, beam wind: Eq. 9.13 puts part of the horizontal wind normal to the deck,
     // V^S = C^{SI}(…): for wind from starboard (toward +y) and roll φ, V_z = −V sin φ.
     let wake = build(&format!("{base}wod_deg = 90\n")).unwrap();
     let rolled = wake.velocity(0.0, &Vec3::zeros(), &ship(5.0, 0.0, 0.0));
-    assert!((rolled.z + v * 5f64.to_radians().sin()).abs() < 1e-9, "{rolled}");
+    assert!(
+        (rolled.z + v * 5f64.to_radians().sin()).abs() < 1e-9,
+        "{rolled}"
+    );
     assert!((rolled.y - v * 5f64.to_radians().cos()).abs() < 1e-9);
     // Yaw turns the local WOD: a head wind seen by a ship yawed 90° becomes a beam wind.
     let head = build(&format!("{base}wod_deg = 0\n")).unwrap();
@@ -144,16 +193,28 @@ fn crossflow_substitute_has_the_reported_roll_trends() {
         .collect();
     // Beam wind from starboard (WOD 90°): positive roll (starboard down) lowers the windward
     // edge → stronger upwash; negative roll raises it → downwash over the whole disc (T4).
-    let mean_z = |wake: &Airwake| disc.iter().map(|p| wake.velocity(0.0, p, &ShipState::default()).z).sum::<f64>() / disc.len() as f64;
+    let mean_z = |wake: &Airwake| {
+        disc.iter()
+            .map(|p| wake.velocity(0.0, p, &ShipState::default()).z)
+            .sum::<f64>()
+            / disc.len() as f64
+    };
     let (low, level, high) = (at(10.0, 90.0), at(0.0, 90.0), at(-10.0, 90.0));
     assert!(mean_z(&low) > mean_z(&level) && mean_z(&level) > mean_z(&high));
     // No downward ("compressive") portion on the level deck (L11160–11166)…
-    assert!(disc.iter().all(|p| level.velocity(0.0, p, &ShipState::default()).z >= 0.0));
+    assert!(disc
+        .iter()
+        .all(|p| level.velocity(0.0, p, &ShipState::default()).z >= 0.0));
     // …and a persistent compressive gust over the whole disc with the windward edge raised.
-    assert!(disc.iter().all(|p| high.velocity(0.0, p, &ShipState::default()).z < 0.0));
+    assert!(disc
+        .iter()
+        .all(|p| high.velocity(0.0, p, &ShipState::default()).z < 0.0));
     // Upwash grows as the windward edge is lowered (cliff edge): at 20° it is ≈ 0.27 V at the hub
     // (0.45 V at the edge, the §2.4 placeholder).
-    let steep = at(20.0, 90.0).velocity(0.0, &Vec3::zeros(), &ShipState::default()).z / v;
+    let steep = at(20.0, 90.0)
+        .velocity(0.0, &Vec3::zeros(), &ShipState::default())
+        .z
+        / v;
     assert!(steep > 0.2 && steep < 0.6, "{steep}");
     // Mirror rule: wind from port with the mirrored roll gives the mirrored field.
     let port = at(-10.0, 270.0);
@@ -176,7 +237,11 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 fn linear_field(p: [f64; 3]) -> [f64; 3] {
-    [1.0 + 2.0 * p[0] - p[1] + 0.5 * p[2], -0.3 * p[0] + p[2], 0.1 + 0.2 * p[1]]
+    [
+        1.0 + 2.0 * p[0] - p[1] + 0.5 * p[2],
+        -0.3 * p[0] + p[2],
+        0.1 + 0.2 * p[1],
+    ]
 }
 
 fn grid_rows() -> Vec<[f64; 6]> {
@@ -197,7 +262,10 @@ fn grid_rows() -> Vec<[f64; 6]> {
 fn write_csv(path: &Path, rows: &[[f64; 6]]) {
     let mut s = String::from("# test grid\nx_m,y_m,z_m,u,v,w\n");
     for r in rows {
-        s.push_str(&format!("{},{},{},{},{},{}\n", r[0], r[1], r[2], r[3], r[4], r[5]));
+        s.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            r[0], r[1], r[2], r[3], r[4], r[5]
+        ));
     }
     std::fs::write(path, s).unwrap();
 }
@@ -216,7 +284,14 @@ fn gridded_airwake_interpolates_trilinearly_from_csv_and_parquet() {
         let cols: Vec<(&str, ArrayRef)> = ["x", "y", "z", "u", "v", "w"]
             .iter()
             .enumerate()
-            .map(|(c, n)| (*n, Arc::new(Float64Array::from(rows.iter().map(|r| r[c]).collect::<Vec<_>>())) as ArrayRef))
+            .map(|(c, n)| {
+                (
+                    *n,
+                    Arc::new(Float64Array::from(
+                        rows.iter().map(|r| r[c]).collect::<Vec<_>>(),
+                    )) as ArrayRef,
+                )
+            })
             .collect();
         let batch = RecordBatch::try_from_iter(cols).unwrap();
         let file = std::fs::File::create(&parquet).unwrap();
@@ -239,7 +314,10 @@ fn gridded_airwake_interpolates_trilinearly_from_csv_and_parquet() {
             let got = wake.velocity(0.0, &Vec3::new(p[0], p[1], p[2]), &ShipState::default());
             let expect = linear_field(g);
             for c in 0..3 {
-                assert!((got[c] - expect[c]).abs() < 1e-12, "{path:?} at {p:?}: {got} vs {expect:?}");
+                assert!(
+                    (got[c] - expect[c]).abs() < 1e-12,
+                    "{path:?} at {p:?}: {got} vs {expect:?}"
+                );
             }
         }
         // Outside the box the boundary value is held.
@@ -250,7 +328,10 @@ fn gridded_airwake_interpolates_trilinearly_from_csv_and_parquet() {
     let norm = build_in(&dir, "[environment]\nmodel = \"grid\"\nwind_kn = 20\n[environment.grid]\nfile = \"wake.parquet\"\n").unwrap();
     let got = norm.velocity(0.0, &Vec3::new(0.5, 0.5, 0.5), &ShipState::default());
     assert!((got.x - 20.0 * KNOT_M_S * linear_field([0.5, 0.5, 0.5])[0]).abs() < 1e-12);
-    assert!(read_grid(&dir.join("absent.csv"), 1.0, [0.0; 3]).unwrap_err().to_string().contains("absent.csv"));
+    assert!(read_grid(&dir.join("absent.csv"), 1.0, [0.0; 3])
+        .unwrap_err()
+        .to_string()
+        .contains("absent.csv"));
     assert_eq!(grid_file_for("wake_{wod}.csv", 15.0), "wake_015.csv");
 }
 
@@ -273,7 +354,12 @@ fn example_airwake_grid_is_the_crossflow_model_and_loads() {
         std::fs::write(&file, &text).unwrap();
     }
     let committed = std::fs::read_to_string(&file).expect("committed example grid");
-    assert_eq!(committed, text, "{} differs from the generator (BLADESAIL_REGENERATE=1)", file.display());
+    assert_eq!(
+        committed,
+        text,
+        "{} differs from the generator (BLADESAIL_REGENERATE=1)",
+        file.display()
+    );
     let wake = build_in(
         &root.join("sweeps"),
         "[environment]\nmodel = \"grid\"\nwind_kn = 45\nwod_deg = 90\n[environment.grid]\nfile = \"airwakes/crossflow_roll0_wod090.csv\"\n",
@@ -281,7 +367,10 @@ fn example_airwake_grid_is_the_crossflow_model_and_loads() {
     .unwrap();
     let cf45 = build("[environment]\nmodel = \"crossflow\"\nwind_kn = 45\nwod_deg = 90\n").unwrap();
     let p = Vec3::new(0.5, -0.75, 0.0);
-    let (a, b) = (wake.velocity(0.0, &p, &ShipState::default()), cf45.velocity(0.0, &p, &ShipState::default()));
+    let (a, b) = (
+        wake.velocity(0.0, &p, &ShipState::default()),
+        cf45.velocity(0.0, &p, &ShipState::default()),
+    );
     assert!((a - b).norm() < 1e-5 * 45.0 * KNOT_M_S, "{a} vs {b}");
 }
 
@@ -295,13 +384,21 @@ fn turbulence_is_added_along_the_wind_and_delayed_downstream() {
     let mut differs = false;
     for i in 0..200 {
         let t = 0.013 * i as f64;
-        assert_eq!(a.velocity(t, &hub, &ShipState::default()), b.velocity(t, &hub, &ShipState::default()));
-        differs |= (a.velocity(t, &hub, &ShipState::default()) - calm.velocity(t, &hub, &ShipState::default())).norm() > 0.01 * v;
+        assert_eq!(
+            a.velocity(t, &hub, &ShipState::default()),
+            b.velocity(t, &hub, &ShipState::default())
+        );
+        differs |= (a.velocity(t, &hub, &ShipState::default())
+            - calm.velocity(t, &hub, &ShipState::default()))
+        .norm()
+            > 0.01 * v;
         // Head wind blows toward −x: a point 1 m aft is 1 m downstream and sees the hub's
         // gusts 1/V later (Taylor's frozen turbulence).
         let down = Vec3::new(-1.0, 0.0, 0.0);
-        let late = a.velocity(t + 1.0 / v, &down, &ShipState::default()) - calm.velocity(t + 1.0 / v, &down, &ShipState::default());
-        let now = a.velocity(t, &hub, &ShipState::default()) - calm.velocity(t, &hub, &ShipState::default());
+        let late = a.velocity(t + 1.0 / v, &down, &ShipState::default())
+            - calm.velocity(t + 1.0 / v, &down, &ShipState::default());
+        let now = a.velocity(t, &hub, &ShipState::default())
+            - calm.velocity(t, &hub, &ShipState::default());
         assert!((late - now).norm() < 1e-9 * v, "{late} vs {now}");
     }
     assert!(differs);
@@ -309,21 +406,49 @@ fn turbulence_is_added_along_the_wind_and_delayed_downstream() {
 
 #[test]
 fn bad_airwake_input_names_the_key_file_and_line() {
-    let e = build("[environment]\nmodel = \"linearr\"\nwind_kn = 45\n").unwrap_err().to_string();
-    assert!(e.contains("case.toml:2") && e.contains("`model`") && e.contains("linearr") && e.contains("ship_linear"), "{e}");
-    let e = build("[environment]\nmodel = \"linear\"\nwind_kn = 45\ngust_factor = 1.5\n").unwrap_err().to_string();
-    assert!(e.contains("case.toml:4") && e.contains("environment.gust_factor") && e.contains("[0, 1]"), "{e}");
-    let e = build("[environment]\nmodel = \"horizontal\"\nwind_kn = 45\ngust_factor = 0.2\n").unwrap_err().to_string();
-    assert!(e.contains("environment.gust_factor") && e.contains("not used"), "{e}");
-    let e = build("[environment]\nmodel = \"linear\"\nwind_kn = 45\nwod_deg = 400\n").unwrap_err().to_string();
-    assert!(e.contains("environment.wod_deg") && e.contains("360"), "{e}");
-    let e = build("[environment]\nmodel = \"linear\"\nwind_knots = 45\n").unwrap_err().to_string();
+    let e = build("[environment]\nmodel = \"linearr\"\nwind_kn = 45\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("case.toml:2")
+            && e.contains("`model`")
+            && e.contains("linearr")
+            && e.contains("ship_linear"),
+        "{e}"
+    );
+    let e = build("[environment]\nmodel = \"linear\"\nwind_kn = 45\ngust_factor = 1.5\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("case.toml:4") && e.contains("environment.gust_factor") && e.contains("[0, 1]"),
+        "{e}"
+    );
+    let e = build("[environment]\nmodel = \"horizontal\"\nwind_kn = 45\ngust_factor = 0.2\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("environment.gust_factor") && e.contains("not used"),
+        "{e}"
+    );
+    let e = build("[environment]\nmodel = \"linear\"\nwind_kn = 45\nwod_deg = 400\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("environment.wod_deg") && e.contains("360"),
+        "{e}"
+    );
+    let e = build("[environment]\nmodel = \"linear\"\nwind_knots = 45\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("wind_knots"), "{e}");
-    let e = build("[environment]\nmodel = \"grid\"\nwind_kn = 45\n").unwrap_err().to_string();
+    let e = build("[environment]\nmodel = \"grid\"\nwind_kn = 45\n")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("environment.grid"), "{e}");
 
     let dir = temp_dir("badgrid");
-    let grid = "[environment]\nmodel = \"grid\"\nwind_kn = 45\n[environment.grid]\nfile = \"g.csv\"\n";
+    let grid =
+        "[environment]\nmodel = \"grid\"\nwind_kn = 45\n[environment.grid]\nfile = \"g.csv\"\n";
     let mut rows = grid_rows();
     write_csv(&dir.join("g.csv"), &rows);
     assert!(build_in(&dir, grid).is_ok());
@@ -345,7 +470,12 @@ fn bad_airwake_input_names_the_key_file_and_line() {
     let e = build_in(&dir, grid).unwrap_err().to_string();
     assert!(e.contains("g.csv:5") && e.contains("non-finite"), "{e}");
     // Ragged row on line 3.
-    let ragged = good.lines().enumerate().map(|(i, l)| if i == 2 { "1,2,3" } else { l }).collect::<Vec<_>>().join("\n");
+    let ragged = good
+        .lines()
+        .enumerate()
+        .map(|(i, l)| if i == 2 { "1,2,3" } else { l })
+        .collect::<Vec<_>>()
+        .join("\n");
     std::fs::write(dir.join("g.csv"), ragged).unwrap();
     let e = build_in(&dir, grid).unwrap_err().to_string();
     assert!(e.contains("g.csv:3") && e.contains("3 values"), "{e}");

@@ -33,12 +33,22 @@ fn synthetic_wave_elevation_has_the_significant_height_and_is_reproducible() {
         let sea = state.generate();
         // Hs = 4σ_η over a three-hour record sampled at 0.5 s.
         let n = 21_600;
-        let var = (0..n).map(|i| sea.wave_elevation_m(0.5 * i as f64).powi(2)).sum::<f64>() / n as f64;
+        let var = (0..n)
+            .map(|i| sea.wave_elevation_m(0.5 * i as f64).powi(2))
+            .sum::<f64>()
+            / n as f64;
         let hs = 4.0 * var.sqrt();
         let target = state.significant_height_m;
-        assert!((hs / target - 1.0).abs() < 0.05, "{name}: Hs = {hs:.3} m, wanted {target} m");
+        assert!(
+            (hs / target - 1.0).abs() < 0.05,
+            "{name}: Hs = {hs:.3} m, wanted {target} m"
+        );
         assert_eq!(state.generate(), sea, "same seed, same sea");
-        let other = SeaState { seed: state.seed + 1, ..state.clone() }.generate();
+        let other = SeaState {
+            seed: state.seed + 1,
+            ..state.clone()
+        }
+        .generate();
         assert_ne!(other.elevation, sea.elevation);
     }
     // Pierson–Moskowitz default: Tp ≈ 10 s for Hs = 4 m (05 §3.4).
@@ -53,7 +63,10 @@ fn thesis_record_names_round_trip() {
         assert_eq!(s.name(), name);
     }
     let s = SeaState::from_name("4_045_25").unwrap();
-    assert_eq!((s.significant_height_m, s.heading_deg, s.ship_speed_kn), (4.0, 45.0, 25.0));
+    assert_eq!(
+        (s.significant_height_m, s.heading_deg, s.ship_speed_kn),
+        (4.0, 45.0, 25.0)
+    );
     assert!(SeaState::from_name("4_045").is_none());
 }
 
@@ -69,20 +82,32 @@ fn committed_sea_records_equal_the_generated_ones() {
             std::fs::create_dir_all(&dir).unwrap();
             std::fs::write(&file, &text).unwrap();
         }
-        let committed = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-        assert!(committed == text, "{} differs from the generator (BLADESAIL_REGENERATE=1)", file.display());
+        let committed =
+            std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        assert!(
+            committed == text,
+            "{} differs from the generator (BLADESAIL_REGENERATE=1)",
+            file.display()
+        );
     }
 }
 
 #[test]
 fn beam_seas_roll_and_head_seas_pitch() {
     let rms = |name: &str, dof: usize| {
-        let m = ShipMotion::synthetic(&SeaState::from_name(name).unwrap().generate(), Scaling::NONE);
+        let m = ShipMotion::synthetic(
+            &SeaState::from_name(name).unwrap().generate(),
+            Scaling::NONE,
+        );
         let n = 4000;
         let s = (0..n)
             .map(|i| {
                 let st = m.at(0.5 * i as f64);
-                let v = if dof < 3 { st.position_m[dof] } else { st.attitude_rad[dof - 3] };
+                let v = if dof < 3 {
+                    st.position_m[dof]
+                } else {
+                    st.attitude_rad[dof - 3]
+                };
                 v * v
             })
             .sum::<f64>()
@@ -108,7 +133,12 @@ fn records_reproduce_the_synthetic_motion_and_scale_like_froude_and_mach() {
     let from_file = ShipMotion::record(record.clone(), Scaling::NONE);
     for t in [3.05, 17.77, 42.1] {
         let (a, b) = (exact.at(t), from_file.at(t));
-        assert!((a.position_m - b.position_m).norm() < 2e-3, "{t}: {} vs {}", a.position_m, b.position_m);
+        assert!(
+            (a.position_m - b.position_m).norm() < 2e-3,
+            "{t}: {} vs {}",
+            a.position_m,
+            b.position_m
+        );
         assert!((a.attitude_rad - b.attitude_rad).norm() < 2e-4);
         assert!((a.velocity_m_s - b.velocity_m_s).norm() < 2e-2);
         assert!((a.attitude_rate_rad_s - b.attitude_rate_rad_s).norm() < 2e-3);
@@ -120,24 +150,42 @@ fn records_reproduce_the_synthetic_motion_and_scale_like_froude_and_mach() {
         .map(|l| l.split(',').take(7).collect::<Vec<_>>().join(","))
         .collect::<Vec<_>>()
         .join("\n");
-    let spline = ShipMotion::record(parse_record(Path::new("x.csv"), &no_rates).unwrap(), Scaling::NONE);
+    let spline = ShipMotion::record(
+        parse_record(Path::new("x.csv"), &no_rates).unwrap(),
+        Scaling::NONE,
+    );
     let (a, b) = (exact.at(30.3), spline.at(30.3));
     assert!((a.velocity_m_s - b.velocity_m_s).norm() < 0.05 * (1.0 + a.velocity_m_s.norm()));
-    assert!((a.attitude_rate_rad_s - b.attitude_rate_rad_s).norm() < 0.05 * (1e-3 + a.attitude_rate_rad_s.norm()));
-    assert!((a.acceleration_m_s2 - b.acceleration_m_s2).norm() < 0.2 * (0.1 + a.acceleration_m_s2.norm()));
+    assert!(
+        (a.attitude_rate_rad_s - b.attitude_rate_rad_s).norm()
+            < 0.05 * (1e-3 + a.attitude_rate_rad_s.norm())
+    );
+    assert!(
+        (a.acceleration_m_s2 - b.acceleration_m_s2).norm()
+            < 0.2 * (0.1 + a.acceleration_m_s2.norm())
+    );
 
     // Table 3.3: Froude n = 1/12 — time √n, length n, velocity √n, acceleration 1, angular rate
     // 1/√n; Mach n = 1/6 — time n, velocity 1, acceleration 1/n, angular rate 1/n.
-    for (sc, n) in [(Scaling::froude(1.0 / 12.0), 1.0 / 12.0), (Scaling::mach(1.0 / 6.0), 1.0 / 6.0)] {
+    for (sc, n) in [
+        (Scaling::froude(1.0 / 12.0), 1.0 / 12.0),
+        (Scaling::mach(1.0 / 6.0), 1.0 / 6.0),
+    ] {
         let model = ShipMotion::record(record.clone(), sc);
         let full = from_file.at(20.0);
         let m = model.at(20.0 * sc.time);
         let ratio = |a: f64, b: f64| a / b;
         assert!((ratio(m.position_m[2], full.position_m[2]) - n).abs() < 1e-9);
         assert!((ratio(m.velocity_m_s[2], full.velocity_m_s[2]) - n / sc.time).abs() < 1e-9);
-        assert!((ratio(m.acceleration_m_s2[2], full.acceleration_m_s2[2]) - n / sc.time.powi(2)).abs() < 1e-6);
+        assert!(
+            (ratio(m.acceleration_m_s2[2], full.acceleration_m_s2[2]) - n / sc.time.powi(2)).abs()
+                < 1e-6
+        );
         assert!((m.attitude_rad[0] - full.attitude_rad[0]).abs() < 1e-12);
-        assert!((ratio(m.attitude_rate_rad_s[0], full.attitude_rate_rad_s[0]) - 1.0 / sc.time).abs() < 1e-9);
+        assert!(
+            (ratio(m.attitude_rate_rad_s[0], full.attitude_rate_rad_s[0]) - 1.0 / sc.time).abs()
+                < 1e-9
+        );
     }
     assert!((Scaling::mach(1.0 / 6.0).time - 1.0 / 6.0).abs() < 1e-15);
     assert!((Scaling::froude(1.0 / 12.0).time - (1.0f64 / 12.0).sqrt()).abs() < 1e-15);
@@ -176,7 +224,12 @@ fn record_and_synthetic_sources_from_a_case_file() {
     .unwrap();
     for t in [0.0, 1.3, 4.0] {
         let (a, b) = (rec.at(t), syn.at(t));
-        assert!((a.position_m - b.position_m).norm() < 1e-3, "{t}: {} vs {}", a.position_m, b.position_m);
+        assert!(
+            (a.position_m - b.position_m).norm() < 1e-3,
+            "{t}: {} vs {}",
+            a.position_m,
+            b.position_m
+        );
         assert!((a.attitude_rad - b.attitude_rad).norm() < 1e-4);
     }
     // A quiescent window: the selected start keeps |roll| and |heave acceleration| in bounds.
@@ -187,8 +240,17 @@ fn record_and_synthetic_sources_from_a_case_file() {
     .unwrap();
     for i in 0..=80 {
         let s = q.at(0.05 * i as f64);
-        assert!(s.acceleration_m_s2[2].abs() <= 12.5, "heave acceleration {}", s.acceleration_m_s2[2]);
-        assert!(s.attitude_rad[0].abs().to_degrees() <= 2.1, "roll {} at {}", s.attitude_rad[0].to_degrees(), 0.05 * i as f64);
+        assert!(
+            s.acceleration_m_s2[2].abs() <= 12.5,
+            "heave acceleration {}",
+            s.acceleration_m_s2[2]
+        );
+        assert!(
+            s.attitude_rad[0].abs().to_degrees() <= 2.1,
+            "roll {} at {}",
+            s.attitude_rad[0].to_degrees(),
+            0.05 * i as f64
+        );
     }
     let e = build_in(
         &dir,
@@ -196,33 +258,84 @@ fn record_and_synthetic_sources_from_a_case_file() {
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("ship_motion.quiescent") && e.contains("no 30 s window"), "{e}");
-    let e = build_in(&dir, "[ship_motion]\nsource = \"synthetic\"\nname = \"4-030-10\"\n").unwrap_err().to_string();
-    assert!(e.contains("ship_motion.name") && e.contains("4_030_10"), "{e}");
-    let e = build_in(&dir, "[ship_motion]\nsource = \"record\"\nfile = \"sea/4_030_10.csv\"\nscale = 0.5\n").unwrap_err().to_string();
+    assert!(
+        e.contains("ship_motion.quiescent") && e.contains("no 30 s window"),
+        "{e}"
+    );
+    let e = build_in(
+        &dir,
+        "[ship_motion]\nsource = \"synthetic\"\nname = \"4-030-10\"\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("ship_motion.name") && e.contains("4_030_10"),
+        "{e}"
+    );
+    let e = build_in(
+        &dir,
+        "[ship_motion]\nsource = \"record\"\nfile = \"sea/4_030_10.csv\"\nscale = 0.5\n",
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("ship_motion.scale"), "{e}");
 }
 
 #[test]
 fn bad_records_name_the_file_and_line() {
     let header = "# comment\nt_s,surge_m,sway_m,heave_m,roll_rad,pitch_rad,yaw_rad\n";
-    let err = |body: &str| parse_record(Path::new("sea/bad.csv"), &format!("{header}{body}")).unwrap_err().to_string();
+    let err = |body: &str| {
+        parse_record(Path::new("sea/bad.csv"), &format!("{header}{body}"))
+            .unwrap_err()
+            .to_string()
+    };
     let e = err("0,0,0,0,0,0,0\n0.1,0,0,0,0,0,0\n0.1,0,0,0,0,0,0\n");
-    assert!(e.contains("sea/bad.csv:5") && e.contains("time must increase"), "{e}");
+    assert!(
+        e.contains("sea/bad.csv:5") && e.contains("time must increase"),
+        "{e}"
+    );
     let e = err("0,0,0,0,0,0,0\n0.1,0,0,NaN,0,0,0\n");
-    assert!(e.contains("sea/bad.csv:4") && e.contains("non-finite"), "{e}");
+    assert!(
+        e.contains("sea/bad.csv:4") && e.contains("non-finite"),
+        "{e}"
+    );
     let e = err("0,0,0,0,0,0,0\n0.1,0,0,0,0,0\n");
     assert!(e.contains("sea/bad.csv:4") && e.contains("6 values"), "{e}");
     let e = err("0,0,0,0,0,0,zero\n");
     assert!(e.contains("sea/bad.csv:3") && e.contains("`zero`"), "{e}");
-    let e = parse_record(Path::new("r.csv"), "t,surge,sway,heave,roll,pitch\n0,0,0,0,0,0\n").unwrap_err().to_string();
-    assert!(e.contains("r.csv:1") && e.contains("missing column `yaw`"), "{e}");
-    let e = parse_record(Path::new("r.csv"), "t,surge,sway,heave,roll,pitch,yaw,roll_rate\n0,0,0,0,0,0,0,0\n").unwrap_err().to_string();
+    let e = parse_record(
+        Path::new("r.csv"),
+        "t,surge,sway,heave,roll,pitch\n0,0,0,0,0,0\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("r.csv:1") && e.contains("missing column `yaw`"),
+        "{e}"
+    );
+    let e = parse_record(
+        Path::new("r.csv"),
+        "t,surge,sway,heave,roll,pitch,yaw,roll_rate\n0,0,0,0,0,0,0,0\n",
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("all six rate columns"), "{e}");
     // Through a case file: the record's own path and line.
     let dir = std::env::temp_dir().join(format!("bladesail-env-sea-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("r.csv"), format!("{header}0,0,0,0,0,0,0\n-1,0,0,0,0,0,0\n")).unwrap();
-    let e = build_in(&dir, "[ship_motion]\nsource = \"record\"\nfile = \"r.csv\"\n").unwrap_err().to_string();
-    assert!(e.contains("r.csv:4") && e.contains("time must increase"), "{e}");
+    std::fs::write(
+        dir.join("r.csv"),
+        format!("{header}0,0,0,0,0,0,0\n-1,0,0,0,0,0,0\n"),
+    )
+    .unwrap();
+    let e = build_in(
+        &dir,
+        "[ship_motion]\nsource = \"record\"\nfile = \"r.csv\"\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("r.csv:4") && e.contains("time must increase"),
+        "{e}"
+    );
 }

@@ -68,7 +68,9 @@ fn iatr_engagement_runs_from_rest_to_omega_max_with_continuous_acceleration() {
     }
     // Peak acceleration π Ω_max / (2 t_e) at mid-manoeuvre.
     let peak = s.at(IATR_START_S + 0.5 * IATR_DURATION_S).omega_dot_rad_s2;
-    assert!((peak - std::f64::consts::PI * IATR_OMEGA_MAX_RAD_S / (2.0 * IATR_DURATION_S)).abs() < 1e-9);
+    assert!(
+        (peak - std::f64::consts::PI * IATR_OMEGA_MAX_RAD_S / (2.0 * IATR_DURATION_S)).abs() < 1e-9
+    );
     check_consistency(&s, 8.0, "engage");
 }
 
@@ -80,7 +82,10 @@ fn iatr_disengagement_mirrors_engagement() {
     for i in 0..=100 {
         let t = i as f64 * 0.08;
         let sum = e.at(t).omega_rad_s + d.at(t).omega_rad_s;
-        assert!((sum - IATR_OMEGA_MAX_RAD_S).abs() < 1e-9, "Ω_e + Ω_d ≠ Ω_max at {t}");
+        assert!(
+            (sum - IATR_OMEGA_MAX_RAD_S).abs() < 1e-9,
+            "Ω_e + Ω_d ≠ Ω_max at {t}"
+        );
     }
     check_consistency(&d, 8.0, "disengage");
 }
@@ -116,14 +121,80 @@ fn user_table_is_piecewise_linear_and_integrated_exactly() {
 
 /// Tables 9.6–9.9 and H.1–H.3: for each multiplier A and wind speed, (Ω [rad/s], %Ω_max,
 /// t_critical [s]) as printed.
-const TABLES: [(f64, &str, [(f64, f64, f64); 4]); 7] = [
-    (0.50, "Table 9.7", [(9.32, 5.18, 3.487), (10.82, 6.01, 3.526), (12.48, 6.93, 3.565), (13.32, 7.40, 3.585)]),
-    (0.75, "Table H.1", [(13.98, 7.77, 3.599), (16.23, 9.02, 3.647), (18.72, 10.39, 3.697), (19.98, 11.10, 3.721)]),
-    (1.00, "Table 9.6", [(18.64, 10.35, 3.695), (21.64, 12.02, 3.751), (24.96, 13.87, 3.810), (26.64, 14.80, 3.838)]),
-    (1.25, "Table 9.8", [(23.30, 12.94, 3.781), (27.05, 15.03, 3.845), (31.20, 17.33, 3.911), (33.30, 18.50, 3.944)]),
-    (1.50, "Table H.2", [(27.96, 15.53, 3.860), (32.46, 18.03, 3.931), (37.44, 20.80, 4.005), (39.96, 22.20, 4.041)]),
-    (1.75, "Table H.3", [(32.62, 18.12, 3.933), (37.87, 21.04, 4.011), (43.68, 24.27, 4.093), (46.62, 25.90, 4.133)]),
-    (2.00, "Table 9.9", [(37.28, 20.71, 4.003), (43.28, 24.04, 4.088), (49.92, 27.73, 4.177), (53.28, 29.60, 4.221)]),
+/// One cell: (Ω [rad/s], %Ω_max, t_critical [s]).
+type Cell = (f64, f64, f64);
+
+const TABLES: [(f64, &str, [Cell; 4]); 7] = [
+    (
+        0.50,
+        "Table 9.7",
+        [
+            (9.32, 5.18, 3.487),
+            (10.82, 6.01, 3.526),
+            (12.48, 6.93, 3.565),
+            (13.32, 7.40, 3.585),
+        ],
+    ),
+    (
+        0.75,
+        "Table H.1",
+        [
+            (13.98, 7.77, 3.599),
+            (16.23, 9.02, 3.647),
+            (18.72, 10.39, 3.697),
+            (19.98, 11.10, 3.721),
+        ],
+    ),
+    (
+        1.00,
+        "Table 9.6",
+        [
+            (18.64, 10.35, 3.695),
+            (21.64, 12.02, 3.751),
+            (24.96, 13.87, 3.810),
+            (26.64, 14.80, 3.838),
+        ],
+    ),
+    (
+        1.25,
+        "Table 9.8",
+        [
+            (23.30, 12.94, 3.781),
+            (27.05, 15.03, 3.845),
+            (31.20, 17.33, 3.911),
+            (33.30, 18.50, 3.944),
+        ],
+    ),
+    (
+        1.50,
+        "Table H.2",
+        [
+            (27.96, 15.53, 3.860),
+            (32.46, 18.03, 3.931),
+            (37.44, 20.80, 4.005),
+            (39.96, 22.20, 4.041),
+        ],
+    ),
+    (
+        1.75,
+        "Table H.3",
+        [
+            (32.62, 18.12, 3.933),
+            (37.87, 21.04, 4.011),
+            (43.68, 24.27, 4.093),
+            (46.62, 25.90, 4.133),
+        ],
+    ),
+    (
+        2.00,
+        "Table 9.9",
+        [
+            (37.28, 20.71, 4.003),
+            (43.28, 24.04, 4.088),
+            (49.92, 27.73, 4.177),
+            (53.28, 29.60, 4.221),
+        ],
+    ),
 ];
 
 #[test]
@@ -135,11 +206,20 @@ fn omega_critical_and_t_critical_reproduce_all_28_table_entries() {
         for (wind, (omega, pct, t_crit)) in winds.iter().zip(cells) {
             let oc = thesis_omega_critical(*wind);
             let w = a * oc;
-            assert!((w - omega).abs() < 0.006, "{table} {wind} kn: Ω = {w:.3}, thesis {omega}");
+            assert!(
+                (w - omega).abs() < 0.006,
+                "{table} {wind} kn: Ω = {w:.3}, thesis {omega}"
+            );
             let p = 100.0 * w / IATR_OMEGA_MAX_RAD_S;
-            assert!((p - pct).abs() < 0.011, "{table} {wind} kn: {p:.3} %Ω_max, thesis {pct}");
+            assert!(
+                (p - pct).abs() < 0.011,
+                "{table} {wind} kn: {p:.3} %Ω_max, thesis {pct}"
+            );
             let t = critical_time(&mv, oc, a);
-            assert!((t - t_crit).abs() <= 0.001 + 1e-9, "{table} {wind} kn: t_crit = {t:.4} s, thesis {t_crit}");
+            assert!(
+                (t - t_crit).abs() <= 0.001 + 1e-9,
+                "{table} {wind} kn: t_crit = {t:.4} s, thesis {t_crit}"
+            );
             checked += 1;
         }
     }
@@ -156,7 +236,10 @@ fn disengagement_switch_time_is_28_thirds_minus_t_critical() {
         let oc = thesis_omega_critical(wind);
         let td = critical_time(&d, oc, 1.0);
         assert!((td - (28.0 / 3.0 - critical_time(&e, oc, 1.0))).abs() < 1e-12);
-        assert!((td - expect).abs() <= 0.001 + 1e-9, "{wind} kn: {td:.4} vs {expect}");
+        assert!(
+            (td - expect).abs() <= 0.001 + 1e-9,
+            "{wind} kn: {td:.4} vs {expect}"
+        );
         // The schedule itself passes Ω_critical there.
         assert!((iatr_disengage().at(td).omega_rad_s - oc).abs() < 1e-9);
     }
@@ -191,13 +274,26 @@ fn manoeuvre_table_defaults_to_the_iatr_and_rejects_bad_values() {
     let e = parse_manoeuvre("[manoeuvre]\nprofile = \"engage\"\nduration_s = -1\n")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("case.toml:3") && e.contains("manoeuvre.duration_s") && e.contains("> 0"), "{e}");
-    let e = parse_manoeuvre("[manoeuvre]\nprofile = \"table\"\ntime_s = [0, 2, 1]\nomega_rad_s = [0, 1, 2]\n")
+    assert!(
+        e.contains("case.toml:3") && e.contains("manoeuvre.duration_s") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = parse_manoeuvre(
+        "[manoeuvre]\nprofile = \"table\"\ntime_s = [0, 2, 1]\nomega_rad_s = [0, 1, 2]\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("manoeuvre.time_s[2]") && e.contains("increase"),
+        "{e}"
+    );
+    let e = parse_manoeuvre("[manoeuvre]\nprofile = \"spin\"\n")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("manoeuvre.time_s[2]") && e.contains("increase"), "{e}");
-    let e = parse_manoeuvre("[manoeuvre]\nprofile = \"spin\"\n").unwrap_err().to_string();
-    assert!(e.contains("case.toml") && e.contains("spin") && e.contains("engage"), "{e}");
+    assert!(
+        e.contains("case.toml") && e.contains("spin") && e.contains("engage"),
+        "{e}"
+    );
     let e = parse_manoeuvre("[manoeuvre]\nprofile = \"engage\"\nomega_max = 3\n")
         .unwrap_err()
         .to_string();

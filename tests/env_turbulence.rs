@@ -26,7 +26,9 @@ fn welch(x: &[f64], dt: f64, seg: usize) -> (Vec<f64>, Vec<f64>) {
     let mut count = 0;
     let mut start = 0;
     while start + seg <= x.len() {
-        let mut buf: Vec<Complex64> = (0..seg).map(|i| Complex64::new(x[start + i] * win[i], 0.0)).collect();
+        let mut buf: Vec<Complex64> = (0..seg)
+            .map(|i| Complex64::new(x[start + i] * win[i], 0.0))
+            .collect();
         fft.process(&mut buf);
         for k in 1..seg / 2 {
             psd[k] += 2.0 * dt * buf[k].norm_sqr() / wnorm;
@@ -42,13 +44,20 @@ fn welch(x: &[f64], dt: f64, seg: usize) -> (Vec<f64>, Vec<f64>) {
 fn generated_turbulence_has_the_von_karman_spectrum_and_variance() {
     let p = params(42, false);
     let turb = Turbulence::generate(&p);
-    let kinds = [Component::Longitudinal, Component::Transverse, Component::Transverse];
+    let kinds = [
+        Component::Longitudinal,
+        Component::Transverse,
+        Component::Transverse,
+    ];
     for c in 0..3 {
         let x: Vec<f64> = turb.samples().iter().map(|s| s[c]).collect();
         let mean = x.iter().sum::<f64>() / x.len() as f64;
         let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64;
         let s2 = p.sigma_m_s[c].powi(2);
-        assert!((var / s2 - 1.0).abs() < 0.10, "component {c}: variance {var} vs σ² = {s2}");
+        assert!(
+            (var / s2 - 1.0).abs() < 0.10,
+            "component {c}: variance {var} vs σ² = {s2}"
+        );
         let (f, psd) = welch(&x, p.time_step_s, 8192);
         // Band averages over octaves from 0.5 Hz to 64 Hz against the analytic spectrum.
         let mut lo = 0.5;
@@ -58,13 +67,22 @@ fn generated_turbulence_has_the_von_karman_spectrum_and_variance() {
             for (fk, pk) in f.iter().zip(&psd) {
                 if *fk >= lo && *fk < hi {
                     est += pk;
-                    model += von_karman(kinds[c], *fk, p.sigma_m_s[c], p.length_scale_m, p.mean_speed_m_s);
+                    model += von_karman(
+                        kinds[c],
+                        *fk,
+                        p.sigma_m_s[c],
+                        p.length_scale_m,
+                        p.mean_speed_m_s,
+                    );
                     n += 1;
                 }
             }
             assert!(n > 0);
             let ratio = est / model;
-            assert!((ratio - 1.0).abs() < 0.10, "component {c}, {lo}–{hi} Hz: PSD ratio {ratio}");
+            assert!(
+                (ratio - 1.0).abs() < 0.10,
+                "component {c}, {lo}–{hi} Hz: PSD ratio {ratio}"
+            );
             lo = hi;
         }
     }
@@ -75,15 +93,23 @@ fn normalized_turbulence_has_exactly_the_requested_rms() {
     let p = params(42, true);
     let turb = Turbulence::generate(&p);
     for c in 0..3 {
-        let var = turb.samples().iter().map(|s| s[c] * s[c]).sum::<f64>() / turb.samples().len() as f64;
+        let var =
+            turb.samples().iter().map(|s| s[c] * s[c]).sum::<f64>() / turb.samples().len() as f64;
         assert!((var.sqrt() / p.sigma_m_s[c] - 1.0).abs() < 1e-9);
     }
 }
 
 #[test]
 fn same_seed_same_series_and_sampling_is_periodic() {
-    let small = |seed| TurbulenceParams { samples: 4096, ..params(seed, true) };
-    let (a, b, c) = (Turbulence::generate(&small(9)), Turbulence::generate(&small(9)), Turbulence::generate(&small(10)));
+    let small = |seed| TurbulenceParams {
+        samples: 4096,
+        ..params(seed, true)
+    };
+    let (a, b, c) = (
+        Turbulence::generate(&small(9)),
+        Turbulence::generate(&small(9)),
+        Turbulence::generate(&small(10)),
+    );
     assert_eq!(a, b);
     assert_ne!(a.samples(), c.samples());
     // Samples are finite and of the order of σ.
@@ -103,6 +129,9 @@ fn same_seed_same_series_and_sampling_is_periodic() {
     let next = a.samples()[101];
     assert!((mid[0] - 0.5 * (s[0] + next[0])).abs() < 1e-12);
     // No wind, no turbulence.
-    let calm = Turbulence::generate(&TurbulenceParams { mean_speed_m_s: 0.0, ..small(9) });
+    let calm = Turbulence::generate(&TurbulenceParams {
+        mean_speed_m_s: 0.0,
+        ..small(9)
+    });
     assert!(calm.samples().iter().all(|s| *s == [0.0; 3]));
 }

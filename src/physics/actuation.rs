@@ -163,7 +163,11 @@ impl Actuation {
                 let n = time_s.len();
                 let i = time_s.partition_point(|&ti| ti <= t_s);
                 if i == 0 || i == n {
-                    let v = if i == 0 { voltage_v[0] } else { voltage_v[n - 1] };
+                    let v = if i == 0 {
+                        voltage_v[0]
+                    } else {
+                        voltage_v[n - 1]
+                    };
                     return Voltage { v, v_dot_v_s: 0.0 };
                 }
                 let (t0, t1, v0, v1) = (time_s[i - 1], time_s[i], voltage_v[i - 1], voltage_v[i]);
@@ -265,10 +269,13 @@ impl ActuationSpec {
                 let on = on_s.unwrap_or(start);
                 src.non_negative(&k("on_s"), on)?;
                 let off = off_s.unwrap_or(f64::INFINITY);
-                if !(off > on + ramp_s) {
+                if off.partial_cmp(&(on + ramp_s)) != Some(std::cmp::Ordering::Greater) {
                     return Err(src.error(
                         &k("off_s"),
-                        format!("must be later than on_s + ramp_s = {} s (got {off})", on + ramp_s),
+                        format!(
+                            "must be later than on_s + ramp_s = {} s (got {off})",
+                            on + ramp_s
+                        ),
                     ));
                 }
                 Actuation::Dc {
@@ -303,7 +310,13 @@ impl ActuationSpec {
                     }
                     None => thesis_omega_critical(ctx.wind_kn),
                 };
-                let switch = multiplier_check(src, &k("switch_multiplier"), *switch_multiplier, omega_c, &mv)?;
+                let switch = multiplier_check(
+                    src,
+                    &k("switch_multiplier"),
+                    *switch_multiplier,
+                    omega_c,
+                    &mv,
+                )?;
                 Actuation::Dynamic(Dynamic {
                     phase: mv.phase,
                     dc_offset_v: *dc_offset_v,
@@ -329,10 +342,14 @@ impl ActuationSpec {
                     ));
                 }
                 for i in 1..time_s.len() {
-                    if !(time_s[i] > time_s[i - 1]) {
+                    if time_s[i].partial_cmp(&time_s[i - 1]) != Some(std::cmp::Ordering::Greater) {
                         return Err(src.error(
                             &format!("{key}.time_s[{i}]"),
-                            format!("times must increase (got {} after {})", time_s[i], time_s[i - 1]),
+                            format!(
+                                "times must increase (got {} after {})",
+                                time_s[i],
+                                time_s[i - 1]
+                            ),
                         ));
                     }
                 }

@@ -97,7 +97,10 @@ impl AirwakeModel {
     fn uses_gust_factor(self) -> bool {
         matches!(
             self,
-            AirwakeModel::Constant | AirwakeModel::Step | AirwakeModel::Linear | AirwakeModel::ShipLinear
+            AirwakeModel::Constant
+                | AirwakeModel::Step
+                | AirwakeModel::Linear
+                | AirwakeModel::ShipLinear
         )
     }
 }
@@ -240,8 +243,15 @@ pub const WIND_KN_RANGE: (f64, f64) = (0.0, 200.0);
 enum Vertical {
     /// V_z = a + b·s + c·[s < 0] with s = (r·ŵ)/R: covers horizontal, constant, step and
     /// linear without branching per step.
-    Pattern { a: f64, b: f64, c: f64 },
-    ShipLinear { kappa: f64, weight: GustWeight },
+    Pattern {
+        a: f64,
+        b: f64,
+        c: f64,
+    },
+    ShipLinear {
+        kappa: f64,
+        weight: GustWeight,
+    },
     Crossflow(Crossflow),
     Grid(Grid),
 }
@@ -289,7 +299,13 @@ impl Airwake {
             },
             _ => (0.0, 0.0, 0.0),
         };
-        Self::with_vertical(model, wind_m_s, wod_rad, radius_m, Vertical::Pattern { a, b, c })
+        Self::with_vertical(
+            model,
+            wind_m_s,
+            wod_rad,
+            radius_m,
+            Vertical::Pattern { a, b, c },
+        )
     }
 
     fn with_vertical(
@@ -329,7 +345,11 @@ impl Airwake {
             Vertical::Pattern { a, b, c } => {
                 let s = (point_m.x * wx + point_m.y * wy) * self.inv_radius;
                 let windward = if s < 0.0 { 1.0 } else { 0.0 };
-                Vec3::new(v * wx - self.ship_speed_m_s, v * wy, a + b * s + c * windward)
+                Vec3::new(
+                    v * wx - self.ship_speed_m_s,
+                    v * wy,
+                    a + b * s + c * windward,
+                )
             }
             Vertical::ShipLinear { kappa, weight } => {
                 // Eq. 9.13, then the linear pattern along the local wind (its direction is
@@ -345,7 +365,9 @@ impl Airwake {
                 let pattern = -kappa * (point_m.x * hx + point_m.y * hy) * self.inv_radius;
                 Vec3::new(hx, hy, pattern * w + vs.z)
             }
-            Vertical::Crossflow(cf) => cf.velocity(v, self.wod_rad, self.ship_speed_m_s, point_m, ship),
+            Vertical::Crossflow(cf) => {
+                cf.velocity(v, self.wod_rad, self.ship_speed_m_s, point_m, ship)
+            }
             Vertical::Grid(g) => g.velocity(point_m),
         };
         if let Some(turb) = &self.turbulence {
@@ -382,7 +404,11 @@ impl Airwake {
             let _ = writeln!(out, "# {line}");
         }
         out.push_str("x_m,y_m,z_m,u,v,w\n");
-        let inv = if self.wind_m_s > 0.0 { 1.0 / self.wind_m_s } else { 1.0 };
+        let inv = if self.wind_m_s > 0.0 {
+            1.0 / self.wind_m_s
+        } else {
+            1.0
+        };
         for i in 0..axes[0].2 {
             for j in 0..axes[1].2 {
                 for k in 0..axes[2].2 {
@@ -392,7 +418,11 @@ impl Airwake {
                         axes[2].0 + k as f64 * axes[2].1,
                     );
                     let u = quiet.velocity(0.0, &p, ship) * inv;
-                    let _ = writeln!(out, "{},{},{},{:.6},{:.6},{:.6}", p.x, p.y, p.z, u.x, u.y, u.z);
+                    let _ = writeln!(
+                        out,
+                        "{},{},{},{:.6},{:.6},{:.6}",
+                        p.x, p.y, p.z, u.x, u.y, u.z
+                    );
                 }
             }
         }
@@ -518,11 +548,18 @@ fn read_grid_csv(path: &Path, text: &str) -> Result<Vec<(Origin, [f64; 6])>> {
             grid_error(
                 path,
                 Some(Origin::Line(hline)),
-                format!("unknown column `{}`; expected x, y, z, u, v, w", name.trim()),
+                format!(
+                    "unknown column `{}`; expected x, y, z, u, v, w",
+                    name.trim()
+                ),
             )
         })?;
         if cols.contains(&c) {
-            return Err(grid_error(path, Some(Origin::Line(hline)), format!("column `{}` given twice", name.trim())));
+            return Err(grid_error(
+                path,
+                Some(Origin::Line(hline)),
+                format!("column `{}` given twice", name.trim()),
+            ));
         }
         cols.push(c);
     }
@@ -538,7 +575,11 @@ fn read_grid_csv(path: &Path, text: &str) -> Result<Vec<(Origin, [f64; 6])>> {
         let cells: Vec<&str> = line.split(',').collect();
         let at = Some(Origin::Line(lno));
         if cells.len() != 6 {
-            return Err(grid_error(path, at, format!("row has {} values, expected 6", cells.len())));
+            return Err(grid_error(
+                path,
+                at,
+                format!("row has {} values, expected 6", cells.len()),
+            ));
         }
         let mut row = [0.0; 6];
         for (cell, &c) in cells.iter().zip(&cols) {
@@ -547,7 +588,11 @@ fn read_grid_csv(path: &Path, text: &str) -> Result<Vec<(Origin, [f64; 6])>> {
                 .parse()
                 .map_err(|_| grid_error(path, at, format!("`{}` is not a number", cell.trim())))?;
             if !x.is_finite() {
-                return Err(grid_error(path, at, format!("non-finite value `{}`", cell.trim())));
+                return Err(grid_error(
+                    path,
+                    at,
+                    format!("non-finite value `{}`", cell.trim()),
+                ));
             }
             row[c] = x;
         }
@@ -573,27 +618,42 @@ fn read_grid_parquet(path: &Path) -> Result<Vec<(Origin, [f64; 6])>> {
             let arr = ["", "_m", "_m_s"]
                 .iter()
                 .find_map(|u| batch.column_by_name(&format!("{name}{u}")))
-                .ok_or_else(|| fail(format!("missing column `{name}`; expected x, y, z, u, v, w")))?;
-            let vals: Vec<Option<f64>> = if let Some(a) = arr.as_any().downcast_ref::<Float64Array>() {
-                (0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i))).collect()
-            } else if let Some(a) = arr.as_any().downcast_ref::<Float32Array>() {
-                (0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i) as f64)).collect()
-            } else {
-                return Err(fail(format!("column `{name}` must be Float64 or Float32 (is {})", arr.data_type())));
-            };
+                .ok_or_else(|| {
+                    fail(format!(
+                        "missing column `{name}`; expected x, y, z, u, v, w"
+                    ))
+                })?;
+            let vals: Vec<Option<f64>> =
+                if let Some(a) = arr.as_any().downcast_ref::<Float64Array>() {
+                    (0..a.len())
+                        .map(|i| a.is_valid(i).then(|| a.value(i)))
+                        .collect()
+                } else if let Some(a) = arr.as_any().downcast_ref::<Float32Array>() {
+                    (0..a.len())
+                        .map(|i| a.is_valid(i).then(|| a.value(i) as f64))
+                        .collect()
+                } else {
+                    return Err(fail(format!(
+                        "column `{name}` must be Float64 or Float32 (is {})",
+                        arr.data_type()
+                    )));
+                };
             cols.push(vals);
         }
         for r in 0..batch.num_rows() {
             let at = Some(Origin::Row(base + r + 1));
             let mut row = [0.0; 6];
-            for c in 0..6 {
-                match cols[c][r] {
-                    Some(x) if x.is_finite() => row[c] = x,
+            for (c, (col, slot)) in cols.iter().zip(row.iter_mut()).enumerate() {
+                match col[r] {
+                    Some(x) if x.is_finite() => *slot = x,
                     other => {
                         return Err(grid_error(
                             path,
                             at,
-                            format!("column `{}`: missing or non-finite value {other:?}", GRID_COLUMNS[c]),
+                            format!(
+                                "column `{}`: missing or non-finite value {other:?}",
+                                GRID_COLUMNS[c]
+                            ),
                         ))
                     }
                 }
@@ -609,7 +669,10 @@ fn read_grid_parquet(path: &Path) -> Result<Vec<(Origin, [f64; 6])>> {
 /// (uniform spacing per axis, every point exactly once). Errors name the file and line (or row).
 /// Velocities are multiplied by `scale`; `hub` is the hub position in grid coordinates.
 pub fn read_grid(path: &Path, scale: f64, hub: [f64; 3]) -> Result<Grid> {
-    let rows = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
+    let rows = if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+    {
         read_grid_parquet(path)?
     } else {
         let text = std::fs::read_to_string(path)
@@ -619,7 +682,12 @@ pub fn read_grid(path: &Path, scale: f64, hub: [f64; 3]) -> Result<Grid> {
     grid_from_rows(path, &rows, scale, hub)
 }
 
-fn grid_from_rows(path: &Path, rows: &[(Origin, [f64; 6])], scale: f64, hub: [f64; 3]) -> Result<Grid> {
+fn grid_from_rows(
+    path: &Path,
+    rows: &[(Origin, [f64; 6])],
+    scale: f64,
+    hub: [f64; 3],
+) -> Result<Grid> {
     if rows.is_empty() {
         return Err(grid_error(path, None, "the airwake grid has no points"));
     }
@@ -636,7 +704,10 @@ fn grid_from_rows(path: &Path, rows: &[(Origin, [f64; 6])], scale: f64, hub: [f6
         count[a] = xs.len();
         if xs.len() > 1 {
             spacing[a] = span / (xs.len() - 1) as f64;
-            if let Some(w) = xs.windows(2).find(|w| ((w[1] - w[0]) - spacing[a]).abs() > 1e-6 * spacing[a].max(1e-3) + tol) {
+            if let Some(w) = xs
+                .windows(2)
+                .find(|w| ((w[1] - w[0]) - spacing[a]).abs() > 1e-6 * spacing[a].max(1e-3) + tol)
+            {
                 return Err(grid_error(
                     path,
                     None,
@@ -668,7 +739,11 @@ fn grid_from_rows(path: &Path, rows: &[(Origin, [f64; 6])], scale: f64, hub: [f6
         values[flat] = [r[3] * scale, r[4] * scale, r[5] * scale];
     }
     if let Some(missing) = seen.iter().position(|s| !s) {
-        let (i, j, k) = (missing / (count[1] * count[2]), (missing / count[2]) % count[1], missing % count[2]);
+        let (i, j, k) = (
+            missing / (count[1] * count[2]),
+            (missing / count[2]) % count[1],
+            missing % count[2],
+        );
         return Err(grid_error(
             path,
             None,
@@ -694,7 +769,10 @@ fn grid_from_rows(path: &Path, rows: &[(Origin, [f64; 6])], scale: f64, hub: [f6
 
 /// The grid file for a WOD: `{wod}` replaced by the WOD in three digits.
 pub fn grid_file_for(template: &str, wod_deg: f64) -> String {
-    template.replace("{wod}", &format!("{:03}", wod_deg.round().rem_euclid(360.0) as i64))
+    template.replace(
+        "{wod}",
+        &format!("{:03}", wod_deg.round().rem_euclid(360.0) as i64),
+    )
 }
 
 // ------------------------------------------------------------------------------------------
@@ -707,11 +785,19 @@ impl AirwakeSpec {
     pub fn build(&self, src: &SourceMap, key: &str, rotor_radius_m: f64) -> Result<Airwake> {
         let k = |f: &str| format!("{key}.{f}");
         let m = self.model;
-        src.within(&k("wind_kn"), self.wind_kn, WIND_KN_RANGE.0, WIND_KN_RANGE.1)?;
+        src.within(
+            &k("wind_kn"),
+            self.wind_kn,
+            WIND_KN_RANGE.0,
+            WIND_KN_RANGE.1,
+        )?;
         src.within(&k("wod_deg"), self.wod_deg, 0.0, 360.0)?;
         src.within(&k("ship_speed_kn"), self.ship_speed_kn, 0.0, 60.0)?;
         if !(rotor_radius_m.is_finite() && rotor_radius_m > 0.0) {
-            return Err(src.error(key, format!("rotor radius must be > 0 (got {rotor_radius_m})")));
+            return Err(src.error(
+                key,
+                format!("rotor radius must be > 0 (got {rotor_radius_m})"),
+            ));
         }
         let only = |present: bool, field: &str, models: &str| -> Result<()> {
             if present {
@@ -728,18 +814,47 @@ impl AirwakeSpec {
             "gust_factor",
             "constant, step, linear, ship_linear",
         )?;
-        only(self.step_shape.is_some() && m != AirwakeModel::Step, "step_shape", "step")?;
-        only(self.gust_weight.is_some() && m != AirwakeModel::ShipLinear, "gust_weight", "ship_linear")?;
-        only(self.crossflow.is_some() && m != AirwakeModel::Crossflow, "crossflow", "crossflow")?;
-        only(self.grid.is_some() && m != AirwakeModel::Grid, "grid", "grid")?;
+        only(
+            self.step_shape.is_some() && m != AirwakeModel::Step,
+            "step_shape",
+            "step",
+        )?;
+        only(
+            self.gust_weight.is_some() && m != AirwakeModel::ShipLinear,
+            "gust_weight",
+            "ship_linear",
+        )?;
+        only(
+            self.crossflow.is_some() && m != AirwakeModel::Crossflow,
+            "crossflow",
+            "crossflow",
+        )?;
+        only(
+            self.grid.is_some() && m != AirwakeModel::Grid,
+            "grid",
+            "grid",
+        )?;
         let kappa = self.gust_factor.unwrap_or(THESIS_GUST_FACTOR);
-        src.within(&k("gust_factor"), kappa, GUST_FACTOR_RANGE.0, GUST_FACTOR_RANGE.1)?;
+        src.within(
+            &k("gust_factor"),
+            kappa,
+            GUST_FACTOR_RANGE.0,
+            GUST_FACTOR_RANGE.1,
+        )?;
         let v = self.wind_kn * KNOT_M_S;
         let wod = self.wod_deg.to_radians();
         let mut wake = match m {
-            AirwakeModel::Horizontal | AirwakeModel::Constant | AirwakeModel::Step | AirwakeModel::Linear => {
-                Airwake::deck(m, v, self.wod_deg, kappa, rotor_radius_m, self.step_shape.unwrap_or_default())
-            }
+            AirwakeModel::Horizontal
+            | AirwakeModel::Constant
+            | AirwakeModel::Step
+            | AirwakeModel::Linear => Airwake::deck(
+                m,
+                v,
+                self.wod_deg,
+                kappa,
+                rotor_radius_m,
+                self.step_shape.unwrap_or_default(),
+            ),
             AirwakeModel::ShipLinear => Airwake::with_vertical(
                 m,
                 v,
@@ -783,10 +898,12 @@ impl AirwakeSpec {
                 Airwake::with_vertical(m, v, wod, rotor_radius_m, Vertical::Crossflow(cf))
             }
             AirwakeModel::Grid => {
-                let g = self
-                    .grid
-                    .as_ref()
-                    .ok_or_else(|| src.error(&k("grid"), "model = \"grid\" needs a `grid` table with `file`"))?;
+                let g = self.grid.as_ref().ok_or_else(|| {
+                    src.error(
+                        &k("grid"),
+                        "model = \"grid\" needs a `grid` table with `file`",
+                    )
+                })?;
                 for (a, x) in g.hub_position_m.iter().enumerate() {
                     src.within(&format!("{key}.grid.hub_position_m[{a}]"), *x, -1e4, 1e4)?;
                 }

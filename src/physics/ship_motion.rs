@@ -176,9 +176,8 @@ impl Record {
     /// From samples; `rates` absent → natural-spline slopes. Times must increase (checked by
     /// the reader).
     pub fn new(time_s: Vec<f64>, value: [Vec<f64>; 6], rates: Option<[Vec<f64>; 6]>) -> Self {
-        let slope = rates.unwrap_or_else(|| {
-            std::array::from_fn(|k| natural_spline_slopes(&time_s, &value[k]))
-        });
+        let slope = rates
+            .unwrap_or_else(|| std::array::from_fn(|k| natural_spline_slopes(&time_s, &value[k])));
         Record {
             time_s,
             value,
@@ -223,7 +222,8 @@ impl Record {
                     + (u3 - 2.0 * u2 + u) * m0
                     + (-2.0 * u3 + 3.0 * u2) * y1
                     + (u3 - u2) * m1,
-                ((6.0 * u2 - 6.0 * u) * (y0 - y1) + (3.0 * u2 - 4.0 * u + 1.0) * m0
+                ((6.0 * u2 - 6.0 * u) * (y0 - y1)
+                    + (3.0 * u2 - 4.0 * u + 1.0) * m0
                     + (3.0 * u2 - 2.0 * u) * m1)
                     / h,
                 ((12.0 * u - 6.0) * (y0 - y1) + (6.0 * u - 4.0) * m0 + (6.0 * u - 2.0) * m1)
@@ -285,7 +285,11 @@ fn record_column(name: &str) -> Option<usize> {
         return Some(0);
     }
     DOF_NAMES.iter().enumerate().find_map(|(k, dof)| {
-        let (unit, rate_unit) = if k < 3 { ("m", "m_s") } else { ("rad", "rad_s") };
+        let (unit, rate_unit) = if k < 3 {
+            ("m", "m_s")
+        } else {
+            ("rad", "rad_s")
+        };
         if name == *dof || name == format!("{dof}_{unit}") {
             Some(1 + k)
         } else if name == format!("{dof}_rate") || name == format!("{dof}_rate_{rate_unit}") {
@@ -333,14 +337,26 @@ pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
             )
         })?;
         if columns.contains(&col) {
-            return Err(record_error(path, hline, format!("column `{}` given twice", name.trim())));
+            return Err(record_error(
+                path,
+                hline,
+                format!("column `{}` given twice", name.trim()),
+            ));
         }
         columns.push(col);
     }
     for required in 0..7 {
         if !columns.contains(&required) {
-            let name = if required == 0 { "t_s" } else { DOF_NAMES[required - 1] };
-            return Err(record_error(path, hline, format!("missing column `{name}`")));
+            let name = if required == 0 {
+                "t_s"
+            } else {
+                DOF_NAMES[required - 1]
+            };
+            return Err(record_error(
+                path,
+                hline,
+                format!("missing column `{name}`"),
+            ));
         }
     }
     let rates = columns.iter().filter(|&&c| c >= 7).count();
@@ -358,7 +374,11 @@ pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
             return Err(record_error(
                 path,
                 lno,
-                format!("row has {} values, the header has {}", cells.len(), columns.len()),
+                format!(
+                    "row has {} values, the header has {}",
+                    cells.len(),
+                    columns.len()
+                ),
             ));
         }
         for (cell, &col) in cells.iter().zip(&columns) {
@@ -366,12 +386,18 @@ pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
                 record_error(path, lno, format!("`{}` is not a number", cell.trim()))
             })?;
             if !x.is_finite() {
-                return Err(record_error(path, lno, format!("non-finite value `{}`", cell.trim())));
+                return Err(record_error(
+                    path,
+                    lno,
+                    format!("non-finite value `{}`", cell.trim()),
+                ));
             }
             data[col].push(x);
         }
         let t = &data[0];
-        if t.len() > 1 && !(t[t.len() - 1] > t[t.len() - 2]) {
+        if t.len() > 1
+            && t[t.len() - 1].partial_cmp(&t[t.len() - 2]) != Some(std::cmp::Ordering::Greater)
+        {
             return Err(record_error(
                 path,
                 lno,
@@ -384,7 +410,11 @@ pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
         }
     }
     if data[0].len() < 2 {
-        return Err(record_error(path, hline, "a record needs at least two samples"));
+        return Err(record_error(
+            path,
+            hline,
+            "a record needs at least two samples",
+        ));
     }
     let time = std::mem::take(&mut data[0]);
     let value: [Vec<f64>; 6] = std::array::from_fn(|k| std::mem::take(&mut data[1 + k]));
@@ -736,7 +766,9 @@ pub fn thesis_sea_records() -> Vec<(String, String)> {
     ["4_000_10", "4_030_10", "4_060_10", "4_090_10", "4_045_25"]
         .iter()
         .map(|name| {
-            let sea = SeaState::from_name(name).expect("valid thesis name").generate();
+            let sea = SeaState::from_name(name)
+                .expect("valid thesis name")
+                .generate();
             (name.to_string(), sea.record_csv(240.0, 0.2))
         })
         .collect()
@@ -1072,7 +1104,8 @@ impl ShipMotionSpec {
                     harmonics(
                         src,
                         &k(name),
-                        v.iter().map(|h| (h.amplitude_m, h.frequency_hz, h.phase_deg)),
+                        v.iter()
+                            .map(|h| (h.amplitude_m, h.frequency_hz, h.phase_deg)),
                         1.0,
                     )
                 };
@@ -1080,7 +1113,8 @@ impl ShipMotionSpec {
                     harmonics(
                         src,
                         &k(name),
-                        v.iter().map(|h| (h.amplitude_deg, h.frequency_hz, h.phase_deg)),
+                        v.iter()
+                            .map(|h| (h.amplitude_deg, h.frequency_hz, h.phase_deg)),
                         PI / 180.0,
                     )
                 };
@@ -1150,7 +1184,12 @@ impl ShipMotionSpec {
                         )
                     }
                 };
-                src.within(&k("significant_height_m"), sea.significant_height_m, 0.01, 20.0)?;
+                src.within(
+                    &k("significant_height_m"),
+                    sea.significant_height_m,
+                    0.01,
+                    20.0,
+                )?;
                 src.within(&k("heading_deg"), sea.heading_deg, -360.0, 360.0)?;
                 src.within(&k("ship_speed_kn"), sea.ship_speed_kn, 0.0, 50.0)?;
                 if let Some(tp) = peak_period_s {
@@ -1160,7 +1199,10 @@ impl ShipMotionSpec {
                 sea.spectrum = *spectrum;
                 if let Some(g) = jonswap_gamma {
                     if *spectrum != WaveSpectrum::Jonswap {
-                        return Err(src.error(&k("jonswap_gamma"), "is only used with spectrum = \"jonswap\""));
+                        return Err(src.error(
+                            &k("jonswap_gamma"),
+                            "is only used with spectrum = \"jonswap\"",
+                        ));
                     }
                     src.within(&k("jonswap_gamma"), *g, 1.0, 10.0)?;
                     sea.jonswap_gamma = *g;
@@ -1173,7 +1215,11 @@ impl ShipMotionSpec {
                 if let Some(s) = seed {
                     sea.seed = *s;
                 }
-                (ShipMotion::synthetic(&sea.generate(), sc), *start_s, quiescent)
+                (
+                    ShipMotion::synthetic(&sea.generate(), sc),
+                    *start_s,
+                    quiescent,
+                )
             }
         };
         src.non_negative(&k("start_s"), start)?;
@@ -1219,9 +1265,21 @@ mod tests {
             vec![],
             vec![],
             vec![],
-            vec![Harmonic { amplitude: 0.3, omega_rad_s: 1.1, phase_rad: 0.2 }],
-            vec![Harmonic { amplitude: 0.2, omega_rad_s: 0.7, phase_rad: 1.0 }],
-            vec![Harmonic { amplitude: 0.4, omega_rad_s: 0.5, phase_rad: -0.3 }],
+            vec![Harmonic {
+                amplitude: 0.3,
+                omega_rad_s: 1.1,
+                phase_rad: 0.2,
+            }],
+            vec![Harmonic {
+                amplitude: 0.2,
+                omega_rad_s: 0.7,
+                phase_rad: 1.0,
+            }],
+            vec![Harmonic {
+                amplitude: 0.4,
+                omega_rad_s: 0.5,
+                phase_rad: -0.3,
+            }],
         ]);
         let (t, h) = (1.3, 1e-5);
         let fd = (motion.at(t + h).angular_velocity_s() - motion.at(t - h).angular_velocity_s())

@@ -193,12 +193,24 @@ impl SpeedSchedule {
 
     /// Rest until `start_s`, half-cosine to Ω_max over `duration_s`, then Ω_max (Table 9.4).
     pub fn engage(omega_max_rad_s: f64, start_s: f64, duration_s: f64, psi0_rad: f64) -> Self {
-        Self::manoeuvre(Phase::Engage, omega_max_rad_s, start_s, duration_s, psi0_rad)
+        Self::manoeuvre(
+            Phase::Engage,
+            omega_max_rad_s,
+            start_s,
+            duration_s,
+            psi0_rad,
+        )
     }
 
     /// Ω_max until `start_s`, half-cosine to rest over `duration_s`, then rest (Table 9.4).
     pub fn disengage(omega_max_rad_s: f64, start_s: f64, duration_s: f64, psi0_rad: f64) -> Self {
-        Self::manoeuvre(Phase::Disengage, omega_max_rad_s, start_s, duration_s, psi0_rad)
+        Self::manoeuvre(
+            Phase::Disengage,
+            omega_max_rad_s,
+            start_s,
+            duration_s,
+            psi0_rad,
+        )
     }
 
     fn manoeuvre(
@@ -430,7 +442,12 @@ impl SpeedScheduleSpec {
                 src.positive(&k("omega_max_rad_s"), *omega_max_rad_s)?;
                 src.non_negative(&k("start_s"), *start_s)?;
                 src.positive(&k("duration_s"), *duration_s)?;
-                src.within(&k("initial_azimuth_deg"), *initial_azimuth_deg, -360.0, 360.0)?;
+                src.within(
+                    &k("initial_azimuth_deg"),
+                    *initial_azimuth_deg,
+                    -360.0,
+                    360.0,
+                )?;
                 let psi0 = initial_azimuth_deg.to_radians();
                 let s = if matches!(self, SpeedScheduleSpec::Engage { .. }) {
                     SpeedSchedule::engage(*omega_max_rad_s, *start_s, *duration_s, psi0)
@@ -453,7 +470,12 @@ impl SpeedScheduleSpec {
                 src.positive(&k("engage_s"), *engage_s)?;
                 src.non_negative(&k("hold_s"), *hold_s)?;
                 src.positive(&k("disengage_s"), *disengage_s)?;
-                src.within(&k("initial_azimuth_deg"), *initial_azimuth_deg, -360.0, 360.0)?;
+                src.within(
+                    &k("initial_azimuth_deg"),
+                    *initial_azimuth_deg,
+                    -360.0,
+                    360.0,
+                )?;
                 SpeedSchedule::froude_rig(
                     hold_speed_rpm * 2.0 * PI / 60.0,
                     *start_s,
@@ -470,7 +492,12 @@ impl SpeedScheduleSpec {
                 rotation,
             } => {
                 src.non_negative(&k("omega_rad_s"), *omega_rad_s)?;
-                src.within(&k("initial_azimuth_deg"), *initial_azimuth_deg, -360.0, 360.0)?;
+                src.within(
+                    &k("initial_azimuth_deg"),
+                    *initial_azimuth_deg,
+                    -360.0,
+                    360.0,
+                )?;
                 SpeedSchedule::constant(*omega_rad_s, initial_azimuth_deg.to_radians())
                     .with_rotation(*rotation)
             }
@@ -492,7 +519,7 @@ impl SpeedScheduleSpec {
                 }
                 src.non_negative(&format!("{key}.time_s[0]"), time_s[0])?;
                 for i in 1..time_s.len() {
-                    if !(time_s[i] > time_s[i - 1]) {
+                    if time_s[i].partial_cmp(&time_s[i - 1]) != Some(std::cmp::Ordering::Greater) {
                         return Err(src.error(
                             &format!("{key}.time_s[{i}]"),
                             format!(
@@ -506,7 +533,12 @@ impl SpeedScheduleSpec {
                 for (i, w) in omega_rad_s.iter().enumerate() {
                     src.non_negative(&format!("{key}.omega_rad_s[{i}]"), *w)?;
                 }
-                src.within(&k("initial_azimuth_deg"), *initial_azimuth_deg, -360.0, 360.0)?;
+                src.within(
+                    &k("initial_azimuth_deg"),
+                    *initial_azimuth_deg,
+                    -360.0,
+                    360.0,
+                )?;
                 SpeedSchedule::table(time_s, omega_rad_s, initial_azimuth_deg.to_radians())
                     .with_rotation(*rotation)
             }
@@ -525,7 +557,11 @@ mod tests {
         for seg in s.segments().windows(2) {
             let t = seg[1].t0_s;
             let before = seg[0].at(t).psi_rad;
-            assert!((before - seg[1].psi0_rad).abs() < 1e-12, "{before} vs {}", seg[1].psi0_rad);
+            assert!(
+                (before - seg[1].psi0_rad).abs() < 1e-12,
+                "{before} vs {}",
+                seg[1].psi0_rad
+            );
         }
         assert_eq!(s.at(0.0).psi_rad, 0.3);
     }

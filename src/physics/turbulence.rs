@@ -117,7 +117,15 @@ impl Turbulence {
                 // Bins 1 … ⌈n/2⌉−1: a cosine of amplitude a is (a/2)e^{iθ} at k and its
                 // conjugate at n − k (the unnormalized inverse FFT then sums a cos(2πkj/n + θ)).
                 for k in 1..n.div_ceil(2) {
-                    let a = (2.0 * von_karman(*kind, k as f64 * df, sigma, p.length_scale_m, p.mean_speed_m_s) * df).sqrt();
+                    let a =
+                        (2.0 * von_karman(
+                            *kind,
+                            k as f64 * df,
+                            sigma,
+                            p.length_scale_m,
+                            p.mean_speed_m_s,
+                        ) * df)
+                            .sqrt();
                     let theta = 2.0 * PI * rng.next_f64();
                     let z = Complex64::from_polar(0.5 * a, theta);
                     spec[k] = z;
@@ -231,7 +239,7 @@ impl TurbulenceSpec {
         src.within(&k("length_scale_m"), self.length_scale_m, 1e-3, 1e3)?;
         src.within(&k("time_step_s"), self.time_step_s, 1e-5, 0.1)?;
         let samples = (self.duration_s / self.time_step_s).round();
-        if !(samples >= 64.0 && samples <= 2e7) {
+        if !(64.0..=2e7).contains(&samples) {
             return Err(src.error(
                 &k("duration_s"),
                 format!(
