@@ -1,7 +1,12 @@
-//! Pure functions of one lane: the beam element, and (with their own modules) articulation,
-//! aerodynamics, airwake, ship motion, speed schedules, actuation and kinematic recovery.
+//! Pure functions of one lane: the beam element, articulation, aerodynamics, airwake, ship
+//! motion, speed schedules, actuation and kinematic recovery.
 
+pub mod actuation;
+pub mod airwake;
 pub mod articulation;
 pub mod beam;
 pub mod linalg;
 pub mod recovery;
+pub mod ship_motion;
+pub mod speed_schedule;
+pub mod turbulence;
