@@ -10,6 +10,7 @@ pub mod error;
 pub mod model;
 pub mod output;
 pub mod physics;
+pub mod section;
 pub mod solver;
 pub mod spec;
 

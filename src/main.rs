@@ -16,6 +16,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Stiffness, actuation and mass constants of a thin-walled active composite section
+    /// (closed multi-cell or open; thesis Ch. 2). Input reference: docs/section.md.
+    Section {
+        /// Section file (TOML), e.g. sweeps/sections/bb1.toml.
+        file: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn emit<R: Serialize + Display>(report: R, json: bool) {
@@ -31,7 +40,9 @@ fn emit<R: Serialize + Display>(report: R, json: bool) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let outcome: bladesail::Result<()> = match cli.command {};
+    let outcome: bladesail::Result<()> = match cli.command {
+        Command::Section { file, json } => commands::section::run(&file).map(|r| emit(r, json)),
+    };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

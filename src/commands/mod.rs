@@ -1,2 +1,3 @@
 //! The jobs behind the CLI's subcommands: each reads its input file, runs, and returns a report
 //! that prints as text or serializes to JSON.
+pub mod section;

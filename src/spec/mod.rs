@@ -1,5 +1,6 @@
 //! Input files: serde types and their validation. Every error names the file, line and key.
 
+pub mod section;
 pub mod source;
 
 pub use source::{Check, SourceMap};
