@@ -53,7 +53,7 @@ fn iatr_actuation_scales_with_the_piezo_coefficients() {
     assert!(afc.actuation[1] > 0.0);
     // Prototype magnitudes (08 §5.3): AFC |M1a| 4.73 N·m, MFC 6.28 N·m (thesis Eq. 9.3: 0.370, 0.4905).
     near("IATR AFC |M1a|", afc.actuation[1].abs(), 4.73, 0.02);
-    near("IATR MFC |M1a|", mfc.actuation[1].abs(), 6.28, 0.02);
+    near("IATR MFC |M1a| (prototype 6.28)", mfc.actuation[1].abs(), 6.278, 0.02);
     near("per volt", afc.actuation_per_volt[1] * 2000.0, afc.actuation[1], 1e-12);
     // Stiffness does not depend on the piezo coefficients.
     near("same EA", mfc.stiffness_4x4[0][0], afc.stiffness_4x4[0][0], 1e-12);

@@ -116,3 +116,33 @@ fn active_channel_matches_table_2_14_and_2_16() {
     // 6.300e5 disagree by 211 % (Table 2.14); ours lies between them.
     assert!(s[0][2] > 6.3e5 && s[0][2] < 1.962e6, "S13 = {:e}", s[0][2]);
 }
+
+#[test]
+fn slit_tube_is_open_and_twists_by_plate_twisting() {
+    // A circular tube of two arcs with a 0.1 mm slit (narrower than the 1 mm wall): open, so
+    // GJ = G h³ L / 3 instead of Bredt-Batho's 2π R³ G h.
+    let (r, h, e, nu): (f64, f64, f64, f64) = (0.05, 1.0e-3, 70.0e9, 0.3);
+    let g = e / (2.0 * (1.0 + nu));
+    let half = (0.05e-3 / r).asin();
+    let (c, s) = (r * half.cos(), r * half.sin());
+    let text = format!(
+        r#"
+[materials.al]
+e11_pa = {e}
+e22_pa = {e}
+g12_pa = {g}
+nu12 = {nu}
+[laminates.skin]
+plies = [{{ material = "al", angle_deg = 0.0, thickness_m = {h} }}]
+[[walls]]
+name = "slit_tube"
+laminate = "skin"
+start_m = [{c}, {s}]
+segments = [{{ to_m = [-{r}, 0.0], radius_m = {r} }}, {{ to_m = [{c}, -{s}], radius_m = {r} }}]
+"#
+    );
+    let p = analyze_str(Path::new("slit_tube.toml"), &text).unwrap();
+    let length = r * (2.0 * std::f64::consts::PI - 2.0 * half);
+    near("slit tube GJ = G h³ L / 3", p.stiffness_4x4[1][1], g * h.powi(3) * length / 3.0, 1e-9);
+    assert_eq!(p.kind, "open");
+}

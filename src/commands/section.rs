@@ -56,12 +56,8 @@ impl fmt::Display for SectionReport {
             p.reference_voltage_v
         )?;
         writeln!(f, "{:>10}{:>16}{:>16}", "", "applied", "per volt")?;
-        for k in 0..4 {
-            writeln!(
-                f,
-                "{:>10}{:>16.6e}{:>16.6e}",
-                LOADS[k], p.actuation[k], p.actuation_per_volt[k]
-            )?;
+        for ((load, applied), per_volt) in LOADS.iter().zip(p.actuation).zip(p.actuation_per_volt) {
+            writeln!(f, "{load:>10}{applied:>16.6e}{per_volt:>16.6e}")?;
         }
         for (g, v) in &p.applied_voltage_v {
             writeln!(f, "  group `{g}` at {v} V")?;

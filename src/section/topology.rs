@@ -111,13 +111,16 @@ pub enum TreeError {
 
 /// The sectorial coordinate ω (Eq. 2.82, pole at the reference point) at each wall's start.
 ///
-/// Each connected branch system starts at ω = 0 at its joint nearest the pole (the first such
-/// joint in input order on a tie) and carries ω along the branches; that is the thesis's
-/// unnormalized ω with "s0 = origin of the contour" [U, `08-cross-section.md` §3.8].
-pub fn sectorial_starts(walls: &[WallEnds], tol_m: f64) -> Result<Vec<f64>, TreeError> {
-    // Joints: wall ends merged within the tolerance.
+/// Wall ends within `tol_m` are one joint; joined walls must not close a loop. ω starts at 0 at
+/// the joint nearest the pole (the first in input order on a tie) and runs along the branches.
+/// A branch system that does not touch the ones already done but has an end within `bridge_m`
+/// of them continues their ω across the gap (a web modelled with its clear height feeds its
+/// flanges); any other starts again at 0 at its joint nearest the pole. That is the thesis's
+/// unnormalized ω with "s0 = origin of the contour" and an origin it does not give
+/// [U, `08-cross-section.md` §3.8].
+pub fn sectorial_starts(walls: &[WallEnds], tol_m: f64, bridge_m: f64) -> Result<Vec<f64>, TreeError> {
     let mut joints: Vec<Point> = Vec::new();
-    let joint_of = |p: Point, joints: &mut Vec<Point>| -> usize {
+    let mut joint_of = |p: Point| -> usize {
         match joints.iter().position(|q| (q - p).norm() <= tol_m) {
             Some(i) => i,
             None => {
@@ -126,17 +129,34 @@ pub fn sectorial_starts(walls: &[WallEnds], tol_m: f64) -> Result<Vec<f64>, Tree
             }
         }
     };
-    let edges: Vec<(usize, usize)> = walls
-        .iter()
-        .map(|w| (joint_of(w.start, &mut joints), joint_of(w.end, &mut joints)))
-        .collect();
+    let edges: Vec<(usize, usize)> = walls.iter().map(|w| (joint_of(w.start), joint_of(w.end))).collect();
     let mut omega: Vec<Option<f64>> = vec![None; joints.len()];
     let mut used = vec![false; walls.len()];
-    while let Some(origin) = (0..joints.len())
-        .filter(|&j| omega[j].is_none())
-        .min_by(|&a, &b| joints[a].norm().total_cmp(&joints[b].norm()))
-    {
-        omega[origin] = Some(0.0);
+    loop {
+        let open: Vec<usize> = (0..joints.len()).filter(|&j| omega[j].is_none()).collect();
+        if open.is_empty() {
+            break;
+        }
+        let bridge = open
+            .iter()
+            .flat_map(|&j| {
+                (0..joints.len())
+                    .filter_map(|k| omega[k].map(|w| ((joints[j] - joints[k]).norm(), j, w)))
+                    .collect::<Vec<_>>()
+            })
+            .filter(|(d, _, _)| *d <= bridge_m)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let (origin, start) = match bridge {
+            Some((_, j, w)) => (j, w),
+            None => {
+                let j = *open
+                    .iter()
+                    .min_by(|&&a, &&b| joints[a].norm().total_cmp(&joints[b].norm()))
+                    .expect("open is not empty");
+                (j, 0.0)
+            }
+        };
+        omega[origin] = Some(start);
         let mut frontier = vec![origin];
         while let Some(j) = frontier.pop() {
             for (k, &(a, b)) in edges.iter().enumerate() {
@@ -224,7 +244,7 @@ mod tests {
             close_loop(&w.iter().collect::<Vec<_>>(), 1e-9),
             Err(LoopError::NotClosed { .. })
         ));
-        let omega = sectorial_starts(&w, 1e-9).unwrap();
+        let omega = sectorial_starts(&w, 1e-9, 0.0).unwrap();
         // Origin at the joint nearest the pole (0, 0): ω = 0 there, −∫r_n back along wall 0.
         assert_eq!(omega[1], 0.0);
         assert_eq!(omega[0], -w[0].swept);
@@ -238,7 +258,7 @@ mod tests {
             line((1.0, 1.0), (0.0, 0.0)),
             line((1.0, 1.0), (2.0, 2.0)),
         ];
-        match sectorial_starts(&w, 1e-9) {
+        match sectorial_starts(&w, 1e-9, 0.0) {
             Err(TreeError::Loop(walls)) => assert_eq!(walls, vec![0, 1, 2]),
             other => panic!("expected a loop, got {other:?}"),
         }

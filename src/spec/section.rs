@@ -526,7 +526,10 @@ fn topology(file: &SectionFile, map: &SourceMap, walls: &[Wall]) -> Result<Topol
     let tol = 1e-6 * (extent.1 - extent.0).norm().max(1e-3);
     let fmt = |p: Point| format!("({:.6e}, {:.6e}) m", p[0], p[1]);
     if file.cells.is_empty() {
-        return match sectorial_starts(&ends, walls.iter().map(|w| w.matrices.thickness_m).fold(tol, f64::max)) {
+        // ω bridges gaps up to the thickest wall: a web modelled with its clear height still
+        // carries ω into the flanges (docs/section.md, [U]).
+        let bridge_m = walls.iter().map(|w| w.matrices.thickness_m).fold(tol, f64::max);
+        return match sectorial_starts(&ends, tol, bridge_m) {
             Ok(omega) => Ok(Topology::Open {
                 omega_at_start_m2: omega,
             }),
