@@ -26,6 +26,15 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Stiffness, actuation and mass constants of a thin-walled active composite section
+    /// (closed multi-cell or open; thesis Ch. 2). Input reference: docs/section.md.
+    Section {
+        /// Section file (TOML), e.g. sweeps/sections/bb1.toml.
+        file: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn emit<R: Serialize + Display>(report: R, json: bool) {
@@ -45,6 +54,7 @@ fn main() -> ExitCode {
         Command::Beam { file, json, out } => {
             commands::beam::run(&file, out.as_deref()).map(|r| emit(r, json))
         }
+        Command::Section { file, json } => commands::section::run(&file).map(|r| emit(r, json)),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

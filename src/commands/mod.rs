@@ -2,3 +2,4 @@
 //! that prints as text or serializes to JSON.
 
 pub mod beam;
+pub mod section;
