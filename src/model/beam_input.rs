@@ -51,6 +51,9 @@ pub fn elements(file: &BeamFile, src: &SourceMap) -> Result<Vec<ElementSpec>> {
 /// The sectional constants of a `[segment.section]` table at `key`.
 pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<SectionConstants> {
     let k = |name: &str| format!("{key}.{name}");
+    if let Some(from) = &s.from {
+        return section_from_file(s, src, key, &src.resolve(from));
+    }
     let classical = [("ea_n", s.ea_n), ("gj_nm2", s.gj_nm2), ("ei_flap_nm2", s.ei_flap_nm2), ("ei_lag_nm2", s.ei_lag_nm2)];
     let stiffness = match s.stiffness_matrix {
         Some(m) => {
@@ -62,7 +65,7 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
         None => {
             for (name, v) in classical {
                 match v {
-                    None => return Err(src.error(&k(name), "missing: give `stiffness_matrix` (6×6) or all of ea_n, gj_nm2, ei_flap_nm2, ei_lag_nm2")),
+                    None => return Err(src.error(&k(name), "missing: give `from` (a section file), `stiffness_matrix` (6×6) or all of ea_n, gj_nm2, ei_flap_nm2, ei_lag_nm2")),
                     Some(v) => src.positive(&k(name), v)?,
                 }
             }
@@ -84,25 +87,75 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
     let compliance = stiffness
         .compliance()
         .ok_or_else(|| src.error(&k("stiffness_matrix"), "must be symmetric positive definite"))?;
-    src.positive(&k("mass_per_length_kg_m"), s.mass_per_length_kg_m)?;
-    src.non_negative(&k("i_flap_kg_m"), s.i_flap_kg_m)?;
-    src.non_negative(&k("i_lag_kg_m"), s.i_lag_kg_m)?;
-    for (name, values) in [("cg_offset_m", &s.cg_offset_m[..]), ("actuation", &s.actuation[..])] {
+    let required = |name: &str, v: Option<f64>| v.ok_or_else(|| src.error(&k(name), "missing (kg/m or kg·m, ≥ 0)"));
+    let mass_per_length = required("mass_per_length_kg_m", s.mass_per_length_kg_m)?;
+    src.positive(&k("mass_per_length_kg_m"), mass_per_length)?;
+    let i_flap = required("i_flap_kg_m", s.i_flap_kg_m)?;
+    let i_lag = required("i_lag_kg_m", s.i_lag_kg_m)?;
+    src.non_negative(&k("i_flap_kg_m"), i_flap)?;
+    src.non_negative(&k("i_lag_kg_m"), i_lag)?;
+    let cg_offset = s.cg_offset_m.unwrap_or_default();
+    let actuation = s.actuation.unwrap_or_default();
+    for (name, values) in [("cg_offset_m", &cg_offset[..]), ("actuation", &actuation[..])] {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(src.error(&k(name), "components must be finite"));
         }
     }
     let mass = MassProperties {
-        mass_per_length: s.mass_per_length_kg_m,
-        i_flap: s.i_flap_kg_m,
-        i_lag: s.i_lag_kg_m,
-        i_cross: s.i_cross_kg_m,
-        cg_offset: s.cg_offset_m,
+        mass_per_length,
+        i_flap,
+        i_lag,
+        i_cross: s.i_cross_kg_m.unwrap_or_default(),
+        cg_offset,
     };
     Ok(SectionConstants {
         compliance,
         inertia: mass.inertia_matrix(),
-        actuation: Vec6::from_row_slice(&s.actuation),
+        actuation: Vec6::from_row_slice(&actuation),
+    })
+}
+
+/// The constants computed by the cross-section analysis of `path` (Ch. 2): the classical 4×4
+/// stiffness, the actuation at the file's applied voltages and the mass properties.
+fn section_from_file(s: &SectionSpec, src: &SourceMap, key: &str, path: &std::path::Path) -> Result<SectionConstants> {
+    let given = [
+        ("stiffness_matrix", s.stiffness_matrix.is_some()),
+        ("ea_n", s.ea_n.is_some()),
+        ("gj_nm2", s.gj_nm2.is_some()),
+        ("ei_flap_nm2", s.ei_flap_nm2.is_some()),
+        ("ei_lag_nm2", s.ei_lag_nm2.is_some()),
+        ("ga2_n", s.ga2_n.is_some()),
+        ("ga3_n", s.ga3_n.is_some()),
+        ("mass_per_length_kg_m", s.mass_per_length_kg_m.is_some()),
+        ("i_flap_kg_m", s.i_flap_kg_m.is_some()),
+        ("i_lag_kg_m", s.i_lag_kg_m.is_some()),
+        ("i_cross_kg_m", s.i_cross_kg_m.is_some()),
+        ("cg_offset_m", s.cg_offset_m.is_some()),
+        ("actuation", s.actuation.is_some()),
+    ];
+    if let Some((name, _)) = given.iter().find(|(_, present)| *present) {
+        return Err(src.error(&format!("{key}.{name}"), "not allowed together with `from`: the section file gives it"));
+    }
+    let p = crate::section::analyze_file(path)?;
+    if !(p.mass_per_length_kg_m > 0.0) {
+        return Err(src.error(&format!("{key}.from"), format!("{}: the section has no mass (give its materials a density)", path.display())));
+    }
+    let k4 = nalgebra::Matrix4::from_fn(|r, c| p.stiffness_4x4[r][c]);
+    let compliance = Stiffness::Reduced(k4)
+        .compliance()
+        .ok_or_else(|| src.error(&format!("{key}.from"), format!("{}: the computed stiffness is not positive definite", path.display())))?;
+    let mass = MassProperties {
+        mass_per_length: p.mass_per_length_kg_m,
+        i_flap: p.i_flap_kg_m,
+        i_lag: p.i_lag_kg_m,
+        i_cross: p.i_cross_kg_m,
+        cg_offset: p.cg_offset_m,
+    };
+    let a = p.actuation;
+    Ok(SectionConstants {
+        compliance,
+        inertia: mass.inertia_matrix(),
+        actuation: Vec6::new(a[0], 0.0, 0.0, a[1], a[2], a[3]),
     })
 }
 

@@ -19,6 +19,9 @@ pub struct SectionConstants {
 pub enum Stiffness {
     /// Full 6×6 (Timoshenko-like) stiffness, order `[γ11, 2γ12, 2γ13, κ1, κ2, κ3]`.
     Matrix(Mat6),
+    /// Classical 4×4 stiffness on `[γ11, κ1, κ2, κ3]` with couplings (shear-rigid), as the
+    /// cross-section analysis gives it.
+    Reduced(nalgebra::Matrix4<f64>),
     /// Classical extension/torsion/bending stiffness with optional transverse shear stiffness;
     /// absent shear stiffness makes the section shear-rigid (the 4×4 option of `01` §4).
     Classical {
@@ -56,6 +59,18 @@ impl Stiffness {
                 }
                 let chol = nalgebra::Cholesky::new(*k)?;
                 Some(chol.inverse())
+            }
+            Stiffness::Reduced(k) => {
+                let sym = (k - k.transpose()).abs().max() <= 1e-9 * k.abs().max();
+                let flexibility = nalgebra::Cholesky::new(*k).filter(|_| sym)?.inverse();
+                let at = [0, 3, 4, 5];
+                let mut c = Mat6::zeros();
+                for (i, &r) in at.iter().enumerate() {
+                    for (j, &col) in at.iter().enumerate() {
+                        c[(r, col)] = flexibility[(i, j)];
+                    }
+                }
+                Some(c)
             }
             Stiffness::Classical {
                 ea,

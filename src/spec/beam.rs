@@ -59,6 +59,9 @@ pub struct SegmentSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SectionSpec {
+    /// A `bladesail section` file (relative to this file) whose computed stiffness, actuation
+    /// and mass constants are used; the other keys must then be absent.
+    pub from: Option<PathBuf>,
     /// 6×6 stiffness, order `[γ11, 2γ12, 2γ13, κ1, κ2, κ3]` (N, N·m, N·m²).
     pub stiffness_matrix: Option<[[f64; 6]; 6]>,
     pub ea_n: Option<f64>,
@@ -68,17 +71,14 @@ pub struct SectionSpec {
     /// Transverse shear stiffness; absent: shear-rigid (classical) section.
     pub ga2_n: Option<f64>,
     pub ga3_n: Option<f64>,
-    pub mass_per_length_kg_m: f64,
-    pub i_flap_kg_m: f64,
-    pub i_lag_kg_m: f64,
-    #[serde(default)]
-    pub i_cross_kg_m: f64,
+    pub mass_per_length_kg_m: Option<f64>,
+    pub i_flap_kg_m: Option<f64>,
+    pub i_lag_kg_m: Option<f64>,
+    pub i_cross_kg_m: Option<f64>,
     /// Mass-centre offset (x2 chordwise toward the leading edge, x3 flapwise).
-    #[serde(default)]
-    pub cg_offset_m: [f64; 2],
+    pub cg_offset_m: Option<[f64; 2]>,
     /// `[F1, F2, F3, M1, M2, M3]` actuation with the section law `F = S·ε − F_a` (N, N·m).
-    #[serde(default)]
-    pub actuation: [f64; 6],
+    pub actuation: Option<[f64; 6]>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
