@@ -16,8 +16,27 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run one beam problem (static, modal or transient) from a TOML file.
+    Beam {
+        file: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Folder for the transient history (default: results/<name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Stiffness, actuation and mass constants of a thin-walled active composite section
+    /// (closed multi-cell or open; thesis Ch. 2). Input reference: docs/section.md.
+    Section {
+        /// Section file (TOML), e.g. sweeps/sections/bb1.toml.
+        file: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Pitch a 2-D airfoil section about its quarter chord (oscillating-airfoil test of the
-    /// aerodynamic models) and report the last cycle.
+    /// aerodynamic models) and report the last cycle. Input reference: docs/aerodynamics.md.
     Airfoil {
         /// The case file (TOML: [airfoil], [motion], [model]).
         file: PathBuf,
@@ -40,7 +59,11 @@ fn emit<R: Serialize + Display>(report: R, json: bool) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let outcome: bladesail::Result<()> = match cli.command {
+    let outcome = match cli.command {
+        Command::Beam { file, json, out } => {
+            commands::beam::run(&file, out.as_deref()).map(|r| emit(r, json))
+        }
+        Command::Section { file, json } => commands::section::run(&file).map(|r| emit(r, json)),
         Command::Airfoil { file, json } => commands::airfoil::run(&file).map(|r| emit(r, json)),
     };
     match outcome {

@@ -2,3 +2,5 @@
 //! that prints as text or serializes to JSON.
 
 pub mod airfoil;
+pub mod beam;
+pub mod section;

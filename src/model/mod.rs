@@ -1,1 +1,6 @@
-//! model
+//! Input specifications turned into constants: sections, meshes, frames.
+
+pub mod beam;
+pub mod beam_input;
+pub mod beamdyn;
+pub mod section;

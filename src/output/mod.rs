@@ -1,1 +1,4 @@
-//! output
+//! Results: Parquet histories and tables, spectra, plots, reports.
+
+pub mod parquet;
+pub mod spectrum;

@@ -56,7 +56,8 @@ pub struct ElementLoad {
     /// Distributed applied force per unit length (aerodynamic or other follower load).
     pub force_per_length: Vec3,
     pub moment_per_length: Vec3,
-    /// Actuation `[F^a; M^a]` with the section law `F = S·ε − F^a` (Table C.3 sign).
+    /// Actuation `[F^a; M^a]` with the section law `F = S·ε − F^a` (Table C.3 sign): the
+    /// strains are `compliance·([F; M] + [F^a; M^a])`.
     pub actuation: Vec6,
     /// Its rate, which the kinematical equations (3.80–3.81) carry explicitly.
     pub actuation_rate: Vec6,
@@ -138,11 +139,12 @@ pub fn rotate_node(c: &Mat3, x: &NodeValues) -> NodeValues {
     out
 }
 
-/// Strains `[γ; κ] = compliance·([F; M] − [F^a; M^a])` (Eq. 3.72 with the Table C.3 sign).
+/// Strains `[γ; κ] = compliance·([F; M] + [F^a; M^a])`: Eq. 3.72 with the section law
+/// `F = S·ε − F^a` of Table C.3, the sign the active-beam test of Table 4.2 fixes (`01` §13).
 #[inline]
 pub fn section_strains(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> Vec6 {
     let fm: Vec6 = x.fixed_rows::<6>(FORCE).into_owned();
-    e.compliance * (fm - load.actuation)
+    e.compliance * (fm + load.actuation)
 }
 
 /// `A`, the constant rate matrix of Eq. 4.4: force and moment rows carry damping and inertia, the
@@ -158,27 +160,48 @@ pub fn element_rate_matrix(e: &ElementConstants) -> ElementMatrix {
     a
 }
 
+/// What the nonlinear terms are made of at an element midpoint: the states, strains `γ`, total
+/// curvature `K = k + κ` and momenta `[P; H]` (Eq. 3.72–3.73).
+struct Midpoint {
+    f: Vec3,
+    m: Vec3,
+    v: Vec3,
+    w: Vec3,
+    g: Vec3,
+    gamma: Vec3,
+    big_k: Vec3,
+    p: Vec3,
+    h: Vec3,
+}
+
+impl Midpoint {
+    fn new(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> Midpoint {
+        let strain = section_strains(e, x, load);
+        let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
+        let ph = e.inertia * vw;
+        Midpoint {
+            f: part(x, FORCE),
+            m: part(x, MOMENT),
+            v: part(x, VELOCITY),
+            w: part(x, ANGULAR_VELOCITY),
+            g: part(x, GRAVITY),
+            gamma: strain.fixed_rows::<3>(0).into_owned(),
+            big_k: e.curvature + strain.fixed_rows::<3>(3),
+            p: ph.fixed_rows::<3>(0).into_owned(),
+            h: ph.fixed_rows::<3>(3).into_owned(),
+        }
+    }
+}
+
 /// `Z(X̄)` of Eq. 4.4 at the element midpoint (`02-solver.md` §0.2), with gravity
 /// `f_g = μ·g`, `m_g = μ·ξ~·g = −Q·g` (§1.5) and the transport rows `−K~·g`.
 pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> NodeValues {
-    let (f, m, v, w, g) = (
-        part(x, FORCE),
-        part(x, MOMENT),
-        part(x, VELOCITY),
-        part(x, ANGULAR_VELOCITY),
-        part(x, GRAVITY),
-    );
-    let strain = section_strains(e, x, load);
-    let gamma = strain.fixed_rows::<3>(0).into_owned();
-    let big_k = e.curvature + strain.fixed_rows::<3>(3);
+    let Midpoint { f, m, v, w, g, gamma, big_k, p, h } = Midpoint::new(e, x, load);
     let (d, q, _, _) = blocks(&e.inertia);
-    let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
-    let ph = e.inertia * vw;
-    let p = ph.fixed_rows::<3>(0).into_owned();
-    let h = ph.fixed_rows::<3>(3).into_owned();
     let mu = d[(0, 0)];
     let force_load = load.force_per_length + mu * g;
     let moment_load = load.moment_per_length - q * g;
+    // γ̇, κ̇ carry the actuation rate with the sign of the section law (Eq. 3.80–3.81).
     let rate_strain = e.compliance * load.actuation_rate;
     let e1g = E1 + gamma;
 
@@ -189,9 +212,9 @@ pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> No
         &(-big_k.cross(&m) - e1g.cross(&f) - moment_load + w.cross(&h) + v.cross(&p)),
     );
     z.fixed_rows_mut::<3>(ROW_CURVATURE)
-        .copy_from(&(-big_k.cross(&w) - rate_strain.fixed_rows::<3>(3)));
+        .copy_from(&(-big_k.cross(&w) + rate_strain.fixed_rows::<3>(3)));
     z.fixed_rows_mut::<3>(ROW_STRAIN)
-        .copy_from(&(-big_k.cross(&v) - e1g.cross(&w) - rate_strain.fixed_rows::<3>(0)));
+        .copy_from(&(-big_k.cross(&v) - e1g.cross(&w) + rate_strain.fixed_rows::<3>(0)));
     z.fixed_rows_mut::<3>(ROW_GRAVITY)
         .copy_from(&(-big_k.cross(&g)));
     z
@@ -199,22 +222,9 @@ pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> No
 
 /// `∂Z/∂X̄`, the blocks of `02-solver.md` §2.4 plus the gravity columns and rows.
 pub fn element_z_jacobian(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> ElementMatrix {
-    let (f, m, v, w, g) = (
-        part(x, FORCE),
-        part(x, MOMENT),
-        part(x, VELOCITY),
-        part(x, ANGULAR_VELOCITY),
-        part(x, GRAVITY),
-    );
-    let strain = section_strains(e, x, load);
-    let gamma = strain.fixed_rows::<3>(0).into_owned();
-    let big_k = e.curvature + strain.fixed_rows::<3>(3);
+    let Midpoint { f, m, v, w, g, gamma, big_k, p, h } = Midpoint::new(e, x, load);
     let (r, s, st, t) = blocks(&e.compliance);
     let (d, q, qt, i) = blocks(&e.inertia);
-    let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
-    let ph = e.inertia * vw;
-    let p = ph.fixed_rows::<3>(0).into_owned();
-    let h = ph.fixed_rows::<3>(3).into_owned();
     let (sk_k, sk_f, sk_m, sk_v, sk_w, sk_g) =
         (skew(&big_k), skew(&f), skew(&m), skew(&v), skew(&w), skew(&g));
     let (sk_p, sk_h, sk_e) = (skew(&p), skew(&h), skew(&(E1 + gamma)));
@@ -234,7 +244,7 @@ pub fn element_z_jacobian(e: &ElementConstants, x: &NodeValues, load: &ElementLo
     put(ROW_MOMENT, MOMENT, -sk_k + sk_m * t + sk_f * s);
     put(ROW_MOMENT, VELOCITY, sk_w * qt - sk_p + sk_v * d);
     put(ROW_MOMENT, ANGULAR_VELOCITY, -sk_h + sk_w * i + sk_v * q);
-    put(ROW_MOMENT, GRAVITY, -q);
+    put(ROW_MOMENT, GRAVITY, q);
 
     put(ROW_CURVATURE, FORCE, sk_w * st);
     put(ROW_CURVATURE, MOMENT, sk_w * t);
@@ -251,6 +261,17 @@ pub fn element_z_jacobian(e: &ElementConstants, x: &NodeValues, load: &ElementLo
     jac
 }
 
+/// The unknown whose nodal difference an equation row carries: its own group, but Ω for the
+/// curvature rows and V for the strain rows.
+#[inline]
+fn spatial_partner(row: usize) -> usize {
+    match row {
+        ROW_CURVATURE..ROW_STRAIN => row - ROW_CURVATURE + ANGULAR_VELOCITY,
+        ROW_STRAIN..ROW_GRAVITY => row - ROW_STRAIN + VELOCITY,
+        _ => row,
+    }
+}
+
 /// `B·dX`: minus the nodal difference, with the curvature row taking Ω and the strain row V.
 #[inline]
 fn spatial_difference(d: &NodeValues) -> NodeValues {
@@ -260,16 +281,6 @@ fn spatial_difference(d: &NodeValues) -> NodeValues {
     out.fixed_rows_mut::<3>(ROW_STRAIN)
         .copy_from(&(-part(d, VELOCITY)));
     out
-}
-
-/// `∂(B·dX)/∂dX`.
-fn spatial_difference_matrix() -> ElementMatrix {
-    let mut b = -ElementMatrix::identity();
-    let minus_i3 = -Mat3::identity();
-    b.fixed_view_mut::<6, 6>(ROW_CURVATURE, VELOCITY).fill(0.0);
-    b.fixed_view_mut::<3, 3>(ROW_CURVATURE, ANGULAR_VELOCITY).copy_from(&minus_i3);
-    b.fixed_view_mut::<3, 3>(ROW_STRAIN, VELOCITY).copy_from(&minus_i3);
-    b
 }
 
 /// The steady (spatial) residual `G = B·(x_r − x_l) + Δ·Z(X̄)` of one element, with `x_r` already
@@ -334,26 +345,39 @@ pub fn element_jacobian(
     let mid_eval = (1.0 - s) * midpoint + s * history.midpoint_prev;
     let along = weights.spatial * (1.0 - s);
 
-    // ∂r/∂X̄ and ∂r/∂dX on the dynamic rows ...
-    let mut d_mid = e.length_m * weights.rate * weights.rate_gain * rate_matrix
-        + along * e.length_m * element_z_jacobian(e, &mid_eval, load_eval);
-    let mut d_diff = along * spatial_difference_matrix();
-    // ... and on the gravity rows, evaluated at the new level with unit weight.
-    let transport = e.length_m * element_z_jacobian(e, &midpoint, load);
-    let b = spatial_difference_matrix();
-    d_mid
-        .fixed_rows_mut::<3>(ROW_GRAVITY)
-        .copy_from(&transport.fixed_rows::<3>(ROW_GRAVITY));
-    d_diff
-        .fixed_rows_mut::<3>(ROW_GRAVITY)
-        .copy_from(&b.fixed_rows::<3>(ROW_GRAVITY));
-
-    let d_left = 0.5 * d_mid - d_diff;
-    let mut d_right = 0.5 * d_mid + d_diff;
+    // ∂r/∂X̄ on the dynamic rows, and on the gravity rows at the new level with unit weight.
+    let mut d_mid = element_z_jacobian(e, &mid_eval, load_eval) * (along * e.length_m);
+    d_mid += rate_matrix * (e.length_m * weights.rate * weights.rate_gain);
+    let transport = element_z_jacobian(e, &midpoint, load);
+    for j in 0..NODE_DOF {
+        for i in ROW_GRAVITY..NODE_DOF {
+            d_mid[(i, j)] = e.length_m * transport[(i, j)];
+        }
+    }
+    // ∂r/∂left = ½·∂r/∂X̄ − ∂r/∂dX and ∂r/∂right = (½·∂r/∂X̄ + ∂r/∂dX)·C^k, with
+    // ∂r/∂dX = w·B a signed permutation (−1 on each equation's own unknown).
+    let mut d_left = 0.5 * d_mid;
+    let mut d_right = d_left;
+    for row in 0..NODE_DOF {
+        let w = if row >= ROW_GRAVITY { 1.0 } else { along };
+        let col = spatial_partner(row);
+        d_left[(row, col)] += w;
+        d_right[(row, col)] -= w;
+    }
     // The right node enters through C^k on each 3-vector.
-    for at in [FORCE, MOMENT, VELOCITY, ANGULAR_VELOCITY, GRAVITY] {
-        let cols = d_right.fixed_columns::<3>(at) * e.frame_break;
-        d_right.fixed_columns_mut::<3>(at).copy_from(&cols);
+    if e.frame_break != Mat3::identity() {
+        for at in [FORCE, MOMENT, VELOCITY, ANGULAR_VELOCITY, GRAVITY] {
+            let cols = d_right.fixed_columns::<3>(at) * e.frame_break;
+            d_right.fixed_columns_mut::<3>(at).copy_from(&cols);
+        }
     }
     (d_left, d_right)
+}
+
+/// Kinetic plus strain energy per unit length at an element midpoint (Eq. 3.82, with actuation
+/// as in `01` §7): `½[V;Ω]ᵀ·inertia·[V;Ω] + ½([F;M]+F^a)ᵀ·compliance·([F;M]+F^a)`.
+pub fn element_energy_density(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> f64 {
+    let vw: Vec6 = x.fixed_rows::<6>(VELOCITY).into_owned();
+    let fm: Vec6 = x.fixed_rows::<6>(FORCE).into_owned() + load.actuation;
+    0.5 * vw.dot(&(e.inertia * vw)) + 0.5 * fm.dot(&(e.compliance * fm))
 }

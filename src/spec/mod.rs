@@ -1,6 +1,8 @@
 //! Input files: serde types and their validation. Every error names the file, line and key.
 
 pub mod airfoil;
+pub mod section;
 pub mod source;
 
 pub use source::{Check, SourceMap};
+pub mod beam;

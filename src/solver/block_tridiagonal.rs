@@ -1,0 +1,231 @@
+//! Block-tridiagonal linear systems and their block-Thomas solve (`00-design.md` §3): the
+//! Newton matrix of a beam ordered root to tip, never formed densely.
+
+use nalgebra::{SMatrix, SVector};
+use std::ops::Range;
+
+/// `lower[k]·x[k−1] + diagonal[k]·x[k] + upper[k]·x[k+1] = rhs[k]`; `lower[0]` and
+/// `upper[n−1]` are ignored. The off-diagonal blocks may be zero outside a range of columns
+/// (the same for all blocks), which the solve exploits.
+#[derive(Clone, Debug)]
+pub struct BlockTridiagonal<const B: usize> {
+    pub lower: Vec<SMatrix<f64, B, B>>,
+    pub diagonal: Vec<SMatrix<f64, B, B>>,
+    pub upper: Vec<SMatrix<f64, B, B>>,
+    lower_columns: Range<usize>,
+    upper_columns: Range<usize>,
+    pivots: Vec<[usize; B]>,
+}
+
+impl<const B: usize> BlockTridiagonal<B> {
+    pub fn zeros(blocks: usize) -> Self {
+        Self::with_sparsity(blocks, 0..B, 0..B)
+    }
+
+    /// Off-diagonal blocks whose only nonzero columns are `lower_columns` and `upper_columns`;
+    /// entries outside them must stay zero.
+    pub fn with_sparsity(blocks: usize, lower_columns: Range<usize>, upper_columns: Range<usize>) -> Self {
+        BlockTridiagonal {
+            lower: vec![SMatrix::zeros(); blocks],
+            diagonal: vec![SMatrix::zeros(); blocks],
+            upper: vec![SMatrix::zeros(); blocks],
+            lower_columns,
+            upper_columns,
+            pivots: Vec::new(),
+        }
+    }
+
+    pub fn blocks(&self) -> usize {
+        self.diagonal.len()
+    }
+
+    /// Scales row `i` of every block row by `rows[i]` and column `j` of every block column by
+    /// `cols[j]` (the same scaling in each block).
+    pub fn scale(&mut self, rows: &SVector<f64, B>, cols: &SVector<f64, B>) {
+        let factors = rows * cols.transpose();
+        let apply = |m: &mut SMatrix<f64, B, B>| m.component_mul_assign(&factors);
+        self.lower.iter_mut().for_each(apply);
+        self.diagonal.iter_mut().for_each(apply);
+        self.upper.iter_mut().for_each(apply);
+    }
+
+    /// `y = A·x`.
+    pub fn multiply(&self, x: &[SVector<f64, B>]) -> Vec<SVector<f64, B>> {
+        let n = self.blocks();
+        (0..n)
+            .map(|k| {
+                let mut y = self.diagonal[k] * x[k];
+                if k > 0 {
+                    y += self.lower[k] * x[k - 1];
+                }
+                if k + 1 < n {
+                    y += self.upper[k] * x[k + 1];
+                }
+                y
+            })
+            .collect()
+    }
+
+    /// Factors in place (block LU: the blocks are overwritten by their factors); `None` if a
+    /// diagonal block is singular. [`BlockTridiagonal::solve_factored`] then solves for any
+    /// right-hand side.
+    pub fn factor(&mut self) -> Option<()> {
+        let n = self.blocks();
+        self.pivots.resize(n, [0; B]);
+        for k in 0..n {
+            if k > 0 {
+                // upper[k−1] already holds diagonal[k−1]⁻¹·upper[k−1]; only its upper columns
+                // and the lower block's own columns can be nonzero.
+                let l = &self.lower[k];
+                let x = &self.upper[k - 1];
+                for j in self.upper_columns.clone() {
+                    let mut column = self.diagonal[k].column_mut(j);
+                    for m in self.lower_columns.clone() {
+                        column.axpy(-x[(m, j)], &l.column(m), 1.0);
+                    }
+                }
+            }
+            self.pivots[k] = lu_factor(&mut self.diagonal[k])?;
+            if k + 1 < n {
+                for j in self.upper_columns.clone() {
+                    let mut col: SVector<f64, B> = self.upper[k].column(j).into_owned();
+                    lu_solve(&self.diagonal[k], &self.pivots[k], &mut col);
+                    self.upper[k].set_column(j, &col);
+                }
+            }
+        }
+        Some(())
+    }
+
+    /// Solves with the factors of [`BlockTridiagonal::factor`], in place.
+    pub fn solve_factored(&self, rhs: &mut [SVector<f64, B>]) {
+        let n = self.blocks();
+        for k in 0..n {
+            if k > 0 {
+                let r_prev = rhs[k - 1];
+                for m in self.lower_columns.clone() {
+                    rhs[k].axpy(-r_prev[m], &self.lower[k].column(m), 1.0);
+                }
+            }
+            lu_solve(&self.diagonal[k], &self.pivots[k], &mut rhs[k]);
+        }
+        for k in (0..n.saturating_sub(1)).rev() {
+            let next = rhs[k + 1];
+            for j in self.upper_columns.clone() {
+                rhs[k].axpy(-next[j], &self.upper[k].column(j), 1.0);
+            }
+        }
+    }
+
+    /// Factors and solves in place.
+    pub fn solve(&mut self, rhs: &mut [SVector<f64, B>]) -> Option<()> {
+        self.factor()?;
+        self.solve_factored(rhs);
+        Some(())
+    }
+}
+
+/// In-place LU factorization with partial pivoting (`P·A = L·U`, unit L below the diagonal);
+/// returns the row swaps, or `None` for a singular (or non-finite) matrix.
+pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B]> {
+    let mut pivots = [0usize; B];
+    let m = a.as_mut_slice(); // column-major: entry (i, j) at j·B + i
+    for j in 0..B {
+        let column = &m[j * B..(j + 1) * B];
+        let (p, best) = column[j..]
+            .iter()
+            .enumerate()
+            .fold((j, 0.0f64), |(bp, bv), (i, v)| if v.abs() > bv { (j + i, v.abs()) } else { (bp, bv) });
+        if !(best > 0.0 && best.is_finite()) {
+            return None;
+        }
+        pivots[j] = p;
+        if p != j {
+            for c in 0..B {
+                m.swap(c * B + p, c * B + j);
+            }
+        }
+        let inv = 1.0 / m[j * B + j];
+        for v in &mut m[j * B + j + 1..(j + 1) * B] {
+            *v *= inv;
+        }
+        let (head, tail) = m.split_at_mut((j + 1) * B);
+        let multipliers = &head[j * B + j + 1..(j + 1) * B];
+        for c in tail.chunks_exact_mut(B) {
+            let u = c[j];
+            if u != 0.0 {
+                for (x, l) in c[j + 1..].iter_mut().zip(multipliers) {
+                    *x -= l * u;
+                }
+            }
+        }
+    }
+    Some(pivots)
+}
+
+/// Solves `A·x = b` in place with the factors of [`lu_factor`].
+pub fn lu_solve<const B: usize>(lu: &SMatrix<f64, B, B>, pivots: &[usize; B], b: &mut SVector<f64, B>) {
+    let m = lu.as_slice();
+    let x = b.as_mut_slice();
+    for j in 0..B {
+        x.swap(j, pivots[j]);
+    }
+    for j in 0..B {
+        let xj = x[j];
+        if xj != 0.0 {
+            for (xi, l) in x[j + 1..].iter_mut().zip(&m[j * B + j + 1..(j + 1) * B]) {
+                *xi -= l * xj;
+            }
+        }
+    }
+    for j in (0..B).rev() {
+        x[j] /= m[j * B + j];
+        let xj = x[j];
+        for (xi, u) in x[..j].iter_mut().zip(&m[j * B..j * B + j]) {
+            *xi -= u * xj;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn block_thomas_matches_dense_solve() {
+        const B: usize = 4;
+        let n = 5;
+        let mut seed = 1u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut sys = BlockTridiagonal::<B>::zeros(n);
+        for k in 0..n {
+            sys.lower[k] = SMatrix::from_fn(|_, _| rnd());
+            sys.upper[k] = SMatrix::from_fn(|_, _| rnd());
+            sys.diagonal[k] = SMatrix::from_fn(|_, _| rnd()) + SMatrix::identity() * 3.0;
+        }
+        let rhs: Vec<SVector<f64, B>> = (0..n).map(|_| SVector::from_fn(|_, _| rnd())).collect();
+        let mut dense = DMatrix::zeros(n * B, n * B);
+        for k in 0..n {
+            dense.view_mut((k * B, k * B), (B, B)).copy_from(&sys.diagonal[k]);
+            if k > 0 {
+                dense.view_mut((k * B, (k - 1) * B), (B, B)).copy_from(&sys.lower[k]);
+            }
+            if k + 1 < n {
+                dense.view_mut((k * B, (k + 1) * B), (B, B)).copy_from(&sys.upper[k]);
+            }
+        }
+        let b = DVector::from_iterator(n * B, rhs.iter().flat_map(|v| v.iter().copied()));
+        let expected = dense.lu().solve(&b).unwrap();
+        let mut x = rhs.clone();
+        sys.solve(&mut x).unwrap();
+        for k in 0..n {
+            for i in 0..B {
+                assert!((x[k][i] - expected[k * B + i]).abs() < 1e-12);
+            }
+        }
+    }
+}
