@@ -49,24 +49,29 @@ fn run(p: &BeamProblem) -> usize {
 }
 
 fn element_iterations(c: &mut Criterion) {
-    let p = strip();
-    let iterations = run(&p);
+    let modified = strip();
+    let mut full = strip();
+    full.newton.reuse_jacobian = false;
     let mut group = c.benchmark_group("beam");
     group.sample_size(20);
-    group.bench_function("epps_chandra_25el_200_steps", |b| b.iter(|| run(&p)));
+    group.bench_function("epps_chandra_25el_200_steps_modified_newton", |b| b.iter(|| run(&modified)));
+    group.bench_function("epps_chandra_25el_200_steps_full_newton", |b| b.iter(|| run(&full)));
     group.finish();
-    let clock = Instant::now();
-    let reps = 5;
-    for _ in 0..reps {
-        run(&p);
+    for (name, p) in [("modified Newton", &modified), ("full Newton", &full)] {
+        let iterations = run(p);
+        let clock = Instant::now();
+        let reps = 5;
+        for _ in 0..reps {
+            run(p);
+        }
+        let per_run = clock.elapsed().as_secs_f64() / reps as f64;
+        println!(
+            "beam ({name}): {STEPS} steps, {iterations} Newton iterations ({:.2}/step), {:.3e} element-Newton-iterations/s, {:.2} µs per element-step, on one core",
+            iterations as f64 / STEPS as f64,
+            (iterations * 25) as f64 / per_run,
+            per_run / (STEPS * 25) as f64 * 1e6
+        );
     }
-    let per_run = clock.elapsed().as_secs_f64() / reps as f64;
-    let element_iterations = (iterations * 25) as f64;
-    println!(
-        "beam: {STEPS} steps, {iterations} Newton iterations ({:.2}/step), {:.3e} element-Newton-iterations/s on one core",
-        iterations as f64 / STEPS as f64,
-        element_iterations / per_run
-    );
 }
 
 fn nrel5mw() {
