@@ -5,6 +5,7 @@
 //! the solvers ([`solver`]); [`commands`] ties them into the CLI's jobs and [`output`] writes
 //! results.
 
+pub mod batch;
 pub mod commands;
 pub mod error;
 pub mod model;

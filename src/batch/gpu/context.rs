@@ -1,0 +1,268 @@
+//! The wgpu adapter, device and queue, and the few buffer and dispatch helpers every kernel uses.
+
+use crate::{Error, Result};
+use std::sync::mpsc;
+use wgpu::util::DeviceExt;
+
+/// The environment variable that turns a missing f64 adapter from a skipped GPU test into a
+/// failed one (CI sets it where lavapipe or a GPU is installed).
+pub const REQUIRE_GPU_ENV: &str = "BLADESAIL_REQUIRE_GPU";
+
+/// Threads per workgroup of every kernel (the `@workgroup_size` of the WGSL entry points).
+pub const WORKGROUP_SIZE: u32 = 64;
+
+/// A headless wgpu device with the adapter it came from.
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    limits: wgpu::Limits,
+    shader_f64: bool,
+}
+
+/// The order in which adapters are preferred: f64 first, then real hardware over software.
+fn preference(info: &wgpu::AdapterInfo, features: wgpu::Features) -> (bool, u8) {
+    let kind = match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 4,
+        wgpu::DeviceType::IntegratedGpu => 3,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 1,
+        wgpu::DeviceType::Cpu => 0,
+    };
+    (features.contains(wgpu::Features::SHADER_F64), kind)
+}
+
+impl GpuContext {
+    /// Opens the best adapter of the backends wgpu enables (`WGPU_BACKEND` narrows them): one with
+    /// `SHADER_F64` if any has it, a hardware one before a software rasterizer (lavapipe). With
+    /// `require_hardware`, software adapters are not considered. The device gets `SHADER_F64`
+    /// when the adapter has it and the adapter's own limits (so storage bindings may be as large
+    /// as the adapter allows; lavapipe caps them at 128 MiB).
+    pub fn new(require_hardware: bool) -> Result<GpuContext> {
+        pollster::block_on(Self::open(require_hardware))
+    }
+
+    async fn open(require_hardware: bool) -> Result<GpuContext> {
+        let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        let backends = desc.backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .enumerate_adapters(backends)
+            .await
+            .into_iter()
+            .filter(|a| !require_hardware || a.get_info().device_type != wgpu::DeviceType::Cpu)
+            .max_by_key(|a| preference(&a.get_info(), a.features()))
+            .ok_or_else(|| {
+                Error::Gpu(format!(
+                    "no {}adapter found on backends {backends:?} (install a Vulkan driver, e.g. \
+                     mesa-vulkan-drivers for lavapipe)",
+                    if require_hardware { "hardware " } else { "" }
+                ))
+            })?;
+        let info = adapter.get_info();
+        let shader_f64 = adapter.features().contains(wgpu::Features::SHADER_F64);
+        let limits = adapter.limits();
+        let required_features = if shader_f64 {
+            wgpu::Features::SHADER_F64
+        } else {
+            wgpu::Features::empty()
+        };
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("bladesail"),
+                required_features,
+                required_limits: limits.clone(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| Error::Gpu(format!("cannot open a device on {}: {e}", info.name)))?;
+        Ok(GpuContext {
+            device,
+            queue,
+            info,
+            limits,
+            shader_f64,
+        })
+    }
+
+    /// The context GPU tests run on, or `None` (with a printed notice) when this machine has no
+    /// adapter with `SHADER_F64`. With `BLADESAIL_REQUIRE_GPU=1` a missing adapter panics, so
+    /// that CI cannot pass by skipping.
+    pub fn for_tests() -> Option<GpuContext> {
+        let required = std::env::var(REQUIRE_GPU_ENV).is_ok_and(|v| v == "1");
+        let failure = match GpuContext::new(false) {
+            Ok(ctx) if ctx.shader_f64 => {
+                eprintln!("GPU tests on {}", ctx.describe());
+                return Some(ctx);
+            }
+            Ok(ctx) => format!("adapter {} lacks SHADER_F64", ctx.describe()),
+            Err(e) => e.to_string(),
+        };
+        if required {
+            panic!("{REQUIRE_GPU_ENV}=1 but no usable GPU: {failure}");
+        }
+        eprintln!("skipping GPU test: {failure} (set {REQUIRE_GPU_ENV}=1 to make this a failure)");
+        None
+    }
+
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.info
+    }
+
+    /// Adapter name, backend, device type and driver, and whether it has f64.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({:?}, {:?}, driver {} {}; shader-f64 {})",
+            self.info.name,
+            self.info.backend,
+            self.info.device_type,
+            self.info.driver,
+            self.info.driver_info,
+            if self.shader_f64 { "yes" } else { "no" }
+        )
+    }
+
+    /// Whether the device has `SHADER_F64` (every bladesail kernel needs it).
+    pub fn has_shader_f64(&self) -> bool {
+        self.shader_f64
+    }
+
+    pub fn limits(&self) -> &wgpu::Limits {
+        &self.limits
+    }
+
+    /// The largest storage binding in bytes: batches are chunked so no buffer exceeds it.
+    pub fn max_binding_bytes(&self) -> u64 {
+        self.limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size)
+    }
+
+    /// The most lanes one dispatch may hold when each lane has `values_per_lane` f64s in its
+    /// largest buffer.
+    pub fn max_lanes(&self, values_per_lane: usize) -> usize {
+        let by_binding = self.max_binding_bytes() / (8 * values_per_lane as u64);
+        let by_dispatch =
+            u64::from(self.limits.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
+        by_binding.min(by_dispatch).max(1) as usize
+    }
+
+    /// Compiles `source` and builds the compute pipeline of its entry point `entry` with the
+    /// layout the shader implies. Build each pipeline once and reuse it: drivers compile at
+    /// creation (lavapipe takes tens of seconds for the beam kernels).
+    pub fn compute_pipeline(&self, label: &str, source: &str, entry: &str) -> Result<wgpu::ComputePipeline> {
+        if !self.shader_f64 {
+            return Err(Error::Gpu(format!("{label}: adapter {} lacks SHADER_F64", self.info.name)));
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: None,
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(Error::Gpu(format!("{label}: {e}"))),
+            None => Ok(pipeline),
+        }
+    }
+
+    /// A read-only storage buffer holding `data`.
+    pub fn upload_f64(&self, label: &str, data: &[f64]) -> wgpu::Buffer {
+        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(data),
+            usage: wgpu::BufferUsages::STORAGE,
+        })
+    }
+
+    /// A uniform buffer of four `u32` (kernel parameters such as the lane count).
+    pub fn upload_params(&self, label: &str, params: [u32; 4]) -> wgpu::Buffer {
+        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(&params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        })
+    }
+
+    /// A zeroed read-write storage buffer of `len` f64s that can be read back.
+    pub fn output_f64(&self, label: &str, len: usize) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: (8 * len) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Runs `pipeline` over `lanes` threads with `buffers[i]` bound at `@group(0) @binding(i)`.
+    pub fn dispatch(&self, pipeline: &wgpu::ComputePipeline, buffers: &[&wgpu::Buffer], lanes: usize) -> Result<()> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups((lanes as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+        }
+        self.queue.submit([encoder.finish()]);
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(Error::Gpu(format!("dispatch: {e}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// Copies a storage buffer of f64s back to the host (waits for the queue).
+    pub fn read_f64(&self, buffer: &wgpu::Buffer) -> Result<Vec<f64>> {
+        let size = buffer.size();
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        self.queue.submit([encoder.finish()]);
+        let (sender, receiver) = mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = sender.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Gpu(format!("waiting for the device: {e}")))?;
+        receiver
+            .recv()
+            .map_err(|e| Error::Gpu(format!("readback: {e}")))?
+            .map_err(|e| Error::Gpu(format!("readback: {e}")))?;
+        let values = {
+            let view = staging
+                .get_mapped_range(..)
+                .map_err(|e| Error::Gpu(format!("readback: {e}")))?;
+            let mut values = vec![0.0f64; view.len() / 8];
+            bytemuck::cast_slice_mut(&mut values).copy_from_slice(&view);
+            values
+        };
+        staging.unmap();
+        Ok(values)
+    }
+}

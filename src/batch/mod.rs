@@ -1,0 +1,3 @@
+//! Batches of lanes and the backends that step them (`00-design.md` §2).
+
+pub mod gpu;
