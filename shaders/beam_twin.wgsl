@@ -87,30 +87,34 @@ fn beam_twin(@builtin(global_invocation_id) id: vec3<u32>) {
     let damping = read_mat6(&r);
     let curvature = read_vec3(&r);
     let frame_break = read_mat3(&r);
-    let e = ElementConstants(length_m, compliance, inertia, damping, curvature, frame_break);
-    let left = read_node(&r);
-    let right = read_node(&r);
-    let load = read_load(&r);
-    let load_eval = read_load(&r);
+    var e = ElementConstants(length_m, compliance, inertia, damping, curvature, frame_break);
+    var left = read_node(&r);
+    var right = read_node(&r);
+    var load = read_load(&r);
+    var load_eval = read_load(&r);
     let rate = read_f64(&r);
     let rate_gain = read_f64(&r);
     let spatial = read_f64(&r);
     let state_average = read_f64(&r);
-    let weights = StepWeights(rate, rate_gain, spatial, state_average);
+    var weights = StepWeights(rate, rate_gain, spatial, state_average);
     let rate_offset = read_node(&r);
     let residual_offset = read_node(&r);
     let midpoint_prev = read_node(&r);
     let difference_prev = read_node(&r);
-    let history = ElementHistory(rate_offset, residual_offset, midpoint_prev, difference_prev);
+    var history = ElementHistory(rate_offset, residual_offset, midpoint_prev, difference_prev);
 
-    let rate_matrix = element_rate_matrix(e);
-    var residual = element_residual(e, rate_matrix, left, right, load, load_eval, weights, history);
-    var jac = element_jacobian(e, rate_matrix, left, right, load, load_eval, weights, history);
+    var rate_matrix: ElementMatrix;
+    element_rate_matrix(&e, &rate_matrix);
+    var residual: NodeValues;
+    element_residual(&e, &rate_matrix, &left, &right, &load, &load_eval, &weights, &history, &residual);
+    var d_left: ElementMatrix;
+    var d_right: ElementMatrix;
+    element_jacobian(&e, &rate_matrix, &left, &right, &load, &load_eval, &weights, &history, &d_left, &d_right);
     for (var i = 0u; i < NODE_DOF; i++) {
         write_output(lane, i, residual[i]);
     }
     for (var k = 0u; k < NODE_DOF * NODE_DOF; k++) {
-        write_output(lane, NODE_DOF + k, jac.left[k]);
-        write_output(lane, NODE_DOF + NODE_DOF * NODE_DOF + k, jac.right[k]);
+        write_output(lane, NODE_DOF + k, d_left[k]);
+        write_output(lane, NODE_DOF + NODE_DOF * NODE_DOF + k, d_right[k]);
     }
 }

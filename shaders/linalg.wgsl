@@ -1,8 +1,9 @@
 // Twins of src/physics/linalg.rs: small fixed-size f64 algebra (App. B operators).
 //
 // Vec3 and Mat3 are WGSL's vec3<f64> and mat3x3<f64> (column-major, `m[c][r]`); Vec6 and Mat6 are
-// arrays, Mat6 row-major (`m[6 * r + c]`). Only +, −, × on f64: lavapipe's f64 transcendentals
-// return garbage silently, and nothing here needs them.
+// arrays, Mat6 row-major (`m[6 * r + c]`). Arrays go by pointer, as the Rust passes `&`: lavapipe's
+// compiler spends ~20 s on each by-value pass of a 15×15 array (docs/gpu.md). Only +, −, × on
+// f64: lavapipe's f64 transcendentals return garbage silently, and nothing here needs them.
 
 alias Vec3 = vec3<f64>;
 alias Mat3 = mat3x3<f64>;
@@ -23,28 +24,26 @@ fn skew(z: Vec3) -> Mat3 {
 }
 
 // The 3×3 block of `m` whose upper-left entry is (row, col).
-fn block3(m: Mat6, row: u32, col: u32) -> Mat3 {
-    var a = m;
+fn block3(m: ptr<function, Mat6>, row: u32, col: u32) -> Mat3 {
     var out: Mat3;
     for (var c = 0u; c < 3u; c++) {
-        out[c] = Vec3(a[6u * row + col + c], a[6u * (row + 1u) + col + c], a[6u * (row + 2u) + col + c]);
+        out[c] = Vec3((*m)[6u * row + col + c], (*m)[6u * (row + 1u) + col + c], (*m)[6u * (row + 2u) + col + c]);
     }
     return out;
 }
 
-fn blocks(m: Mat6) -> Blocks {
+fn blocks(m: ptr<function, Mat6>) -> Blocks {
     return Blocks(block3(m, 0u, 0u), block3(m, 0u, 3u), block3(m, 3u, 0u), block3(m, 3u, 3u));
 }
 
 // m · x, each row summed left to right as nalgebra does.
-fn mat6_mul_vec6(m: Mat6, x: Vec6) -> Vec6 {
-    var a = m;
+fn mat6_mul_vec6(m: ptr<function, Mat6>, x: Vec6) -> Vec6 {
     var v = x;
     var out: Vec6;
     for (var r = 0u; r < 6u; r++) {
         var sum = 0.0lf;
         for (var c = 0u; c < 6u; c++) {
-            sum += a[6u * r + c] * v[c];
+            sum += (*m)[6u * r + c] * v[c];
         }
         out[r] = sum;
     }
