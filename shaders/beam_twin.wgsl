@@ -1,8 +1,8 @@
 // The CPU↔GPU twin check of shaders/beam.wgsl: every lane is an independent element with its own
 // constants, nodes, loads, weights and history; it writes element_residual and element_jacobian.
 // Needs linalg.wgsl and beam.wgsl before it. Layout (src/batch/gpu/beam.rs packs it): structure
-// of arrays, component k of lane l at `k * lanes + l`, components in the order of
-// `load_twin_input` below; outputs are the 15 residual rows, then ∂r/∂left and ∂r/∂right row-major.
+// of arrays, component k of lane l at `k * lanes + l`, components in the order the entry point
+// `beam_twin` reads them; outputs are the 15 residual rows, then ∂r/∂left and ∂r/∂right row-major.
 
 @group(0) @binding(0) var<uniform> params: vec4<u32>; // x: lanes
 @group(0) @binding(1) var<storage, read> twin_inputs: array<f64>;

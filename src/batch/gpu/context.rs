@@ -87,12 +87,17 @@ impl GpuContext {
 
     /// The context GPU tests run on, or `None` (with a printed notice) when this machine has no
     /// adapter with `SHADER_F64`. With `BLADESAIL_REQUIRE_GPU=1` a missing adapter panics, so
-    /// that CI cannot pass by skipping.
+    /// that CI cannot pass by skipping. The notices go straight to stderr, past the test
+    /// harness's capture, so a skip is visible in `cargo test` output.
     pub fn for_tests() -> Option<GpuContext> {
+        use std::io::Write;
+        let notice = |line: String| {
+            let _ = writeln!(std::io::stderr(), "{line}");
+        };
         let required = std::env::var(REQUIRE_GPU_ENV).is_ok_and(|v| v == "1");
         let failure = match GpuContext::new(false) {
             Ok(ctx) if ctx.shader_f64 => {
-                eprintln!("GPU tests on {}", ctx.describe());
+                notice(format!("GPU tests on {}", ctx.describe()));
                 return Some(ctx);
             }
             Ok(ctx) => format!("adapter {} lacks SHADER_F64", ctx.describe()),
@@ -101,7 +106,7 @@ impl GpuContext {
         if required {
             panic!("{REQUIRE_GPU_ENV}=1 but no usable GPU: {failure}");
         }
-        eprintln!("skipping GPU test: {failure} (set {REQUIRE_GPU_ENV}=1 to make this a failure)");
+        notice(format!("skipping GPU test: {failure} (set {REQUIRE_GPU_ENV}=1 to make this a failure)"));
         None
     }
 
@@ -109,16 +114,18 @@ impl GpuContext {
         &self.info
     }
 
-    /// Adapter name, backend, device type and driver, and whether it has f64.
+    /// Adapter name, backend, device type and driver, whether it has f64, and the largest
+    /// storage binding.
     pub fn describe(&self) -> String {
         format!(
-            "{} ({:?}, {:?}, driver {} {}; shader-f64 {})",
+            "{} ({:?}, {:?}, driver {} {}; shader-f64 {}; storage binding ≤ {} MiB)",
             self.info.name,
             self.info.backend,
             self.info.device_type,
             self.info.driver,
             self.info.driver_info,
-            if self.shader_f64 { "yes" } else { "no" }
+            if self.shader_f64 { "yes" } else { "no" },
+            self.max_binding_bytes() >> 20
         )
     }
 
