@@ -124,7 +124,9 @@ fn compare(lanes: usize, seed: u64) {
     let Some((ctx, kernel)) = gpu() else { return };
     let mut rng = Lcg(seed);
     let inputs: Vec<ElementInput> = (0..lanes).map(|l| random_input(&mut rng, l)).collect();
+    let start = std::time::Instant::now();
     let outputs = kernel.evaluate(ctx, &inputs).expect("beam_twin runs");
+    eprintln!("{lanes} elements evaluated on the GPU in {:.2} s", start.elapsed().as_secs_f64());
     assert_eq!(outputs.len(), lanes);
     let (mut worst_r, mut worst_j) = (0.0f64, 0.0f64);
     for (lane, (x, out)) in inputs.iter().zip(&outputs).enumerate() {
@@ -172,6 +174,7 @@ fn first_difference(gl: &ElementMatrix, cl: &ElementMatrix, gr: &ElementMatrix, 
 fn gpu_element_residual_and_jacobian_equal_cpu_on_4099_random_elements() {
     // Not a multiple of the workgroup size, so the kernel's lane guard is exercised too.
     compare(4099, 2024);
+    compare(256, 2025);
 }
 
 #[test]
