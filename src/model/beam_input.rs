@@ -137,7 +137,7 @@ fn section_from_file(s: &SectionSpec, src: &SourceMap, key: &str, path: &std::pa
         return Err(src.error(&format!("{key}.{name}"), "not allowed together with `from`: the section file gives it"));
     }
     let p = crate::section::analyze_file(path)?;
-    if !(p.mass_per_length_kg_m > 0.0) {
+    if p.mass_per_length_kg_m.is_nan() || p.mass_per_length_kg_m <= 0.0 {
         return Err(src.error(&format!("{key}.from"), format!("{}: the section has no mass (give its materials a density)", path.display())));
     }
     let k4 = nalgebra::Matrix4::from_fn(|r, c| p.stiffness_4x4[r][c]);

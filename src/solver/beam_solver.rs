@@ -4,7 +4,7 @@ use super::beam_system::{
     element_midpoint, node_values, spatial_residuals, BeamSystem, LoadScales, RootValues, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
-use super::newton::{self, NewtonOptions, NewtonOutcome, Scales};
+use super::newton::{self, NewtonOptions, Scales};
 use crate::error::Result;
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
@@ -190,7 +190,7 @@ impl BeamProblem {
         let mut reached = if start.is_some() { 1.0 } else { 0.0 };
         let mut increment = 1.0 / load_steps.max(1) as f64;
         let mut bisections = 0;
-        let mut last: Option<(RootValues, (Vec3, Vec3), Vec<ElementLoad>, NewtonOutcome)> = None;
+        let mut last: Option<(RootValues, (Vec3, Vec3), Vec<ElementLoad>)> = None;
         while reached < 1.0 || last.is_none() {
             let lambda = (reached + increment).min(1.0);
             let loads = self.element_loads(lambda);
@@ -209,7 +209,7 @@ impl BeamProblem {
             if outcome.converged {
                 y = trial;
                 reached = lambda;
-                last = Some((root, system.tip_components, loads, outcome));
+                last = Some((root, system.tip_components, loads));
             } else {
                 bisections += 1;
                 if bisections > 10 {
@@ -218,7 +218,7 @@ impl BeamProblem {
                 increment *= 0.5;
             }
         }
-        let (root, tip_components, loads, _) = last.expect("at least one increment converged");
+        let (root, tip_components, loads) = last.expect("at least one increment converged");
         Ok(self.converged_state(t, y, root, tip_components, loads, None))
     }
 }

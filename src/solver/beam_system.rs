@@ -134,6 +134,7 @@ impl<'a> BeamSystem<'a> {
     }
 }
 
+#[allow(clippy::needless_range_loop)] // element k pairs nodes k and k+1 of several arrays
 /// Deformed tip frame (B components → root components) from the current unknowns, by the Cayley
 /// recursion of Eq. C.3 with `tip` as the tip node's F, M.
 fn tip_frame(model: &BeamModel, y: &[NodeValues], root: &RootValues, loads: &[ElementLoad], tip: (Vec3, Vec3)) -> Mat3 {
@@ -155,6 +156,7 @@ fn tip_frame(model: &BeamModel, y: &[NodeValues], root: &RootValues, loads: &[El
 }
 
 impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
+    #[allow(clippy::needless_range_loop)] // element k pairs nodes k and k+1 of several arrays
     fn assemble(
         &mut self,
         y: &[NodeValues],

@@ -167,8 +167,8 @@ pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B
 pub fn lu_solve<const B: usize>(lu: &SMatrix<f64, B, B>, pivots: &[usize; B], b: &mut SVector<f64, B>) {
     let m = lu.as_slice();
     let x = b.as_mut_slice();
-    for j in 0..B {
-        x.swap(j, pivots[j]);
+    for (j, &p) in pivots.iter().enumerate() {
+        x.swap(j, p);
     }
     for j in 0..B {
         let xj = x[j];
