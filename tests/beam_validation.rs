@@ -100,14 +100,14 @@ fn table_4_1_rotating_strip_first_flap_frequency() {
 #[test]
 fn steady_rotation_root_tension_is_the_centrifugal_force() {
     // Uniform beam at constant speed: F1(0) = μΩ²(L²/2 + e·L).
+    // EA raised 1e4-fold so that the arm's lengthening by the strain (F/EA ≈ 1e-4 for the real
+    // strip) drops below the 1e-6 being checked.
     let (rpm, e) = (750.0, 2.5);
-    let p = problem(common::epps_chandra(0.0), rpm, e, Vec3::zeros());
+    let p = problem(common::epps_chandra_with_axial_stiffness(0.0, 6.678e9), rpm, e, Vec3::zeros());
     let state = p.steady(0.0, 4, None).unwrap();
     let w = rpm * std::f64::consts::PI / 30.0;
     let l = 37.5;
     let expected = 1.581e-5 * w * w * (0.5 * l * l + e * l);
     let root = bladesail::solver::beam_solver::root_node(&state);
-    // Axial stretching shortens nothing here but lengthens the arm by the strain: allow 1e-5
-    // relative for the extension and a relative 1e-6 on top as the Newton tolerance.
-    assert!((root[0] - expected).abs() <= 1e-4 * expected, "root tension {} vs {expected}", root[0]);
+    assert!((root[0] - expected).abs() <= 1e-6 * expected, "root tension {} vs {expected}", root[0]);
 }

@@ -31,13 +31,23 @@ pub fn elements(file: &BeamFile, src: &SourceMap) -> Result<Vec<ElementSpec>> {
                         return Err(src.error(&key("curvature_per_m"), format!("component {j} must be finite")));
                     }
                 }
-                let section = section_constants(&seg.section, src, &key("section"))?;
-                let kink = kink_frame(seg.sweep_deg.to_radians(), seg.anhedral_deg.to_radians()) * twist_frame(seg.twist_deg.to_radians());
                 let length = seg.length_m / seg.elements as f64;
-                for e in 0..seg.elements {
+                let sections: Vec<SectionConstants> = match (&seg.section, &seg.section_table) {
+                    (Some(section), None) => vec![section_constants(section, src, &key("section"))?; seg.elements],
+                    (None, Some(table)) => {
+                        let stations = beamdyn::read_blade(&src.resolve(table))?;
+                        (0..seg.elements)
+                            .map(|e| table_section(&stations, (e as f64 + 0.5) / seg.elements as f64, src, &key("section_table")))
+                            .collect::<Result<_>>()?
+                    }
+                    (Some(_), Some(_)) => return Err(src.error(&key("section_table"), "give either [segment.section] or section_table, not both")),
+                    (None, None) => return Err(src.error(&key("section"), "missing: give a [segment.section] table or section_table = \"blade.inp\"")),
+                };
+                let kink = kink_frame(seg.sweep_deg.to_radians(), seg.anhedral_deg.to_radians()) * twist_frame(seg.twist_deg.to_radians());
+                for (e, section) in sections.into_iter().enumerate() {
                     out.push(ElementSpec {
                         length_m: length,
-                        section: section.clone(),
+                        section,
                         curvature_per_m: Vec3::from(seg.curvature_per_m),
                         kink: if e == 0 { kink } else { Mat3::identity() },
                     });
@@ -159,6 +169,19 @@ fn section_from_file(s: &SectionSpec, src: &SourceMap, key: &str, path: &std::pa
     })
 }
 
+/// The section of a BeamDyn station table at `eta`, in bladesail's section axes.
+fn table_section(stations: &[beamdyn::BeamDynStation], eta: f64, src: &SourceMap, key: &str) -> Result<SectionConstants> {
+    let (stiff, mass) = beamdyn::interpolate(stations, eta);
+    let compliance = Stiffness::Matrix(beamdyn::to_bladesail_frame(&stiff))
+        .compliance()
+        .ok_or_else(|| src.error(key, format!("the blade file's stiffness at η = {eta:.4} is not positive definite")))?;
+    Ok(SectionConstants {
+        compliance,
+        inertia: beamdyn::to_bladesail_frame(&mass),
+        actuation: Vec6::zeros(),
+    })
+}
+
 fn beamdyn_elements(bd: &crate::spec::beam::BeamDynSpec, src: &SourceMap) -> Result<Vec<ElementSpec>> {
     if !(1..=100_000).contains(&bd.elements) {
         return Err(src.error("beamdyn.elements", format!("must be an integer in [1, 100000] (got {})", bd.elements)));
@@ -183,18 +206,10 @@ fn beamdyn_elements(bd: &crate::spec::beam::BeamDynSpec, src: &SourceMap) -> Res
     (0..n)
         .map(|k| {
             let mid = (k as f64 + 0.5) * dx;
-            let (stiff, mass) = beamdyn::interpolate(&stations, mid / length);
-            let compliance = Stiffness::Matrix(beamdyn::to_bladesail_frame(&stiff))
-                .compliance()
-                .ok_or_else(|| src.error("beamdyn.primary", format!("the blade file's stiffness at η = {:.4} is not positive definite", mid / length)))?;
             let twist_rate = (twist_at((k + 1) as f64 * dx) - twist_at(k as f64 * dx)) / dx;
             Ok(ElementSpec {
                 length_m: dx,
-                section: SectionConstants {
-                    compliance,
-                    inertia: beamdyn::to_bladesail_frame(&mass),
-                    actuation: Vec6::zeros(),
-                },
+                section: table_section(&stations, mid / length, src, "beamdyn.primary")?,
                 curvature_per_m: Vec3::new(twist_rate, 0.0, 0.0),
                 kink: if k == 0 { twist_frame(twist_at(0.0)) } else { Mat3::identity() },
             })

@@ -53,7 +53,10 @@ pub struct SegmentSpec {
     /// Initial twist rate and curvatures `k` (Eq. 3.3–3.4), b components.
     #[serde(default)]
     pub curvature_per_m: [f64; 3],
-    pub section: SectionSpec,
+    pub section: Option<SectionSpec>,
+    /// Instead of `section`: a BeamDyn blade property file (stations of 6×6 stiffness and mass
+    /// matrices, η from 0 to 1 over this segment), interpolated to each element's midpoint.
+    pub section_table: Option<PathBuf>,
 }
 
 #[derive(Clone, Debug, Deserialize)]

@@ -28,6 +28,11 @@ pub fn classical_section(ea: f64, gj: f64, ei_flap: f64, ei_lag: f64, mass: Mass
 /// The Epps–Chandra aluminium strip of Table C.1 (lbf, in, s): 31.5 in straight + 6 in tip
 /// swept by `sweep_deg`, 1.5 in elements (21 + 4).
 pub fn epps_chandra(sweep_deg: f64) -> BeamModel {
+    epps_chandra_with_axial_stiffness(sweep_deg, 6.678e5)
+}
+
+/// [`epps_chandra`] with another extensional stiffness EA (lbf).
+pub fn epps_chandra_with_axial_stiffness(sweep_deg: f64, ea: f64) -> BeamModel {
     let mass = MassProperties {
         mass_per_length: 1.581e-5,
         i_flap: 5.230e-9,
@@ -35,7 +40,7 @@ pub fn epps_chandra(sweep_deg: f64) -> BeamModel {
         i_cross: 0.0,
         cg_offset: [0.0, 0.0],
     };
-    let section = classical_section(6.678e5, 333.396, 220.875, 5.56486e4, mass);
+    let section = classical_section(ea, 333.396, 220.875, 5.56486e4, mass);
     let mut specs = Vec::new();
     for k in 0..25 {
         let kink = if k == 21 { kink_frame(sweep_deg.to_radians(), 0.0) } else { Mat3::identity() };
