@@ -16,15 +16,36 @@ use std::time::Instant;
 
 /// The Epps–Chandra strip with a 30° tip (Table C.1, in-lbf-s), under sudden gravity.
 fn strip() -> BeamProblem {
-    let stiffness = Stiffness::Classical { ea: 6.678e5, gj: 333.396, ei_flap: 220.875, ei_lag: 5.56486e4, ga2: None, ga3: None };
-    let mass = MassProperties { mass_per_length: 1.581e-5, i_flap: 5.230e-9, i_lag: 1.318e-6, i_cross: 0.0, cg_offset: [0.0, 0.0] };
-    let section = SectionConstants { compliance: stiffness.compliance().unwrap(), inertia: mass.inertia_matrix(), actuation: Vec6::zeros() };
+    let stiffness = Stiffness::Classical {
+        ea: 6.678e5,
+        gj: 333.396,
+        ei_flap: 220.875,
+        ei_lag: 5.56486e4,
+        ga2: None,
+        ga3: None,
+    };
+    let mass = MassProperties {
+        mass_per_length: 1.581e-5,
+        i_flap: 5.230e-9,
+        i_lag: 1.318e-6,
+        i_cross: 0.0,
+        cg_offset: [0.0, 0.0],
+    };
+    let section = SectionConstants {
+        compliance: stiffness.compliance().unwrap(),
+        inertia: mass.inertia_matrix(),
+        actuation: Vec6::zeros(),
+    };
     let specs: Vec<ElementSpec> = (0..25)
         .map(|k| ElementSpec {
             length_m: 1.5,
             section: section.clone(),
             curvature_per_m: Vec3::zeros(),
-            kink: if k == 21 { kink_frame(30f64.to_radians(), 0.0) } else { Mat3::identity() },
+            kink: if k == 21 {
+                kink_frame(30f64.to_radians(), 0.0)
+            } else {
+                Mat3::identity()
+            },
         })
         .collect();
     BeamProblem {
@@ -54,8 +75,12 @@ fn element_iterations(c: &mut Criterion) {
     full.newton.reuse_jacobian = false;
     let mut group = c.benchmark_group("beam");
     group.sample_size(20);
-    group.bench_function("epps_chandra_25el_200_steps_modified_newton", |b| b.iter(|| run(&modified)));
-    group.bench_function("epps_chandra_25el_200_steps_full_newton", |b| b.iter(|| run(&full)));
+    group.bench_function("epps_chandra_25el_200_steps_modified_newton", |b| {
+        b.iter(|| run(&modified))
+    });
+    group.bench_function("epps_chandra_25el_200_steps_full_newton", |b| {
+        b.iter(|| run(&full))
+    });
     group.finish();
     for (name, p) in [("modified Newton", &modified), ("full Newton", &full)] {
         let iterations = run(p);
@@ -75,11 +100,18 @@ fn element_iterations(c: &mut Criterion) {
 }
 
 fn nrel5mw() {
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/beams/nrel5mw-spin.toml");
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/beams/nrel5mw-spin.toml"
+    );
     let out = std::env::temp_dir().join("bladesail-bench-nrel5mw");
     let clock = Instant::now();
     let report = beam::run(std::path::Path::new(file), Some(&out)).expect("the NREL case runs");
-    println!("nrel5mw-spin: wall {:.2} s (command total {:.2} s)\n{report}", clock.elapsed().as_secs_f64(), clock.elapsed().as_secs_f64());
+    println!(
+        "nrel5mw-spin: wall {:.2} s (command total {:.2} s)\n{report}",
+        clock.elapsed().as_secs_f64(),
+        clock.elapsed().as_secs_f64()
+    );
 }
 
 criterion_group!(benches, element_iterations);
@@ -87,5 +119,7 @@ criterion_group!(benches, element_iterations);
 fn main() {
     benches();
     nrel5mw();
-    criterion::Criterion::default().configure_from_args().final_summary();
+    criterion::Criterion::default()
+        .configure_from_args()
+        .final_summary();
 }

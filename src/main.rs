@@ -8,7 +8,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "bladesail", version, about = "Blade sailing of ship-borne helicopter rotors")]
+#[command(
+    name = "bladesail",
+    version,
+    about = "Blade sailing of ship-borne helicopter rotors"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -10,7 +10,10 @@ use std::path::Path;
 fn a_segment_section_table_takes_the_nrel_5mw_root_station() {
     let dir = std::env::temp_dir().join(format!("bladesail-beamdyn-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let blade = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/nrel_5mw_blade.inp");
+    let blade = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/nrel_5mw_blade.inp"
+    );
     let text = format!("[[segment]]\nlength_m = 61.5\nelements = 1000\nsection_table = \"{blade}\"\n[analysis]\nkind = \"static\"\n");
     let path = dir.join("nrel.toml");
     let (file, src): (BeamFile, SourceMap) = SourceMap::parse(&path, &text).unwrap();
@@ -32,17 +35,33 @@ fn a_segment_section_table_takes_the_nrel_5mw_root_station() {
     assert!(rel(root.inertia[(5, 5)], 973.04) < 1e-3);
     // Further out the edgewise (lag) stiffness exceeds the flapwise one.
     let mid = &elements[400].section;
-    assert!(mid.compliance[(4, 4)] > mid.compliance[(5, 5)], "flap softer than lag");
+    assert!(
+        mid.compliance[(4, 4)] > mid.compliance[(5, 5)],
+        "flap softer than lag"
+    );
 }
 
 #[test]
 fn the_nrel_5mw_case_file_reads_key_points_twist_and_tables() {
-    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/beams/nrel5mw-spin.toml"));
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/beams/nrel5mw-spin.toml"
+    ));
     let (file, src): (BeamFile, SourceMap) = SourceMap::load(path).unwrap();
     let elements = beam_input::elements(&file, &src).unwrap();
     let length: f64 = elements.iter().map(|e| e.length_m).sum();
-    assert!((length - 61.5).abs() < 1e-9, "61.5 m blade (bd_primary_nrel_5mw.inp), got {length}");
+    assert!(
+        (length - 61.5).abs() < 1e-9,
+        "61.5 m blade (bd_primary_nrel_5mw.inp), got {length}"
+    );
     // The twist falls from 13.308° at the root to 0 at the tip.
-    let twist: f64 = elements.iter().map(|e| e.curvature_per_m[0] * e.length_m).sum();
-    assert!((twist.to_degrees() - -13.308).abs() < 1e-6, "total twist {} deg", twist.to_degrees());
+    let twist: f64 = elements
+        .iter()
+        .map(|e| e.curvature_per_m[0] * e.length_m)
+        .sum();
+    assert!(
+        (twist.to_degrees() - -13.308).abs() < 1e-6,
+        "total twist {} deg",
+        twist.to_degrees()
+    );
 }

@@ -3,11 +3,11 @@
 
 mod common;
 
+use bladesail::model::beam::kink_frame;
 use bladesail::physics::beam::{
     element_jacobian, element_rate_matrix, element_residual, ElementConstants, ElementHistory,
     ElementLoad, NodeValues, StepWeights, NODE_DOF,
 };
-use bladesail::model::beam::kink_frame;
 use bladesail::physics::linalg::{Mat6, Vec3, Vec6};
 use common::Lcg;
 
@@ -46,14 +46,18 @@ fn check(weights: StepWeights, seed: u64) {
         actuation: Vec6::from_fn(|_, _| 0.3 * rng.next()),
         actuation_rate: Vec6::from_fn(|_, _| rng.next()),
     };
-    let load_eval = ElementLoad { actuation: load.actuation * 0.7, ..load };
+    let load_eval = ElementLoad {
+        actuation: load.actuation * 0.7,
+        ..load
+    };
     let history = ElementHistory {
         rate_offset: NodeValues::from_fn(|_, _| rng.next()),
         residual_offset: NodeValues::from_fn(|_, _| rng.next()),
         midpoint_prev: NodeValues::from_fn(|_, _| rng.next()),
         difference_prev: NodeValues::from_fn(|_, _| rng.next()),
     };
-    let (d_left, d_right) = element_jacobian(&e, &a, &left, &right, &load, &load_eval, &weights, &history);
+    let (d_left, d_right) =
+        element_jacobian(&e, &a, &left, &right, &load, &load_eval, &weights, &history);
     let h = 1e-6;
     for (which, analytic) in [(0, d_left), (1, d_right)] {
         for j in 0..NODE_DOF {
@@ -61,8 +65,12 @@ fn check(weights: StepWeights, seed: u64) {
             let mut minus = [left, right];
             plus[which][j] += h;
             minus[which][j] -= h;
-            let rp = element_residual(&e, &a, &plus[0], &plus[1], &load, &load_eval, &weights, &history);
-            let rm = element_residual(&e, &a, &minus[0], &minus[1], &load, &load_eval, &weights, &history);
+            let rp = element_residual(
+                &e, &a, &plus[0], &plus[1], &load, &load_eval, &weights, &history,
+            );
+            let rm = element_residual(
+                &e, &a, &minus[0], &minus[1], &load, &load_eval, &weights, &history,
+            );
             let fd = (rp - rm) / (2.0 * h);
             for i in 0..NODE_DOF {
                 let err = (fd[i] - analytic[(i, j)]).abs();
@@ -85,10 +93,26 @@ fn steady_jacobian_matches_finite_differences() {
 
 #[test]
 fn z_averaged_step_jacobian_matches_finite_differences() {
-    check(StepWeights { rate: 1.5, rate_gain: 80.0, spatial: 0.77, state_average: 0.0 }, 11);
+    check(
+        StepWeights {
+            rate: 1.5,
+            rate_gain: 80.0,
+            spatial: 0.77,
+            state_average: 0.0,
+        },
+        11,
+    );
 }
 
 #[test]
 fn state_averaged_step_jacobian_matches_finite_differences() {
-    check(StepWeights { rate: 0.8, rate_gain: 120.0, spatial: 1.0, state_average: 0.23 }, 13);
+    check(
+        StepWeights {
+            rate: 0.8,
+            rate_gain: 120.0,
+            spatial: 1.0,
+            state_average: 0.23,
+        },
+        13,
+    );
 }

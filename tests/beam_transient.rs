@@ -17,7 +17,10 @@ fn problem(model: BeamModel, gravity: Vec3, tip_moment: Vec3) -> BeamProblem {
     BeamProblem {
         model,
         root: RootMotion::default(),
-        tip: TipLoad { moment: tip_moment, ..Default::default() },
+        tip: TipLoad {
+            moment: tip_moment,
+            ..Default::default()
+        },
         distributed: vec![(Vec3::zeros(), Vec3::zeros()); n],
         gravity,
         newton: NewtonOptions::default(),
@@ -28,7 +31,11 @@ fn problem(model: BeamModel, gravity: Vec3, tip_moment: Vec3) -> BeamProblem {
 /// The Epps–Chandra strip bent by a tip moment to a tip rotation of about 0.6 rad (with a
 /// lag component so that the motion is three-dimensional), then released.
 fn released(free: &BeamProblem, rho_inf: f64, averaging: Averaging) -> Transient<'_> {
-    let bent = problem(common::epps_chandra(0.0), Vec3::zeros(), Vec3::new(0.3, 3.5, 40.0));
+    let bent = problem(
+        common::epps_chandra(0.0),
+        Vec3::zeros(),
+        Vec3::new(0.3, 3.5, 40.0),
+    );
     let start = bent.steady(0.0, 4, None).unwrap();
     Transient::new(free, rho_inf, averaging, start)
 }
@@ -67,10 +74,16 @@ fn asymptotic_annihilation_dissipates_energy_on_average() {
         energies.push(p.energy(&run.state));
     }
     let max = energies.iter().cloned().fold(0.0, f64::max);
-    assert!(max <= e0 * (1.0 + 1e-3), "bounded: max {max} vs initial {e0}");
+    assert!(
+        max <= e0 * (1.0 + 1e-3),
+        "bounded: max {max} vs initial {e0}"
+    );
     let late: f64 = energies[400..].iter().sum::<f64>() / 100.0;
     let early: f64 = energies[..100].iter().sum::<f64>() / 100.0;
-    assert!(late < early, "decays on average: early mean {early}, late mean {late}");
+    assert!(
+        late < early,
+        "decays on average: early mean {early}, late mean {late}"
+    );
     assert!(late < e0, "loses energy overall");
 }
 
@@ -80,7 +93,10 @@ fn tip_flap_after(dt: f64, t_end: f64, rho_inf: f64, averaging: Averaging) -> f6
     let start = p.rigid_state(0.0, false);
     let pulse = |t: f64| {
         let s = (std::f64::consts::PI * (t / 0.2).min(1.0)).sin();
-        TipLoad { force: Vec3::new(0.0, 0.0, 0.05 * s * s), ..Default::default() }
+        TipLoad {
+            force: Vec3::new(0.0, 0.0, 0.05 * s * s),
+            ..Default::default()
+        }
     };
     let mut run = Transient::new(&p, rho_inf, averaging, start).with_tip_schedule(pulse);
     let steps = (t_end / dt).round() as usize;
@@ -104,7 +120,10 @@ fn second_order_accuracy_in_time_on_a_nonlinear_transient() {
             .collect();
         for w in errors.windows(2) {
             let ratio = w[0] / w[1];
-            assert!((3.0..5.5).contains(&ratio), "{averaging:?}: error ratio {ratio} (errors {errors:?})");
+            assert!(
+                (3.0..5.5).contains(&ratio),
+                "{averaging:?}: error ratio {ratio} (errors {errors:?})"
+            );
         }
     }
 }
@@ -114,7 +133,11 @@ fn table_4_1_swept_tip_gravity_release_frequency_from_the_fft() {
     // Table 4.1 cases 1(b), 1(c): 1.50 Hz for 30° and 45° tips, λ∞ = −0.15, FFT of u3 at the
     // 10th element after gravity is switched on suddenly.
     for sweep in [30.0, 45.0] {
-        let p = problem(common::epps_chandra(sweep), Vec3::new(0.0, 0.0, -386.09), Vec3::zeros());
+        let p = problem(
+            common::epps_chandra(sweep),
+            Vec3::new(0.0, 0.0, -386.09),
+            Vec3::zeros(),
+        );
         let start = p.rigid_state(0.0, false);
         let mut run = Transient::new(&p, 0.15, Averaging::ZAveraged, start);
         let dt = 5e-3;
@@ -124,7 +147,10 @@ fn table_4_1_swept_tip_gravity_release_frequency_from_the_fft() {
             u3.push(p.shape(&run.state).node_displacement_m[10][2]);
         }
         let f = bladesail::output::spectrum::dominant_frequency_hz(&u3, dt).unwrap();
-        assert!((f - 1.50).abs() < 0.05, "sweep {sweep}°: FFT peak {f} Hz (thesis 1.50 Hz, Table 4.1)");
+        assert!(
+            (f - 1.50).abs() < 0.05,
+            "sweep {sweep}°: FFT peak {f} Hz (thesis 1.50 Hz, Table 4.1)"
+        );
         // and it agrees with the modal analysis about the static sag
         let sag = p.steady(0.0, 4, None).unwrap();
         let modal = modes(&p, &sag, 1).unwrap()[0].frequency_hz;

@@ -15,7 +15,10 @@ fn problem(model: BeamModel, rpm: f64, hub_offset: f64, gravity: Vec3) -> BeamPr
     let n = model.element_count();
     BeamProblem {
         model,
-        root: RootMotion { angular_velocity_rad_s: rpm * std::f64::consts::PI / 30.0, hub_offset_m: hub_offset },
+        root: RootMotion {
+            angular_velocity_rad_s: rpm * std::f64::consts::PI / 30.0,
+            hub_offset_m: hub_offset,
+        },
         tip: TipLoad::default(),
         distributed: vec![(Vec3::zeros(), Vec3::zeros()); n],
         gravity,
@@ -42,11 +45,23 @@ fn active_beam(elements: usize) -> BeamModel {
     actuation[4] = -4.843369;
     let section = SectionConstants {
         compliance: Stiffness::Matrix(k).compliance().unwrap(),
-        inertia: MassProperties { mass_per_length: 1.0, i_flap: 1e-4, i_lag: 1e-4, i_cross: 0.0, cg_offset: [0.0, 0.0] }.inertia_matrix(),
+        inertia: MassProperties {
+            mass_per_length: 1.0,
+            i_flap: 1e-4,
+            i_lag: 1e-4,
+            i_cross: 0.0,
+            cg_offset: [0.0, 0.0],
+        }
+        .inertia_matrix(),
         actuation,
     };
     let specs: Vec<ElementSpec> = (0..elements)
-        .map(|_| ElementSpec { length_m: 0.2 / elements as f64, section: section.clone(), curvature_per_m: Vec3::zeros(), kink: Mat3::identity() })
+        .map(|_| ElementSpec {
+            length_m: 0.2 / elements as f64,
+            section: section.clone(),
+            curvature_per_m: Vec3::zeros(),
+            kink: Mat3::identity(),
+        })
         .collect();
     BeamModel::new(&specs, StructuralDamping::default())
 }
@@ -59,8 +74,16 @@ fn table_4_2_active_beam_static_tip_displacement() {
         let p = problem(active_beam(n), 0.0, 0.0, Vec3::zeros());
         let state = p.steady(0.0, 1, None).unwrap();
         let u = p.shape(&state).tip_displacement_m() * 1e3;
-        assert!((u[0] - -0.0271).abs() <= 0.01 * 0.0271, "u1 = {} mm (DYMORE −0.0271, Table 4.2)", u[0]);
-        assert!((u[2] - 0.6969).abs() <= 0.01 * 0.6969, "u3 = {} mm (DYMORE 0.6969, Table 4.2)", u[2]);
+        assert!(
+            (u[0] - -0.0271).abs() <= 0.01 * 0.0271,
+            "u1 = {} mm (DYMORE −0.0271, Table 4.2)",
+            u[0]
+        );
+        assert!(
+            (u[2] - 0.6969).abs() <= 0.01 * 0.6969,
+            "u3 = {} mm (DYMORE 0.6969, Table 4.2)",
+            u[2]
+        );
     }
 }
 
@@ -71,19 +94,35 @@ fn table_4_2_thesis_values_with_the_end_node_rule() {
     p.displacement_rule = DisplacementRule::EndNode;
     let state = p.steady(0.0, 1, None).unwrap();
     let u = p.shape(&state).tip_displacement_m() * 1e3;
-    assert!((u[2] - 0.7143).abs() < 0.002, "u3 = {} mm (thesis 0.71430, Table 4.2)", u[2]);
-    assert!((u[0] - -0.0272).abs() < 0.0002, "u1 = {} mm (thesis −0.0272, Table 4.2)", u[0]);
+    assert!(
+        (u[2] - 0.7143).abs() < 0.002,
+        "u3 = {} mm (thesis 0.71430, Table 4.2)",
+        u[2]
+    );
+    assert!(
+        (u[0] - -0.0272).abs() < 0.0002,
+        "u1 = {} mm (thesis −0.0272, Table 4.2)",
+        u[0]
+    );
 }
 
 #[test]
 fn table_4_1_swept_tip_first_flap_frequency_from_modal_analysis() {
     // Table 4.1 cases 1(b), 1(c): first flap 1.50 Hz for 30° and 45° swept tips at 0 RPM.
     for sweep in [30.0, 45.0] {
-        let p = problem(common::epps_chandra(sweep), 0.0, 0.0, Vec3::new(0.0, 0.0, -386.09));
+        let p = problem(
+            common::epps_chandra(sweep),
+            0.0,
+            0.0,
+            Vec3::new(0.0, 0.0, -386.09),
+        );
         let state = p.steady(0.0, 4, None).unwrap();
         let m = modes(&p, &state, 3).unwrap();
         let f = m[0].frequency_hz;
-        assert!((f - 1.50).abs() < 0.05, "sweep {sweep}°: first flap {f} Hz (thesis 1.50 Hz, Table 4.1)");
+        assert!(
+            (f - 1.50).abs() < 0.05,
+            "sweep {sweep}°: first flap {f} Hz (thesis 1.50 Hz, Table 4.1)"
+        );
     }
 }
 
@@ -94,7 +133,10 @@ fn table_4_1_rotating_strip_first_flap_frequency() {
     let state = p.steady(0.0, 4, None).unwrap();
     let m = modes(&p, &state, 3).unwrap();
     let f = m[0].frequency_hz;
-    assert!((f - 13.61).abs() <= 0.01 * 13.61, "first flap {f} Hz (thesis 13.61 Hz, Table 4.1)");
+    assert!(
+        (f - 13.61).abs() <= 0.01 * 13.61,
+        "first flap {f} Hz (thesis 13.61 Hz, Table 4.1)"
+    );
 }
 
 #[test]
@@ -103,11 +145,20 @@ fn steady_rotation_root_tension_is_the_centrifugal_force() {
     // EA raised 1e4-fold so that the arm's lengthening by the strain (F/EA ≈ 1e-4 for the real
     // strip) drops below the 1e-6 being checked.
     let (rpm, e) = (750.0, 2.5);
-    let p = problem(common::epps_chandra_with_axial_stiffness(0.0, 6.678e9), rpm, e, Vec3::zeros());
+    let p = problem(
+        common::epps_chandra_with_axial_stiffness(0.0, 6.678e9),
+        rpm,
+        e,
+        Vec3::zeros(),
+    );
     let state = p.steady(0.0, 4, None).unwrap();
     let w = rpm * std::f64::consts::PI / 30.0;
     let l = 37.5;
     let expected = 1.581e-5 * w * w * (0.5 * l * l + e * l);
     let root = bladesail::solver::beam_solver::root_node(&state);
-    assert!((root[0] - expected).abs() <= 1e-6 * expected, "root tension {} vs {expected}", root[0]);
+    assert!(
+        (root[0] - expected).abs() <= 1e-6 * expected,
+        "root tension {} vs {expected}",
+        root[0]
+    );
 }

@@ -5,7 +5,7 @@
 
 mod common;
 
-use bladesail::batch::gpu::beam::{BeamTwinKernel, ElementInput, BEAM_WGSL, BEAM_TWIN_WGSL};
+use bladesail::batch::gpu::beam::{BeamTwinKernel, ElementInput, BEAM_TWIN_WGSL, BEAM_WGSL};
 use bladesail::batch::gpu::{GpuContext, LINALG_WGSL};
 use bladesail::model::beam::kink_frame;
 use bladesail::model::section::{damping_matrix, MassProperties};
@@ -24,7 +24,10 @@ fn gpu() -> Option<&'static (GpuContext, BeamTwinKernel)> {
         let ctx = GpuContext::for_tests()?;
         let start = std::time::Instant::now();
         let kernel = BeamTwinKernel::new(&ctx).expect("beam_twin compiles");
-        eprintln!("beam_twin pipeline built in {:.1} s", start.elapsed().as_secs_f64());
+        eprintln!(
+            "beam_twin pipeline built in {:.1} s",
+            start.elapsed().as_secs_f64()
+        );
         Some((ctx, kernel))
     })
     .as_ref()
@@ -91,7 +94,10 @@ fn random_input(rng: &mut Lcg, lane: usize) -> ElementInput {
         actuation: Vec6::from_fn(|_, _| 0.3 * rng.next()),
         actuation_rate: Vec6::from_fn(|_, _| rng.next()),
     };
-    let load_eval = ElementLoad { actuation: load.actuation * 0.7, ..load };
+    let load_eval = ElementLoad {
+        actuation: load.actuation * 0.7,
+        ..load
+    };
     ElementInput {
         constants: random_constants(rng, lane % 7 == 0),
         left: random_node(rng),
@@ -126,13 +132,23 @@ fn compare(lanes: usize, seed: u64) {
     let inputs: Vec<ElementInput> = (0..lanes).map(|l| random_input(&mut rng, l)).collect();
     let start = std::time::Instant::now();
     let outputs = kernel.evaluate(ctx, &inputs).expect("beam_twin runs");
-    eprintln!("{lanes} elements evaluated on the GPU in {:.2} s", start.elapsed().as_secs_f64());
+    eprintln!(
+        "{lanes} elements evaluated on the GPU in {:.2} s",
+        start.elapsed().as_secs_f64()
+    );
     assert_eq!(outputs.len(), lanes);
     let (mut worst_r, mut worst_j) = (0.0f64, 0.0f64);
     for (lane, (x, out)) in inputs.iter().zip(&outputs).enumerate() {
         let e = &x.constants;
         let a = element_rate_matrix(e);
-        let args = (&x.left, &x.right, &x.load, &x.load_eval, &x.weights, &x.history);
+        let args = (
+            &x.left,
+            &x.right,
+            &x.load,
+            &x.load_eval,
+            &x.weights,
+            &x.history,
+        );
         let r = element_residual(e, &a, args.0, args.1, args.2, args.3, args.4, args.5);
         let (dl, dr) = element_jacobian(e, &a, args.0, args.1, args.2, args.3, args.4, args.5);
         let err_r = worst_relative(out.residual.as_slice(), r.as_slice());
@@ -157,12 +173,21 @@ fn compare(lanes: usize, seed: u64) {
     eprintln!("{lanes} elements: worst residual {worst_r:.2e}, worst Jacobian {worst_j:.2e}");
 }
 
-fn first_difference(gl: &ElementMatrix, cl: &ElementMatrix, gr: &ElementMatrix, cr: &ElementMatrix) -> String {
+fn first_difference(
+    gl: &ElementMatrix,
+    cl: &ElementMatrix,
+    gr: &ElementMatrix,
+    cr: &ElementMatrix,
+) -> String {
     for (name, g, c) in [("left", gl, cl), ("right", gr, cr)] {
         for i in 0..NODE_DOF {
             for j in 0..NODE_DOF {
                 if (g[(i, j)] - c[(i, j)]).abs() > TOLERANCE * c[(i, j)].abs().max(1.0) {
-                    return format!(": first at ∂r/∂{name} ({i},{j}): GPU {} CPU {}", g[(i, j)], c[(i, j)]);
+                    return format!(
+                        ": first at ∂r/∂{name} ({i},{j}): GPU {} CPU {}",
+                        g[(i, j)],
+                        c[(i, j)]
+                    );
                 }
             }
         }
@@ -185,8 +210,15 @@ fn gpu_element_equals_cpu_for_a_single_element() {
 #[test]
 fn beam_shaders_call_no_transcendental_functions() {
     // lavapipe's f64 sin/cos/exp/log/pow return garbage without an error (00-design.md §3).
-    for (name, source) in [("linalg", LINALG_WGSL), ("beam", BEAM_WGSL), ("beam_twin", BEAM_TWIN_WGSL)] {
-        for f in ["sin(", "cos(", "tan(", "exp(", "exp2(", "log(", "log2(", "pow(", "sqrt(", "atan", "sinh(", "cosh("] {
+    for (name, source) in [
+        ("linalg", LINALG_WGSL),
+        ("beam", BEAM_WGSL),
+        ("beam_twin", BEAM_TWIN_WGSL),
+    ] {
+        for f in [
+            "sin(", "cos(", "tan(", "exp(", "exp2(", "log(", "log2(", "pow(", "sqrt(", "atan",
+            "sinh(", "cosh(",
+        ] {
             let called = source
                 .match_indices(f)
                 .any(|(at, _)| !source[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_'));

@@ -5,7 +5,9 @@ use bladesail::section::{analyze_file, analyze_str, SectionProperties};
 use std::path::{Path, PathBuf};
 
 fn case(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/sections").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("sweeps/sections")
+        .join(name)
 }
 
 fn load(name: &str) -> SectionProperties {
@@ -15,7 +17,12 @@ fn load(name: &str) -> SectionProperties {
 #[track_caller]
 fn near(what: &str, ours: f64, thesis: f64, rel: f64) {
     let d = ours / thesis - 1.0;
-    assert!(d.abs() <= rel, "{what}: ours {ours:.6e}, thesis {thesis:.6e}, difference {:.3} % > {:.3} %", 100.0 * d, 100.0 * rel);
+    assert!(
+        d.abs() <= rel,
+        "{what}: ours {ours:.6e}, thesis {thesis:.6e}, difference {:.3} % > {:.3} %",
+        100.0 * d,
+        100.0 * rel
+    );
 }
 
 /// Off-diagonal terms that vanish by symmetry, relative to the diagonal they couple.
@@ -26,7 +33,13 @@ fn zero_couplings(p: &SectionProperties, what: &str) {
         for c in 0..4 {
             if r != c {
                 let scale = (s[r][r] * s[c][c]).sqrt();
-                assert!(s[r][c].abs() < 1e-9 * scale, "{what}: S{}{} = {:e}", r + 1, c + 1, s[r][c]);
+                assert!(
+                    s[r][c].abs() < 1e-9 * scale,
+                    "{what}: S{}{} = {:e}",
+                    r + 1,
+                    c + 1,
+                    s[r][c]
+                );
             }
         }
     }
@@ -45,14 +58,27 @@ fn bb1_matches_table_2_5() {
     near("BB1 S44 (Table 2.5: 6.291e2 N·m²)", s[3][3], 6.291e2, TOL);
     near("BB1 F1a (Table 2.5: 35.039 N)", p.actuation[0], 35.039, TOL);
     near("BB1 M1a (Table 2.5: 1.684 N·m)", p.actuation[1], 1.684, TOL);
-    assert!(p.actuation[2].abs() < 1e-9 && p.actuation[3].abs() < 1e-9, "BB1 M2a, M3a = 0 by symmetry");
+    assert!(
+        p.actuation[2].abs() < 1e-9 && p.actuation[3].abs() < 1e-9,
+        "BB1 M2a, M3a = 0 by symmetry"
+    );
     // BB1's extension-twist coupling is what the section is for; only S12 may be non-zero.
     for (r, c) in [(0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-        assert!(s[r][c].abs() < 1e-9 * (s[r][r] * s[c][c]).sqrt(), "S{}{}", r + 1, c + 1);
+        assert!(
+            s[r][c].abs() < 1e-9 * (s[r][r] * s[c][c]).sqrt(),
+            "S{}{}",
+            r + 1,
+            c + 1
+        );
     }
     // Per volt: the pattern (-1200, +2800) V scaled by its largest magnitude.
     assert_eq!(p.reference_voltage_v, 2800.0);
-    near("BB1 F1a per volt", p.actuation_per_volt[0] * 2800.0, p.actuation[0], 1e-12);
+    near(
+        "BB1 F1a per volt",
+        p.actuation_per_volt[0] * 2800.0,
+        p.actuation[0],
+        1e-12,
+    );
 }
 
 #[test]
@@ -63,9 +89,16 @@ fn bb2t_matches_table_2_6() {
     near("BB2t S22 (Table 2.6: 1.634e2 N·m²)", s[1][1], 1.634e2, TOL);
     near("BB2t S33 (Table 2.6: 1.017e2 N·m²)", s[2][2], 1.017e2, TOL);
     near("BB2t S44 (Table 2.6: 9.769e1 N·m²)", s[3][3], 9.769e1, TOL);
-    near("BB2t M1a (Table 2.6: 2.203 N·m)", p.actuation[1], 2.203, TOL);
+    near(
+        "BB2t M1a (Table 2.6: 2.203 N·m)",
+        p.actuation[1],
+        2.203,
+        TOL,
+    );
     zero_couplings(&p, "BB2t");
-    assert!(p.actuation[0].abs() < 1e-9 && p.actuation[2].abs() < 1e-9 && p.actuation[3].abs() < 1e-9);
+    assert!(
+        p.actuation[0].abs() < 1e-9 && p.actuation[2].abs() < 1e-9 && p.actuation[3].abs() < 1e-9
+    );
 }
 
 #[test]
@@ -76,7 +109,12 @@ fn bb2st_matches_table_2_7() {
     near("BB2st S22 (Table 2.7: 2.182e2 N·m²)", s[1][1], 2.182e2, TOL);
     near("BB2st S33 (Table 2.7: 1.017e2 N·m²)", s[2][2], 1.017e2, TOL);
     near("BB2st S44 (Table 2.7: 9.769e1 N·m²)", s[3][3], 9.769e1, TOL);
-    near("BB2st M1a (Table 2.7: 2.709 N·m)", p.actuation[1], 2.709, TOL);
+    near(
+        "BB2st M1a (Table 2.7: 2.709 N·m)",
+        p.actuation[1],
+        2.709,
+        TOL,
+    );
 }
 
 #[test]
@@ -92,7 +130,12 @@ fn reversing_every_wall_and_cell_order_changes_nothing() {
     assert_ne!(cw, text);
     let p1 = analyze_str(&case("bb1.toml"), &cw).unwrap();
     for r in 0..4 {
-        near("S diagonal", p1.stiffness_4x4[r][r], p0.stiffness_4x4[r][r], 1e-12);
+        near(
+            "S diagonal",
+            p1.stiffness_4x4[r][r],
+            p0.stiffness_4x4[r][r],
+            1e-12,
+        );
     }
     near("M1a", p1.actuation[1], p0.actuation[1], 1e-12);
 }
@@ -112,7 +155,12 @@ fn two_cell_isotropic_torsion_is_bredt_batho() {
     let q1 = (m22 * r1 - m12 * r2) / det;
     let q2 = (m11 * r2 - m12 * r1) / det;
     let gj = 2.0 * (q1 * a1 + q2 * a2);
-    near("two-cell GJ vs Bredt-Batho", p.stiffness_4x4[1][1], gj, 1e-10);
+    near(
+        "two-cell GJ vs Bredt-Batho",
+        p.stiffness_4x4[1][1],
+        gj,
+        1e-10,
+    );
     // Thin-walled EA = E Σ h L (isotropic walls: A11 − A12²/A22 = E h).
     let ea = e * (2.0 * (w1 + w2) * t_sk + 2.0 * d * t_sk + d * t_web);
     near("two-cell EA", p.stiffness_4x4[0][0], ea, 1e-10);
@@ -147,8 +195,23 @@ walls = ["tube"]
     );
     let p = analyze_str(Path::new("tube.toml"), &text).unwrap();
     let pi = std::f64::consts::PI;
-    near("tube GJ", p.stiffness_4x4[1][1], 2.0 * pi * r.powi(3) * g * h, 1e-9);
-    near("tube EI flap", p.stiffness_4x4[2][2], pi * r.powi(3) * e * h, 1e-9);
-    near("tube EI lag", p.stiffness_4x4[3][3], pi * r.powi(3) * e * h, 1e-9);
+    near(
+        "tube GJ",
+        p.stiffness_4x4[1][1],
+        2.0 * pi * r.powi(3) * g * h,
+        1e-9,
+    );
+    near(
+        "tube EI flap",
+        p.stiffness_4x4[2][2],
+        pi * r.powi(3) * e * h,
+        1e-9,
+    );
+    near(
+        "tube EI lag",
+        p.stiffness_4x4[3][3],
+        pi * r.powi(3) * e * h,
+        1e-9,
+    );
     near("tube area", p.cells[0].enclosed_area_m2, pi * r * r, 1e-12);
 }

@@ -5,7 +5,9 @@ use crate::model::beam::{BeamModel, StructuralDamping};
 use crate::model::beam_input;
 use crate::output::{parquet, spectrum};
 use crate::physics::linalg::Vec3;
-use crate::solver::beam_solver::{root_node, BeamProblem, BeamState, RootMotion, StepStatistics, Transient};
+use crate::solver::beam_solver::{
+    root_node, BeamProblem, BeamState, RootMotion, StepStatistics, Transient,
+};
 use crate::solver::beam_system::TipLoad;
 use crate::solver::modal::{self, Mode};
 use crate::solver::newton::NewtonOptions;
@@ -85,8 +87,12 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<BeamReport> {
             }))
         }
         AnalysisKind::Transient => {
-            let name = file.name.clone().unwrap_or_else(|| path.file_stem().map_or("beam".into(), |s| s.to_string_lossy().into_owned()));
-            let folder = out.map_or_else(|| PathBuf::from("results").join(&name), Path::to_path_buf);
+            let name = file.name.clone().unwrap_or_else(|| {
+                path.file_stem()
+                    .map_or("beam".into(), |s| s.to_string_lossy().into_owned())
+            });
+            let folder =
+                out.map_or_else(|| PathBuf::from("results").join(&name), Path::to_path_buf);
             transient(&file, &src, &problem, &folder).map(BeamReport::Transient)
         }
     }
@@ -97,7 +103,13 @@ pub fn build_problem(file: &BeamFile, src: &SourceMap) -> Result<BeamProblem> {
     let specs = beam_input::elements(file, src)?;
     src.non_negative("damping.eta", file.damping.eta)?;
     src.non_negative("damping.delta", file.damping.delta)?;
-    let model = BeamModel::new(&specs, StructuralDamping { eta: file.damping.eta, delta: file.damping.delta });
+    let model = BeamModel::new(
+        &specs,
+        StructuralDamping {
+            eta: file.damping.eta,
+            delta: file.damping.delta,
+        },
+    );
     let n = model.element_count();
     let a = &file.analysis;
     src.within("analysis.rho_inf", a.rho_inf, 0.0, 1.0)?;
@@ -109,7 +121,10 @@ pub fn build_problem(file: &BeamFile, src: &SourceMap) -> Result<BeamProblem> {
         return Err(src.error("analysis.load_steps", "must be at least 1"));
     }
     if let Some(bad) = a.history_nodes.iter().find(|&&k| k > n) {
-        return Err(src.error("analysis.history_nodes", format!("node {bad} does not exist: nodes are 0 (root) to {n} (tip)")));
+        return Err(src.error(
+            "analysis.history_nodes",
+            format!("node {bad} does not exist: nodes are 0 (root) to {n} (tip)"),
+        ));
     }
     let r = &file.root;
     src.within("root.rpm", r.rpm, -1e5, 1e5)?;
@@ -127,10 +142,16 @@ pub fn build_problem(file: &BeamFile, src: &SourceMap) -> Result<BeamProblem> {
         GravitySpec::On(false) => Vec3::zeros(),
         GravitySpec::Vector(g) => vector("load.gravity", g)?,
     };
-    let distributed = (vector("load.distributed_force_n_m", l.distributed_force_n_m)?, vector("load.distributed_moment_nm_m", l.distributed_moment_nm_m)?);
+    let distributed = (
+        vector("load.distributed_force_n_m", l.distributed_force_n_m)?,
+        vector("load.distributed_moment_nm_m", l.distributed_moment_nm_m)?,
+    );
     Ok(BeamProblem {
         model,
-        root: RootMotion { angular_velocity_rad_s: r.rpm * std::f64::consts::PI / 30.0, hub_offset_m: r.hub_offset_m },
+        root: RootMotion {
+            angular_velocity_rad_s: r.rpm * std::f64::consts::PI / 30.0,
+            hub_offset_m: r.hub_offset_m,
+        },
         tip: TipLoad {
             force: vector("load.tip_force_n", l.tip_force_n)?,
             moment: vector("load.tip_moment_nm", l.tip_moment_nm)?,
@@ -161,17 +182,39 @@ fn static_report(problem: &BeamProblem, state: &BeamState) -> StaticReport {
     }
 }
 
-fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &Path) -> Result<TransientReport> {
+fn transient(
+    file: &BeamFile,
+    src: &SourceMap,
+    problem: &BeamProblem,
+    folder: &Path,
+) -> Result<TransientReport> {
     let a = &file.analysis;
-    let dt = a.dt_s.ok_or_else(|| src.error("analysis.dt_s", "required for a transient analysis (a time step > 0 in seconds)"))?;
+    let dt = a.dt_s.ok_or_else(|| {
+        src.error(
+            "analysis.dt_s",
+            "required for a transient analysis (a time step > 0 in seconds)",
+        )
+    })?;
     src.positive("analysis.dt_s", dt)?;
-    let t_end = a.t_end_s.ok_or_else(|| src.error("analysis.t_end_s", "required for a transient analysis (an end time > 0 in seconds)"))?;
+    let t_end = a.t_end_s.ok_or_else(|| {
+        src.error(
+            "analysis.t_end_s",
+            "required for a transient analysis (an end time > 0 in seconds)",
+        )
+    })?;
     src.positive("analysis.t_end_s", t_end)?;
     let steps = (t_end / dt).round() as usize;
     if !(1..=50_000_000).contains(&steps) {
-        return Err(src.error("analysis.dt_s", format!("t_end_s/dt_s must give between 1 and 5e7 steps (got {steps})")));
+        return Err(src.error(
+            "analysis.dt_s",
+            format!("t_end_s/dt_s must give between 1 and 5e7 steps (got {steps})"),
+        ));
     }
-    let initial = a.initial_state.unwrap_or(if file.root.rpm == 0.0 { InitialState::Rest } else { InitialState::RigidRotation });
+    let initial = a.initial_state.unwrap_or(if file.root.rpm == 0.0 {
+        InitialState::Rest
+    } else {
+        InitialState::RigidRotation
+    });
     let start = match initial {
         InitialState::Rest => problem.rigid_state(0.0, false),
         InitialState::RigidRotation => problem.rigid_state(0.0, true),
@@ -182,12 +225,35 @@ fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &P
     if let Some(until) = file.load.tip_load_until_s {
         src.non_negative("load.tip_load_until_s", until)?;
         let tip = problem.tip;
-        run = run.with_tip_schedule(move |t| if t <= until { tip } else { TipLoad { force: Vec3::zeros(), moment: Vec3::zeros(), ..tip } });
+        run = run.with_tip_schedule(move |t| {
+            if t <= until {
+                tip
+            } else {
+                TipLoad {
+                    force: Vec3::zeros(),
+                    moment: Vec3::zeros(),
+                    ..tip
+                }
+            }
+        });
     }
-    let mut columns: Vec<(String, Vec<f64>)> = ["time_s", "tip_u1_m", "tip_u2_m", "tip_u3_m", "tip_twist_rad", "root_f1_n", "root_f2_n", "root_f3_n", "root_m1_nm", "root_m2_nm", "root_m3_nm", "energy_j"]
-        .iter()
-        .map(|s| (s.to_string(), Vec::with_capacity(steps)))
-        .collect();
+    let mut columns: Vec<(String, Vec<f64>)> = [
+        "time_s",
+        "tip_u1_m",
+        "tip_u2_m",
+        "tip_u3_m",
+        "tip_twist_rad",
+        "root_f1_n",
+        "root_f2_n",
+        "root_f3_n",
+        "root_m1_nm",
+        "root_m2_nm",
+        "root_m3_nm",
+        "energy_j",
+    ]
+    .iter()
+    .map(|s| (s.to_string(), Vec::with_capacity(steps)))
+    .collect();
     for &node in &a.history_nodes {
         for c in 1..=3 {
             columns.push((format!("node{node}_u{c}_m"), Vec::with_capacity(steps)));
@@ -195,9 +261,11 @@ fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &P
     }
     let c = problem.model.root_section_frame();
     let progress = indicatif::ProgressBar::new(steps as u64).with_style(
-        indicatif::ProgressStyle::with_template("{spinner} t = {msg} s [{bar:30}] {pos}/{len} steps, ETA {eta}")
-            .expect("a valid template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{spinner} t = {msg} s [{bar:30}] {pos}/{len} steps, ETA {eta}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
     );
     let tick = (steps / 200).max(1);
     for step in 0..steps {
@@ -211,7 +279,20 @@ fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &P
         let tip = shape.tip_displacement_m();
         let root = root_node(s);
         let (f, m) = (c * root.fixed_rows::<3>(0), c * root.fixed_rows::<3>(3));
-        let mut row = vec![s.time_s, tip[0], tip[1], tip[2], shape.tip_twist_rad(&problem.model), f[0], f[1], f[2], m[0], m[1], m[2], problem.energy(s)];
+        let mut row = vec![
+            s.time_s,
+            tip[0],
+            tip[1],
+            tip[2],
+            shape.tip_twist_rad(&problem.model),
+            f[0],
+            f[1],
+            f[2],
+            m[0],
+            m[1],
+            m[2],
+            problem.energy(s),
+        ];
         for &node in &a.history_nodes {
             row.extend(shape.node_displacement_m[node].iter());
         }
@@ -228,7 +309,11 @@ fn transient(file: &BeamFile, src: &SourceMap, problem: &BeamProblem, folder: &P
         t_end_s: run.state.time_s,
         dt_s: dt,
         statistics: run.statistics,
-        tip_displacement_final_m: [columns[1].1[steps - 1], columns[2].1[steps - 1], u3[steps - 1]],
+        tip_displacement_final_m: [
+            columns[1].1[steps - 1],
+            columns[2].1[steps - 1],
+            u3[steps - 1],
+        ],
         tip_u3_min_m: u3.iter().cloned().fold(f64::INFINITY, f64::min),
         tip_u3_max_m: u3.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         tip_u3_dominant_frequency_hz: spectrum::dominant_frequency_hz(u3, dt),
@@ -261,10 +346,26 @@ impl fmt::Display for BeamReport {
                 Ok(())
             }
             BeamReport::Transient(r) => {
-                writeln!(f, "transient to t = {:.4} s at Δt = {:.3e} s", r.t_end_s, r.dt_s)?;
-                writeln!(f, "  steps {}  Newton iterations {}  step halvings {}", r.statistics.steps, r.statistics.newton_iterations, r.statistics.halvings)?;
-                writeln!(f, "  tip displacement at the end {} m", fmt3(&r.tip_displacement_final_m))?;
-                writeln!(f, "  tip u3 range [{:.6e}, {:.6e}] m", r.tip_u3_min_m, r.tip_u3_max_m)?;
+                writeln!(
+                    f,
+                    "transient to t = {:.4} s at Δt = {:.3e} s",
+                    r.t_end_s, r.dt_s
+                )?;
+                writeln!(
+                    f,
+                    "  steps {}  Newton iterations {}  step halvings {}",
+                    r.statistics.steps, r.statistics.newton_iterations, r.statistics.halvings
+                )?;
+                writeln!(
+                    f,
+                    "  tip displacement at the end {} m",
+                    fmt3(&r.tip_displacement_final_m)
+                )?;
+                writeln!(
+                    f,
+                    "  tip u3 range [{:.6e}, {:.6e}] m",
+                    r.tip_u3_min_m, r.tip_u3_max_m
+                )?;
                 if let Some(hz) = r.tip_u3_dominant_frequency_hz {
                     writeln!(f, "  tip u3 dominant frequency {hz:.4} Hz")?;
                 }
@@ -274,4 +375,3 @@ impl fmt::Display for BeamReport {
         }
     }
 }
-

@@ -34,10 +34,17 @@ impl fmt::Display for SectionReport {
         }
         write!(f, "  {} section", p.kind)?;
         for c in &p.cells {
-            write!(f, "; cell `{}` encloses {:.6e} m²", c.name, c.enclosed_area_m2)?;
+            write!(
+                f,
+                "; cell `{}` encloses {:.6e} m²",
+                c.name, c.enclosed_area_m2
+            )?;
         }
         writeln!(f)?;
-        writeln!(f, "\nstiffness on [γ11, κ1 (twist), κ2 (flap), κ3 (lag)]  (N, N·m, N·m²)")?;
+        writeln!(
+            f,
+            "\nstiffness on [γ11, κ1 (twist), κ2 (flap), κ3 (lag)]  (N, N·m, N·m²)"
+        )?;
         write!(f, "{:>8}", "")?;
         for s in STRAINS {
             write!(f, "{s:>14}")?;

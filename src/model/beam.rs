@@ -81,10 +81,7 @@ impl BeamModel {
             elements,
             rate_matrices,
             actuation: specs.iter().map(|s| s.section.actuation).collect(),
-            mass_per_length: specs
-                .iter()
-                .map(|s| s.section.inertia[(0, 0)])
-                .collect(),
+            mass_per_length: specs.iter().map(|s| s.section.inertia[(0, 0)]).collect(),
             frame_at_left,
             node_position_m,
             node_arc_m,

@@ -12,8 +12,14 @@ use crate::spec::{Check, SourceMap};
 /// The elements root to tip.
 pub fn elements(file: &BeamFile, src: &SourceMap) -> Result<Vec<ElementSpec>> {
     match (&file.beamdyn, file.segment.is_empty()) {
-        (Some(_), false) => Err(src.error("beamdyn", "give either [[segment]] tables or a [beamdyn] table, not both")),
-        (None, true) => Err(src.error("segment", "at least one [[segment]] table (or a [beamdyn] table) is required")),
+        (Some(_), false) => Err(src.error(
+            "beamdyn",
+            "give either [[segment]] tables or a [beamdyn] table, not both",
+        )),
+        (None, true) => Err(src.error(
+            "segment",
+            "at least one [[segment]] table (or a [beamdyn] table) is required",
+        )),
         (Some(bd), true) => beamdyn_elements(bd, src),
         (None, false) => {
             let mut out = Vec::new();
@@ -21,29 +27,57 @@ pub fn elements(file: &BeamFile, src: &SourceMap) -> Result<Vec<ElementSpec>> {
                 let key = |k: &str| format!("segment[{i}].{k}");
                 src.positive(&key("length_m"), seg.length_m)?;
                 if !(1..=100_000).contains(&seg.elements) {
-                    return Err(src.error(&key("elements"), format!("must be an integer in [1, 100000] (got {})", seg.elements)));
+                    return Err(src.error(
+                        &key("elements"),
+                        format!("must be an integer in [1, 100000] (got {})", seg.elements),
+                    ));
                 }
-                for (k, v) in [("sweep_deg", seg.sweep_deg), ("anhedral_deg", seg.anhedral_deg), ("twist_deg", seg.twist_deg)] {
+                for (k, v) in [
+                    ("sweep_deg", seg.sweep_deg),
+                    ("anhedral_deg", seg.anhedral_deg),
+                    ("twist_deg", seg.twist_deg),
+                ] {
                     src.within(&key(k), v, -90.0, 90.0)?;
                 }
                 for (j, c) in seg.curvature_per_m.iter().enumerate() {
                     if !c.is_finite() {
-                        return Err(src.error(&key("curvature_per_m"), format!("component {j} must be finite")));
+                        return Err(src.error(
+                            &key("curvature_per_m"),
+                            format!("component {j} must be finite"),
+                        ));
                     }
                 }
                 let length = seg.length_m / seg.elements as f64;
                 let sections: Vec<SectionConstants> = match (&seg.section, &seg.section_table) {
-                    (Some(section), None) => vec![section_constants(section, src, &key("section"))?; seg.elements],
+                    (Some(section), None) => {
+                        vec![section_constants(section, src, &key("section"))?; seg.elements]
+                    }
                     (None, Some(table)) => {
                         let stations = beamdyn::read_blade(&src.resolve(table))?;
                         (0..seg.elements)
-                            .map(|e| table_section(&stations, (e as f64 + 0.5) / seg.elements as f64, src, &key("section_table")))
+                            .map(|e| {
+                                table_section(
+                                    &stations,
+                                    (e as f64 + 0.5) / seg.elements as f64,
+                                    src,
+                                    &key("section_table"),
+                                )
+                            })
                             .collect::<Result<_>>()?
                     }
-                    (Some(_), Some(_)) => return Err(src.error(&key("section_table"), "give either [segment.section] or section_table, not both")),
-                    (None, None) => return Err(src.error(&key("section"), "missing: give a [segment.section] table or section_table = \"blade.inp\"")),
+                    (Some(_), Some(_)) => {
+                        return Err(src.error(
+                            &key("section_table"),
+                            "give either [segment.section] or section_table, not both",
+                        ))
+                    }
+                    (None, None) => return Err(src.error(
+                        &key("section"),
+                        "missing: give a [segment.section] table or section_table = \"blade.inp\"",
+                    )),
                 };
-                let kink = kink_frame(seg.sweep_deg.to_radians(), seg.anhedral_deg.to_radians()) * twist_frame(seg.twist_deg.to_radians());
+                let kink = kink_frame(seg.sweep_deg.to_radians(), seg.anhedral_deg.to_radians())
+                    * twist_frame(seg.twist_deg.to_radians());
                 for (e, section) in sections.into_iter().enumerate() {
                     out.push(ElementSpec {
                         length_m: length,
@@ -64,11 +98,23 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
     if let Some(from) = &s.from {
         return section_from_file(s, src, key, &src.resolve(from));
     }
-    let classical = [("ea_n", s.ea_n), ("gj_nm2", s.gj_nm2), ("ei_flap_nm2", s.ei_flap_nm2), ("ei_lag_nm2", s.ei_lag_nm2)];
+    let classical = [
+        ("ea_n", s.ea_n),
+        ("gj_nm2", s.gj_nm2),
+        ("ei_flap_nm2", s.ei_flap_nm2),
+        ("ei_lag_nm2", s.ei_lag_nm2),
+    ];
     let stiffness = match s.stiffness_matrix {
         Some(m) => {
-            if let Some((name, _)) = classical.iter().chain([("ga2_n", s.ga2_n), ("ga3_n", s.ga3_n)].iter()).find(|(_, v)| v.is_some()) {
-                return Err(src.error(&k(name), "give either `stiffness_matrix` or the classical stiffnesses, not both"));
+            if let Some((name, _)) = classical
+                .iter()
+                .chain([("ga2_n", s.ga2_n), ("ga3_n", s.ga3_n)].iter())
+                .find(|(_, v)| v.is_some())
+            {
+                return Err(src.error(
+                    &k(name),
+                    "give either `stiffness_matrix` or the classical stiffnesses, not both",
+                ));
             }
             Stiffness::Matrix(Mat6::from_fn(|r, c| m[r][c]))
         }
@@ -94,10 +140,15 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
             }
         }
     };
-    let compliance = stiffness
-        .compliance()
-        .ok_or_else(|| src.error(&k("stiffness_matrix"), "must be symmetric positive definite"))?;
-    let required = |name: &str, v: Option<f64>| v.ok_or_else(|| src.error(&k(name), "missing (kg/m or kg·m, ≥ 0)"));
+    let compliance = stiffness.compliance().ok_or_else(|| {
+        src.error(
+            &k("stiffness_matrix"),
+            "must be symmetric positive definite",
+        )
+    })?;
+    let required = |name: &str, v: Option<f64>| {
+        v.ok_or_else(|| src.error(&k(name), "missing (kg/m or kg·m, ≥ 0)"))
+    };
     let mass_per_length = required("mass_per_length_kg_m", s.mass_per_length_kg_m)?;
     src.positive(&k("mass_per_length_kg_m"), mass_per_length)?;
     let i_flap = required("i_flap_kg_m", s.i_flap_kg_m)?;
@@ -106,7 +157,10 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
     src.non_negative(&k("i_lag_kg_m"), i_lag)?;
     let cg_offset = s.cg_offset_m.unwrap_or_default();
     let actuation = s.actuation.unwrap_or_default();
-    for (name, values) in [("cg_offset_m", &cg_offset[..]), ("actuation", &actuation[..])] {
+    for (name, values) in [
+        ("cg_offset_m", &cg_offset[..]),
+        ("actuation", &actuation[..]),
+    ] {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(src.error(&k(name), "components must be finite"));
         }
@@ -127,7 +181,12 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
 
 /// The constants computed by the cross-section analysis of `path` (Ch. 2): the classical 4×4
 /// stiffness, the actuation at the file's applied voltages and the mass properties.
-fn section_from_file(s: &SectionSpec, src: &SourceMap, key: &str, path: &std::path::Path) -> Result<SectionConstants> {
+fn section_from_file(
+    s: &SectionSpec,
+    src: &SourceMap,
+    key: &str,
+    path: &std::path::Path,
+) -> Result<SectionConstants> {
     let given = [
         ("stiffness_matrix", s.stiffness_matrix.is_some()),
         ("ea_n", s.ea_n.is_some()),
@@ -144,16 +203,31 @@ fn section_from_file(s: &SectionSpec, src: &SourceMap, key: &str, path: &std::pa
         ("actuation", s.actuation.is_some()),
     ];
     if let Some((name, _)) = given.iter().find(|(_, present)| *present) {
-        return Err(src.error(&format!("{key}.{name}"), "not allowed together with `from`: the section file gives it"));
+        return Err(src.error(
+            &format!("{key}.{name}"),
+            "not allowed together with `from`: the section file gives it",
+        ));
     }
     let p = crate::section::analyze_file(path)?;
     if p.mass_per_length_kg_m.is_nan() || p.mass_per_length_kg_m <= 0.0 {
-        return Err(src.error(&format!("{key}.from"), format!("{}: the section has no mass (give its materials a density)", path.display())));
+        return Err(src.error(
+            &format!("{key}.from"),
+            format!(
+                "{}: the section has no mass (give its materials a density)",
+                path.display()
+            ),
+        ));
     }
     let k4 = nalgebra::Matrix4::from_fn(|r, c| p.stiffness_4x4[r][c]);
-    let compliance = Stiffness::Reduced(k4)
-        .compliance()
-        .ok_or_else(|| src.error(&format!("{key}.from"), format!("{}: the computed stiffness is not positive definite", path.display())))?;
+    let compliance = Stiffness::Reduced(k4).compliance().ok_or_else(|| {
+        src.error(
+            &format!("{key}.from"),
+            format!(
+                "{}: the computed stiffness is not positive definite",
+                path.display()
+            ),
+        )
+    })?;
     let mass = MassProperties {
         mass_per_length: p.mass_per_length_kg_m,
         i_flap: p.i_flap_kg_m,
@@ -170,11 +244,21 @@ fn section_from_file(s: &SectionSpec, src: &SourceMap, key: &str, path: &std::pa
 }
 
 /// The section of a BeamDyn station table at `eta`, in bladesail's section axes.
-fn table_section(stations: &[beamdyn::BeamDynStation], eta: f64, src: &SourceMap, key: &str) -> Result<SectionConstants> {
+fn table_section(
+    stations: &[beamdyn::BeamDynStation],
+    eta: f64,
+    src: &SourceMap,
+    key: &str,
+) -> Result<SectionConstants> {
     let (stiff, mass) = beamdyn::interpolate(stations, eta);
     let compliance = Stiffness::Matrix(beamdyn::to_bladesail_frame(&stiff))
         .compliance()
-        .ok_or_else(|| src.error(key, format!("the blade file's stiffness at η = {eta:.4} is not positive definite")))?;
+        .ok_or_else(|| {
+            src.error(
+                key,
+                format!("the blade file's stiffness at η = {eta:.4} is not positive definite"),
+            )
+        })?;
     Ok(SectionConstants {
         compliance,
         inertia: beamdyn::to_bladesail_frame(&mass),
@@ -182,21 +266,34 @@ fn table_section(stations: &[beamdyn::BeamDynStation], eta: f64, src: &SourceMap
     })
 }
 
-fn beamdyn_elements(bd: &crate::spec::beam::BeamDynSpec, src: &SourceMap) -> Result<Vec<ElementSpec>> {
+fn beamdyn_elements(
+    bd: &crate::spec::beam::BeamDynSpec,
+    src: &SourceMap,
+) -> Result<Vec<ElementSpec>> {
     if !(1..=100_000).contains(&bd.elements) {
-        return Err(src.error("beamdyn.elements", format!("must be an integer in [1, 100000] (got {})", bd.elements)));
+        return Err(src.error(
+            "beamdyn.elements",
+            format!("must be an integer in [1, 100000] (got {})", bd.elements),
+        ));
     }
     let primary_path = src.resolve(&bd.primary);
     let primary = beamdyn::read_primary(&primary_path)?;
     let stations = beamdyn::read_blade(&primary.blade_file)?;
     let kp = &primary.key_points;
     if kp.len() < 2 || kp.iter().any(|p| p[0].abs() > 1e-9 || p[1].abs() > 1e-9) {
-        return Err(src.error("beamdyn.primary", "only straight reference lines along z (kp_xr = kp_yr = 0) are supported"));
+        return Err(src.error(
+            "beamdyn.primary",
+            "only straight reference lines along z (kp_xr = kp_yr = 0) are supported",
+        ));
     }
     let length = kp.last().map(|p| p[2]).unwrap_or(0.0) - kp[0][2];
     let twist_at = |s: f64| -> f64 {
         let z = kp[0][2] + s;
-        let hi = kp.iter().position(|p| p[2] >= z).unwrap_or(kp.len() - 1).max(1);
+        let hi = kp
+            .iter()
+            .position(|p| p[2] >= z)
+            .unwrap_or(kp.len() - 1)
+            .max(1);
         let (a, b) = (kp[hi - 1], kp[hi]);
         let w = ((z - a[2]) / (b[2] - a[2])).clamp(0.0, 1.0);
         (a[3] * (1.0 - w) + b[3] * w).to_radians()
@@ -211,7 +308,11 @@ fn beamdyn_elements(bd: &crate::spec::beam::BeamDynSpec, src: &SourceMap) -> Res
                 length_m: dx,
                 section: table_section(&stations, mid / length, src, "beamdyn.primary")?,
                 curvature_per_m: Vec3::new(twist_rate, 0.0, 0.0),
-                kink: if k == 0 { twist_frame(twist_at(0.0)) } else { Mat3::identity() },
+                kink: if k == 0 {
+                    twist_frame(twist_at(0.0))
+                } else {
+                    Mat3::identity()
+                },
             })
         })
         .collect()

@@ -42,9 +42,19 @@ fn numbers(path: &Path, line_no: usize, line: &str, count: usize) -> Result<Vec<
         .take(count)
         .map(|t| t.parse::<f64>())
         .collect::<std::result::Result<_, _>>()
-        .map_err(|_| err(path, Some(line_no), format!("expected {count} numbers, found `{}`", line.trim())))?;
+        .map_err(|_| {
+            err(
+                path,
+                Some(line_no),
+                format!("expected {count} numbers, found `{}`", line.trim()),
+            )
+        })?;
     if values.len() < count || values.iter().any(|v| !v.is_finite()) {
-        return Err(err(path, Some(line_no), format!("expected {count} finite numbers, found `{}`", line.trim())));
+        return Err(err(
+            path,
+            Some(line_no),
+            format!("expected {count} finite numbers, found `{}`", line.trim()),
+        ));
     }
     Ok(values)
 }
@@ -55,13 +65,21 @@ pub fn read_primary(path: &Path) -> Result<BeamDynPrimary> {
     let kp_line = lines
         .iter()
         .position(|l| l.contains("kp_total"))
-        .ok_or_else(|| err(path, None, "no `kp_total` line (is this a BeamDyn primary file?)"))?;
+        .ok_or_else(|| {
+            err(
+                path,
+                None,
+                "no `kp_total` line (is this a BeamDyn primary file?)",
+            )
+        })?;
     let kp_total = numbers(path, kp_line + 1, lines[kp_line], 1)?[0] as usize;
     // member line, then two header lines, then the key points.
     let first = kp_line + 4;
     let mut key_points = Vec::with_capacity(kp_total);
     for i in first..first + kp_total {
-        let line = lines.get(i).ok_or_else(|| err(path, Some(i + 1), "file ends inside the key points"))?;
+        let line = lines
+            .get(i)
+            .ok_or_else(|| err(path, Some(i + 1), "file ends inside the key points"))?;
         let v = numbers(path, i + 1, line, 4)?;
         key_points.push([v[0], v[1], v[2], v[3]]);
     }
@@ -69,12 +87,18 @@ pub fn read_primary(path: &Path) -> Result<BeamDynPrimary> {
         .iter()
         .position(|l| l.contains("BldFile"))
         .ok_or_else(|| err(path, None, "no `BldFile` line"))?;
-    let name = lines[blade_line]
-        .split('"')
-        .nth(1)
-        .ok_or_else(|| err(path, Some(blade_line + 1), "BldFile must be a quoted file name"))?;
+    let name = lines[blade_line].split('"').nth(1).ok_or_else(|| {
+        err(
+            path,
+            Some(blade_line + 1),
+            "BldFile must be a quoted file name",
+        )
+    })?;
     let blade_file = path.parent().unwrap_or_else(|| Path::new(".")).join(name);
-    Ok(BeamDynPrimary { key_points, blade_file })
+    Ok(BeamDynPrimary {
+        key_points,
+        blade_file,
+    })
 }
 
 pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {
@@ -83,7 +107,13 @@ pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {
     let count_line = lines
         .iter()
         .position(|l| l.contains("station_total"))
-        .ok_or_else(|| err(path, None, "no `station_total` line (is this a BeamDyn blade file?)"))?;
+        .ok_or_else(|| {
+            err(
+                path,
+                None,
+                "no `station_total` line (is this a BeamDyn blade file?)",
+            )
+        })?;
     let stations = numbers(path, count_line + 1, lines[count_line], 1)?[0] as usize;
     let start = lines
         .iter()
@@ -100,7 +130,11 @@ pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {
     let mut out = Vec::with_capacity(stations);
     for s in 0..stations {
         let base = s * 13;
-        let at = |j: usize| rows.get(base + j).copied().ok_or_else(|| err(path, None, format!("file ends inside station {}", s + 1)));
+        let at = |j: usize| {
+            rows.get(base + j)
+                .copied()
+                .ok_or_else(|| err(path, None, format!("file ends inside station {}", s + 1)))
+        };
         let (ln, eta_line) = at(0)?;
         let eta = numbers(path, ln, eta_line, 1)?[0];
         let matrix = |offset: usize| -> Result<Mat6> {
@@ -118,10 +152,18 @@ pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {
         let mass = matrix(7)?;
         if let Some(prev) = out.last().map(|p: &BeamDynStation| p.eta) {
             if eta <= prev {
-                return Err(err(path, Some(ln), format!("station η must increase (got {eta} after {prev})")));
+                return Err(err(
+                    path,
+                    Some(ln),
+                    format!("station η must increase (got {eta} after {prev})"),
+                ));
             }
         }
-        out.push(BeamDynStation { eta, stiffness, mass });
+        out.push(BeamDynStation {
+            eta,
+            stiffness,
+            mass,
+        });
     }
     Ok(out)
 }
@@ -139,8 +181,15 @@ pub fn to_bladesail_frame(m: &Mat6) -> Mat6 {
 
 /// Linear interpolation of the station matrices at `eta`.
 pub fn interpolate(stations: &[BeamDynStation], eta: f64) -> (Mat6, Mat6) {
-    let hi = stations.iter().position(|s| s.eta >= eta).unwrap_or(stations.len() - 1).max(1);
+    let hi = stations
+        .iter()
+        .position(|s| s.eta >= eta)
+        .unwrap_or(stations.len() - 1)
+        .max(1);
     let (a, b) = (&stations[hi - 1], &stations[hi]);
     let w = ((eta - a.eta) / (b.eta - a.eta)).clamp(0.0, 1.0);
-    (a.stiffness * (1.0 - w) + b.stiffness * w, a.mass * (1.0 - w) + b.mass * w)
+    (
+        a.stiffness * (1.0 - w) + b.stiffness * w,
+        a.mass * (1.0 - w) + b.mass * w,
+    )
 }

@@ -80,8 +80,19 @@ impl Stiffness {
                 ga2,
                 ga3,
             } => {
-                let values = [Some(*ea), *ga2, *ga3, Some(*gj), Some(*ei_flap), Some(*ei_lag)];
-                if values.iter().flatten().any(|v| !(v.is_finite() && *v > 0.0)) {
+                let values = [
+                    Some(*ea),
+                    *ga2,
+                    *ga3,
+                    Some(*gj),
+                    Some(*ei_flap),
+                    Some(*ei_lag),
+                ];
+                if values
+                    .iter()
+                    .flatten()
+                    .any(|v| !(v.is_finite() && *v > 0.0))
+                {
                     return None;
                 }
                 let diag = Vec6::from_iterator(values.iter().map(|v| v.map_or(0.0, |s| 1.0 / s)));
@@ -110,7 +121,8 @@ impl MassProperties {
             self.i_lag,
         );
         let mut m = Mat6::zeros();
-        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(mu * Mat3::identity()));
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(mu * Mat3::identity()));
         m.fixed_view_mut::<3, 3>(0, 3).copy_from(&q);
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&q.transpose());
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i);

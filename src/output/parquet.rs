@@ -10,12 +10,16 @@ use std::sync::Arc;
 
 /// Writes named f64 columns (units in the names) as one Parquet table.
 pub fn write_f64_table(path: &Path, columns: &[(String, Vec<f64>)]) -> Result<()> {
-    let fields: Vec<Field> = columns.iter().map(|(name, _)| Field::new(name, DataType::Float64, false)).collect();
+    let fields: Vec<Field> = columns
+        .iter()
+        .map(|(name, _)| Field::new(name, DataType::Float64, false))
+        .collect();
     let arrays: Vec<ArrayRef> = columns
         .iter()
         .map(|(_, values)| Arc::new(Float64Array::from(values.clone())) as ArrayRef)
         .collect();
-    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(|e| Error::output(path, e))?;
+    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays)
+        .map_err(|e| Error::output(path, e))?;
     write_batch(path, &batch)
 }
 
@@ -27,7 +31,8 @@ pub fn write_batch(path: &Path, batch: &RecordBatch) -> Result<()> {
     let tmp = path.with_extension("parquet.partial");
     let result = (|| -> std::result::Result<(), String> {
         let file = std::fs::File::create(&tmp).map_err(|e| e.to_string())?;
-        let mut writer = ArrowWriter::try_new(file, batch.schema(), None).map_err(|e| e.to_string())?;
+        let mut writer =
+            ArrowWriter::try_new(file, batch.schema(), None).map_err(|e| e.to_string())?;
         writer.write(batch).map_err(|e| e.to_string())?;
         writer.close().map_err(|e| e.to_string())?;
         std::fs::rename(&tmp, path).map_err(|e| e.to_string())

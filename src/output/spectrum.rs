@@ -21,18 +21,26 @@ pub fn dominant_frequency_hz(samples: &[f64], dt_s: f64) -> Option<f64> {
         .collect();
     FftPlanner::new().plan_fft_forward(n).process(&mut buf);
     let mag: Vec<f64> = buf[..n / 2].iter().map(|c| c.norm()).collect();
-    let (peak, _) = mag
-        .iter()
-        .enumerate()
-        .skip(1)
-        .fold((0, 0.0), |best, (i, &m)| if m > best.1 { (i, m) } else { best });
+    let (peak, _) =
+        mag.iter().enumerate().skip(1).fold(
+            (0, 0.0),
+            |best, (i, &m)| if m > best.1 { (i, m) } else { best },
+        );
     if peak == 0 {
         return None;
     }
     let offset = if peak + 1 < mag.len() {
-        let (a, b, c) = (mag[peak - 1].max(1e-300).ln(), mag[peak].ln(), mag[peak + 1].max(1e-300).ln());
+        let (a, b, c) = (
+            mag[peak - 1].max(1e-300).ln(),
+            mag[peak].ln(),
+            mag[peak + 1].max(1e-300).ln(),
+        );
         let denom = a - 2.0 * b + c;
-        if denom.abs() > 0.0 { 0.5 * (a - c) / denom } else { 0.0 }
+        if denom.abs() > 0.0 {
+            0.5 * (a - c) / denom
+        } else {
+            0.0
+        }
     } else {
         0.0
     };
@@ -44,7 +52,9 @@ mod tests {
     #[test]
     fn finds_a_sine_between_bins() {
         let dt = 0.01;
-        let s: Vec<f64> = (0..1000).map(|i| (2.0 * std::f64::consts::PI * 1.537 * i as f64 * dt).sin() + 0.3).collect();
+        let s: Vec<f64> = (0..1000)
+            .map(|i| (2.0 * std::f64::consts::PI * 1.537 * i as f64 * dt).sin() + 0.3)
+            .collect();
         let f = super::dominant_frequency_hz(&s, dt).unwrap();
         assert!((f - 1.537).abs() < 0.01, "{f}");
     }

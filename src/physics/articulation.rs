@@ -94,8 +94,10 @@ impl LinkKinematics {
         let root_frame = crate::model::beam::twist_frame(geometry.pitch_rad);
 
         // Hub (R0): ship rotation plus shaft spin; flap hinge velocity (Eq. 3.101–3.102).
-        let w0 = hub_frame.transpose() * ship.angular_velocity + Vec3::new(0.0, 0.0, q.hub_speed_rad_s);
-        let v_flap_hinge = hub_frame.transpose() * ship.hub_velocity + w0.cross(&(geometry.flap_hinge_offset_m * e1));
+        let w0 =
+            hub_frame.transpose() * ship.angular_velocity + Vec3::new(0.0, 0.0, q.hub_speed_rad_s);
+        let v_flap_hinge = hub_frame.transpose() * ship.hub_velocity
+            + w0.cross(&(geometry.flap_hinge_offset_m * e1));
         // Flap link (R1), Eq. 3.97–3.98.
         let w1 = flap_frame.transpose() * w0 - Vec3::new(0.0, q.flap_hinge_rate_rad_s, 0.0);
         let v1_hinge = flap_frame.transpose() * v_flap_hinge;
@@ -137,7 +139,9 @@ impl LinkKinematics {
         let e1 = Vec3::x();
         self.hub_frame
             * (geometry.flap_hinge_offset_m * e1
-                + self.flap_frame * (geometry.flap_link_length_m * e1 + self.lag_frame * (geometry.lag_link_length_m * e1)))
+                + self.flap_frame
+                    * (geometry.flap_link_length_m * e1
+                        + self.lag_frame * (geometry.lag_link_length_m * e1)))
     }
 }
 
@@ -155,7 +159,8 @@ mod tests {
             ..*q0
         };
         let angle = ship_w.norm() * t;
-        let ship_orientation = nalgebra::Rotation3::from_scaled_axis(ship_w.normalize() * angle).into_inner();
+        let ship_orientation =
+            nalgebra::Rotation3::from_scaled_axis(ship_w.normalize() * angle).into_inner();
         let k = LinkKinematics::new(g, &ShipFrame::AT_REST, &q);
         // The hub centre moves with `ship_v` (inertial) and the ship turns about it.
         let position = ship_v * t + ship_orientation * k.root_position_in_ship(g);
@@ -164,7 +169,12 @@ mod tests {
 
     #[test]
     fn root_velocities_equal_the_time_derivatives_of_the_chain() {
-        let g = HubGeometry { flap_hinge_offset_m: 0.05, flap_link_length_m: 0.1155, lag_link_length_m: 0.1155, pitch_rad: 0.05 };
+        let g = HubGeometry {
+            flap_hinge_offset_m: 0.05,
+            flap_link_length_m: 0.1155,
+            lag_link_length_m: 0.1155,
+            pitch_rad: 0.05,
+        };
         let q = HingeState {
             hub_azimuth_rad: 0.7,
             hub_speed_rad_s: 12.0,
@@ -175,7 +185,11 @@ mod tests {
         };
         let ship_w = Vec3::new(0.3, -0.2, 0.1);
         let ship_v = Vec3::new(2.0, -1.0, 0.5);
-        let ship = ShipFrame { orientation: Mat3::identity(), angular_velocity: ship_w, hub_velocity: ship_v };
+        let ship = ShipFrame {
+            orientation: Mat3::identity(),
+            angular_velocity: ship_w,
+            hub_velocity: ship_v,
+        };
         let k = LinkKinematics::new(&g, &ship, &q);
         let h = 1e-6;
         let (p_plus, c_plus) = pose(&g, &q, ship_w, ship_v, h);
@@ -185,18 +199,45 @@ mod tests {
         // Ċ = C·ω~ for C: M → I, so ω~ = Cᵀ·Ċ.
         let w_skew = c0.transpose() * (c_plus - c_minus) / (2.0 * h);
         let w = Vec3::new(w_skew[(2, 1)], w_skew[(0, 2)], w_skew[(1, 0)]);
-        assert!((c0.transpose() * velocity - k.root_velocity).norm() < 1e-7, "{} vs {}", c0.transpose() * velocity, k.root_velocity);
-        assert!((w - k.root_angular_velocity).norm() < 1e-7, "{w} vs {}", k.root_angular_velocity);
+        assert!(
+            (c0.transpose() * velocity - k.root_velocity).norm() < 1e-7,
+            "{} vs {}",
+            c0.transpose() * velocity,
+            k.root_velocity
+        );
+        assert!(
+            (w - k.root_angular_velocity).norm() < 1e-7,
+            "{w} vs {}",
+            k.root_angular_velocity
+        );
     }
 
     #[test]
     fn a_spinning_hub_moves_the_root_toward_the_leading_edge() {
-        let g = HubGeometry { flap_hinge_offset_m: 0.0, flap_link_length_m: 0.1, lag_link_length_m: 0.1, pitch_rad: 0.0 };
-        let q = HingeState { hub_speed_rad_s: 10.0, ..Default::default() };
+        let g = HubGeometry {
+            flap_hinge_offset_m: 0.0,
+            flap_link_length_m: 0.1,
+            lag_link_length_m: 0.1,
+            pitch_rad: 0.0,
+        };
+        let q = HingeState {
+            hub_speed_rad_s: 10.0,
+            ..Default::default()
+        };
         let k = LinkKinematics::new(&g, &ShipFrame::AT_REST, &q);
         assert!((k.root_velocity - Vec3::new(0.0, 2.0, 0.0)).norm() < 1e-12);
         assert!((k.root_angular_velocity - Vec3::new(0.0, 0.0, 10.0)).norm() < 1e-12);
-        let up = LinkKinematics::new(&g, &ShipFrame::AT_REST, &HingeState { flap_hinge_angle_rad: 0.1, ..q });
-        assert!(up.root_position_in_ship(&g)[2] > 0.0, "positive flap lifts the root");
+        let up = LinkKinematics::new(
+            &g,
+            &ShipFrame::AT_REST,
+            &HingeState {
+                flap_hinge_angle_rad: 0.1,
+                ..q
+            },
+        );
+        assert!(
+            up.root_position_in_ship(&g)[2] > 0.0,
+            "positive flap lifts the root"
+        );
     }
 }

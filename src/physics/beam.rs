@@ -151,8 +151,10 @@ pub fn section_strains(e: &ElementConstants, x: &NodeValues, load: &ElementLoad)
 /// kinematical rows the flexibility, the gravity rows nothing.
 pub fn element_rate_matrix(e: &ElementConstants) -> ElementMatrix {
     let mut a = ElementMatrix::zeros();
-    a.fixed_view_mut::<6, 6>(ROW_FORCE, FORCE).copy_from(&e.damping);
-    a.fixed_view_mut::<6, 6>(ROW_FORCE, VELOCITY).copy_from(&e.inertia);
+    a.fixed_view_mut::<6, 6>(ROW_FORCE, FORCE)
+        .copy_from(&e.damping);
+    a.fixed_view_mut::<6, 6>(ROW_FORCE, VELOCITY)
+        .copy_from(&e.inertia);
     a.fixed_view_mut::<3, 6>(ROW_CURVATURE, FORCE)
         .copy_from(&e.compliance.fixed_view::<3, 6>(3, 0));
     a.fixed_view_mut::<3, 6>(ROW_STRAIN, FORCE)
@@ -196,7 +198,17 @@ impl Midpoint {
 /// `Z(X̄)` of Eq. 4.4 at the element midpoint (`02-solver.md` §0.2), with gravity
 /// `f_g = μ·g`, `m_g = μ·ξ~·g = −Q·g` (§1.5) and the transport rows `−K~·g`.
 pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> NodeValues {
-    let Midpoint { f, m, v, w, g, gamma, big_k, p, h } = Midpoint::new(e, x, load);
+    let Midpoint {
+        f,
+        m,
+        v,
+        w,
+        g,
+        gamma,
+        big_k,
+        p,
+        h,
+    } = Midpoint::new(e, x, load);
     let (d, q, _, _) = blocks(&e.inertia);
     let mu = d[(0, 0)];
     let force_load = load.force_per_length + mu * g;
@@ -208,9 +220,8 @@ pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> No
     let mut z = NodeValues::zeros();
     z.fixed_rows_mut::<3>(ROW_FORCE)
         .copy_from(&(-big_k.cross(&f) - force_load + w.cross(&p)));
-    z.fixed_rows_mut::<3>(ROW_MOMENT).copy_from(
-        &(-big_k.cross(&m) - e1g.cross(&f) - moment_load + w.cross(&h) + v.cross(&p)),
-    );
+    z.fixed_rows_mut::<3>(ROW_MOMENT)
+        .copy_from(&(-big_k.cross(&m) - e1g.cross(&f) - moment_load + w.cross(&h) + v.cross(&p)));
     z.fixed_rows_mut::<3>(ROW_CURVATURE)
         .copy_from(&(-big_k.cross(&w) + rate_strain.fixed_rows::<3>(3)));
     z.fixed_rows_mut::<3>(ROW_STRAIN)
@@ -221,12 +232,32 @@ pub fn element_z(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> No
 }
 
 /// `∂Z/∂X̄`, the blocks of `02-solver.md` §2.4 plus the gravity columns and rows.
-pub fn element_z_jacobian(e: &ElementConstants, x: &NodeValues, load: &ElementLoad) -> ElementMatrix {
-    let Midpoint { f, m, v, w, g, gamma, big_k, p, h } = Midpoint::new(e, x, load);
+pub fn element_z_jacobian(
+    e: &ElementConstants,
+    x: &NodeValues,
+    load: &ElementLoad,
+) -> ElementMatrix {
+    let Midpoint {
+        f,
+        m,
+        v,
+        w,
+        g,
+        gamma,
+        big_k,
+        p,
+        h,
+    } = Midpoint::new(e, x, load);
     let (r, s, st, t) = blocks(&e.compliance);
     let (d, q, qt, i) = blocks(&e.inertia);
-    let (sk_k, sk_f, sk_m, sk_v, sk_w, sk_g) =
-        (skew(&big_k), skew(&f), skew(&m), skew(&v), skew(&w), skew(&g));
+    let (sk_k, sk_f, sk_m, sk_v, sk_w, sk_g) = (
+        skew(&big_k),
+        skew(&f),
+        skew(&m),
+        skew(&v),
+        skew(&w),
+        skew(&g),
+    );
     let (sk_p, sk_h, sk_e) = (skew(&p), skew(&h), skew(&(E1 + gamma)));
     let mu = d[(0, 0)];
 

@@ -19,7 +19,9 @@ pub fn cayley(w: &Mat3) -> Mat3 {
     let i = Mat3::identity();
     let lhs = i + 0.5 * w;
     let rhs = i - 0.5 * w;
-    lhs.lu().solve(&rhs).expect("I + W/2 is regular for a skew W")
+    lhs.lu()
+        .solve(&rhs)
+        .expect("I + W/2 is regular for a skew W")
 }
 
 /// The rotation vector (axis × angle) of a rotation matrix.

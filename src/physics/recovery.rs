@@ -85,7 +85,9 @@ pub fn recover_shape(
         let big_k = e.curvature + strain.fixed_rows::<3>(3);
         let step = cayley(&(skew(&big_k) * e.length_m)).transpose();
         let carrying = match rule {
-            DisplacementRule::Midpoint => frame * cayley(&(skew(&big_k) * (0.5 * e.length_m))).transpose(),
+            DisplacementRule::Midpoint => {
+                frame * cayley(&(skew(&big_k) * (0.5 * e.length_m))).transpose()
+            }
             DisplacementRule::EndNode => frame * step,
         };
         let r0_step = model.node_position_m[k + 1] - model.node_position_m[k];

@@ -13,7 +13,10 @@ pub type Point = Vector2<f64>;
 /// One smooth piece of a wall's mid-line.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Piece {
-    Line { from: Point, to: Point },
+    Line {
+        from: Point,
+        to: Point,
+    },
     /// Circle of `radius` about `centre`, from polar angle `from_rad` to `to_rad` (a decreasing
     /// angle runs clockwise).
     Arc {
@@ -97,7 +100,10 @@ impl Piece {
                 let t = from_rad + (to_rad - from_rad) * u;
                 let (s, c) = t.sin_cos();
                 let sense = (to_rad - from_rad).signum();
-                (centre + Point::new(c, s) * *radius, Point::new(-s, c) * sense)
+                (
+                    centre + Point::new(c, s) * *radius,
+                    Point::new(-s, c) * sense,
+                )
             }
         };
         Station {
@@ -179,7 +185,10 @@ pub struct Airfoil {
 impl Airfoil {
     /// Parses "0012", "2412", ...; `None` unless four digits (and camber position ≠ 0 when cambered).
     pub fn naca(digits: &str, chord_m: f64, leading_edge_m: Point) -> Option<Airfoil> {
-        let d: Vec<u32> = digits.chars().map(|c| c.to_digit(10)).collect::<Option<_>>()?;
+        let d: Vec<u32> = digits
+            .chars()
+            .map(|c| c.to_digit(10))
+            .collect::<Option<_>>()?;
         if d.len() != 4 || (d[0] != 0 && d[1] == 0) || d[2] * 10 + d[3] == 0 {
             return None;
         }
@@ -203,7 +212,10 @@ impl Airfoil {
         let (yc, slope) = if m == 0.0 {
             (0.0, 0.0)
         } else if x < p {
-            (m / (p * p) * (2.0 * p * x - x * x), 2.0 * m / (p * p) * (p - x))
+            (
+                m / (p * p) * (2.0 * p * x - x * x),
+                2.0 * m / (p * p) * (p - x),
+            )
         } else {
             (
                 m / ((1.0 - p) * (1.0 - p)) * (1.0 - 2.0 * p + 2.0 * p * x - x * x),
@@ -219,7 +231,13 @@ impl Airfoil {
 
     /// The surface from `from_x_c` to `to_x_c` as `pieces` straight pieces, cosine-spaced so that
     /// they cluster at the leading and trailing edges.
-    pub fn surface(&self, surface: Surface, from_x_c: f64, to_x_c: f64, pieces: usize) -> Vec<Piece> {
+    pub fn surface(
+        &self,
+        surface: Surface,
+        from_x_c: f64,
+        to_x_c: f64,
+        pieces: usize,
+    ) -> Vec<Piece> {
         let beta = |x: f64| (1.0 - 2.0 * x).clamp(-1.0, 1.0).acos();
         let (b0, b1) = (beta(from_x_c), beta(to_x_c));
         let points: Vec<Point> = (0..=pieces)
@@ -234,7 +252,10 @@ impl Airfoil {
             .collect();
         points
             .windows(2)
-            .map(|w| Piece::Line { from: w[0], to: w[1] })
+            .map(|w| Piece::Line {
+                from: w[0],
+                to: w[1],
+            })
             .collect()
     }
 }
@@ -251,7 +272,10 @@ mod tests {
             assert!((sum_w - 1.0).abs() < 1e-13, "n = {n}");
             let deg = 2 * n - 1;
             let integral: f64 = rule.iter().map(|(x, w)| w * x.powi(deg as i32)).sum();
-            assert!((integral - 1.0 / (deg as f64 + 1.0)).abs() < 1e-13, "n = {n}");
+            assert!(
+                (integral - 1.0 / (deg as f64 + 1.0)).abs() < 1e-13,
+                "n = {n}"
+            );
         }
     }
 
@@ -289,7 +313,10 @@ mod tests {
         let foil = Airfoil::naca("0012", 1.0, Point::new(0.25, 0.0)).unwrap();
         let up = foil.point(Surface::Upper, 0.3);
         assert!((up[0] + 0.05).abs() < 1e-12);
-        assert!((up[1] - 0.060).abs() < 2e-4, "max half-thickness ≈ 0.06 c near 30 % chord");
+        assert!(
+            (up[1] - 0.060).abs() < 2e-4,
+            "max half-thickness ≈ 0.06 c near 30 % chord"
+        );
         assert!(Airfoil::naca("12", 1.0, Point::zeros()).is_none());
     }
 }

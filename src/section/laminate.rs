@@ -79,7 +79,11 @@ pub fn wall_matrices(plies: &[Ply], groups: usize) -> WallMatrices {
     let mut z0 = -h / 2.0;
     for ply in plies {
         let z1 = z0 + ply.thickness_m;
-        let moments = [z1 - z0, (z1 * z1 - z0 * z0) / 2.0, (z1.powi(3) - z0.powi(3)) / 3.0];
+        let moments = [
+            z1 - z0,
+            (z1 * z1 - z0 * z0) / 2.0,
+            (z1.powi(3) - z0.powi(3)) / 3.0,
+        ];
         let t = wall_to_fibre(ply.angle_rad);
         let q_bar = t.transpose() * ply.q_fibre * t;
         a += q_bar * moments[0];
@@ -131,9 +135,8 @@ pub struct ReducedWall {
 
 /// Partitions a wall (Eq. 2.34) and eliminates the unknown strains; `None` if P is singular.
 pub fn reduce(wall: &WallMatrices) -> Option<ReducedWall> {
-    let pick = |rows: [usize; 3], cols: [usize; 3]| {
-        Matrix3::from_fn(|i, j| wall.abd[(rows[i], cols[j])])
-    };
+    let pick =
+        |rows: [usize; 3], cols: [usize; 3]| Matrix3::from_fn(|i, j| wall.abd[(rows[i], cols[j])]);
     let q = pick(PSI, PSI);
     let s = pick(PSI, PHI);
     let p = pick(PHI, PHI);

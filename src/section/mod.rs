@@ -171,7 +171,11 @@ pub fn analyze(section: &Section) -> std::result::Result<SectionProperties, solv
         .zip(&sol.actuation_per_volt)
         .map(|(g, f)| f * g.voltage_v)
         .fold(solve::Vector5::zeros(), |a, b| a + b);
-    let per_volt = if v_ref != 0.0 { applied / v_ref } else { applied * 0.0 };
+    let per_volt = if v_ref != 0.0 {
+        applied / v_ref
+    } else {
+        applied * 0.0
+    };
     let four = |v: &solve::Vector5| [v[0], v[1], v[2], v[3]];
     let mass = mass_properties(section);
     let (kind, cells) = match &section.topology {
@@ -246,7 +250,11 @@ fn mass_properties(section: &Section) -> Mass {
         i33 += (mu0 * x[1] * x[1] + 2.0 * mu1 * x[1] * n[1] + mu2 * n[1] * n[1]) * ds;
         i23 += (mu0 * x[0] * x[1] + mu1 * (x[0] * n[1] + x[1] * n[0]) + mu2 * n[0] * n[1]) * ds;
     });
-    let centre = if m > 0.0 { [m2 / m, m3 / m] } else { [0.0, 0.0] };
+    let centre = if m > 0.0 {
+        [m2 / m, m3 / m]
+    } else {
+        [0.0, 0.0]
+    };
     Mass {
         mass: m,
         centre,

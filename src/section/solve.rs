@@ -111,10 +111,7 @@ pub fn solve(section: &Section) -> Result<Solution, SolveError> {
     let mut actuation = fa0;
     if nl > 0 {
         // Minimizing over the constrained unknowns adds Jᵀ F⁻¹ J (Eqs. 2.65–2.70, §3.5).
-        let chol = f
-            .clone()
-            .cholesky()
-            .ok_or(SolveError::SingularCells)?;
+        let chol = f.clone().cholesky().ok_or(SolveError::SingularCells)?;
         let fj = chol.solve(&j);
         let add = j.transpose() * &fj;
         for r in 0..4 {

@@ -34,7 +34,11 @@ pub struct Loop {
 #[derive(Debug)]
 pub enum LoopError {
     /// Wall at `position` shares no end with the point where the previous wall ends.
-    Gap { position: usize, at: Point, gap_m: f64 },
+    Gap {
+        position: usize,
+        at: Point,
+        gap_m: f64,
+    },
     /// The last wall does not end where the first begins.
     NotClosed { from: Point, to: Point },
     /// The loop encloses no area.
@@ -58,7 +62,11 @@ pub fn close_loop(walls: &[&WallEnds], tol_m: f64) -> Result<Loop, LoopError> {
                 at = w.start;
             } else {
                 let gap_m = (w.start - at).norm().min((w.end - at).norm());
-                broke = Some(LoopError::Gap { position: k, at, gap_m });
+                broke = Some(LoopError::Gap {
+                    position: k,
+                    at,
+                    gap_m,
+                });
                 break;
             }
         }
@@ -66,7 +74,10 @@ pub fn close_loop(walls: &[&WallEnds], tol_m: f64) -> Result<Loop, LoopError> {
             Some(e) => {
                 // Report the try that got furthest round; a chain that only fails to close beats both.
                 let further = match (&e, &best_gap) {
-                    (LoopError::Gap { position: a, .. }, Some(LoopError::Gap { position: b, .. })) => a > b,
+                    (
+                        LoopError::Gap { position: a, .. },
+                        Some(LoopError::Gap { position: b, .. }),
+                    ) => a > b,
                     (_, Some(LoopError::NotClosed { .. })) => false,
                     _ => true,
                 };
@@ -75,11 +86,19 @@ pub fn close_loop(walls: &[&WallEnds], tol_m: f64) -> Result<Loop, LoopError> {
                 }
             }
             None if (at - begin).norm() > tol_m => {
-                best_gap = Some(LoopError::NotClosed { from: at, to: begin });
+                best_gap = Some(LoopError::NotClosed {
+                    from: at,
+                    to: begin,
+                });
             }
             None => {
                 // ½∮(x2 dx3 − x3 dx2): positive for a counter-clockwise loop.
-                let area: f64 = walls.iter().zip(&dirs).map(|(w, d)| d * w.swept).sum::<f64>() / 2.0;
+                let area: f64 = walls
+                    .iter()
+                    .zip(&dirs)
+                    .map(|(w, d)| d * w.swept)
+                    .sum::<f64>()
+                    / 2.0;
                 if area.abs() <= tol_m * tol_m {
                     return Err(LoopError::Degenerate);
                 }
@@ -118,7 +137,11 @@ pub enum TreeError {
 /// flanges); any other starts again at 0 at its joint nearest the pole. That is the thesis's
 /// unnormalized ω with "s0 = origin of the contour" and an origin it does not give
 /// [U, `08-cross-section.md` §3.8].
-pub fn sectorial_starts(walls: &[WallEnds], tol_m: f64, bridge_m: f64) -> Result<Vec<f64>, TreeError> {
+pub fn sectorial_starts(
+    walls: &[WallEnds],
+    tol_m: f64,
+    bridge_m: f64,
+) -> Result<Vec<f64>, TreeError> {
     let mut joints: Vec<Point> = Vec::new();
     let mut joint_of = |p: Point| -> usize {
         match joints.iter().position(|q| (q - p).norm() <= tol_m) {
@@ -129,7 +152,10 @@ pub fn sectorial_starts(walls: &[WallEnds], tol_m: f64, bridge_m: f64) -> Result
             }
         }
     };
-    let edges: Vec<(usize, usize)> = walls.iter().map(|w| (joint_of(w.start), joint_of(w.end))).collect();
+    let edges: Vec<(usize, usize)> = walls
+        .iter()
+        .map(|w| (joint_of(w.start), joint_of(w.end)))
+        .collect();
     let mut omega: Vec<Option<f64>> = vec![None; joints.len()];
     let mut used = vec![false; walls.len()];
     loop {
@@ -239,7 +265,11 @@ mod tests {
 
     #[test]
     fn open_channel_is_not_a_loop() {
-        let w = [line((0.0, 1.0), (0.0, 0.0)), line((0.0, 0.0), (1.0, 0.0)), line((1.0, 0.0), (1.0, 1.0))];
+        let w = [
+            line((0.0, 1.0), (0.0, 0.0)),
+            line((0.0, 0.0), (1.0, 0.0)),
+            line((1.0, 0.0), (1.0, 1.0)),
+        ];
         assert!(matches!(
             close_loop(&w.iter().collect::<Vec<_>>(), 1e-9),
             Err(LoopError::NotClosed { .. })

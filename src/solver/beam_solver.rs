@@ -84,14 +84,22 @@ impl BeamProblem {
     }
 
     pub fn scales(&self) -> Scales<NODE_DOF> {
-        let tip_speed = self.root.angular_velocity_rad_s.abs() * (self.model.length_m() + self.root.hub_offset_m);
-        LoadScales::estimate(&self.model, tip_speed, self.gravity.norm(), &self.tip).scales(self.model.length_m())
+        let tip_speed = self.root.angular_velocity_rad_s.abs()
+            * (self.model.length_m() + self.root.hub_offset_m);
+        LoadScales::estimate(&self.model, tip_speed, self.gravity.norm(), &self.tip)
+            .scales(self.model.length_m())
     }
 
     /// Deformed shape of a state in the root frame.
     pub fn shape(&self, state: &BeamState) -> DeformedShape {
         let mids: Vec<NodeValues> = state.elements.iter().map(|e| e.midpoint).collect();
-        recover_shape(&self.model, &mids, &state.loads, self.model.root_section_frame(), self.displacement_rule)
+        recover_shape(
+            &self.model,
+            &mids,
+            &state.loads,
+            self.model.root_section_frame(),
+            self.displacement_rule,
+        )
     }
 
     /// Σ Δ·(T + U) over the elements (Eq. 4.11's energy).
@@ -108,7 +116,9 @@ impl BeamProblem {
     /// rigidly moving root frame, gravity carried along the undeformed geometry.
     pub fn rigid_state(&self, t: f64, moving: bool) -> BeamState {
         let n = self.model.element_count();
-        let mut root = self.root.values(t, &self.gravity, &self.model.root_section_frame());
+        let mut root = self
+            .root
+            .values(t, &self.gravity, &self.model.root_section_frame());
         if !moving {
             root.velocity = Vec3::zeros();
             root.angular_velocity = Vec3::zeros();
@@ -122,20 +132,32 @@ impl BeamProblem {
                 } else {
                     let e = &self.model.elements[k];
                     self.model.frame_at_left[k]
-                        * crate::physics::linalg::cayley(&(crate::physics::linalg::skew(&e.curvature) * e.length_m)).transpose()
+                        * crate::physics::linalg::cayley(
+                            &(crate::physics::linalg::skew(&e.curvature) * e.length_m),
+                        )
+                        .transpose()
                 };
                 let r = root_in_hub + self.model.node_position_m[k + 1];
                 let section = self.model.root_section_frame();
                 let (w, g) = (section * root.angular_velocity, section * root.gravity);
                 let mut x = NodeValues::zeros();
-                x.fixed_rows_mut::<3>(6).copy_from(&(frame.transpose() * w.cross(&r)));
+                x.fixed_rows_mut::<3>(6)
+                    .copy_from(&(frame.transpose() * w.cross(&r)));
                 x.fixed_rows_mut::<3>(9).copy_from(&(frame.transpose() * w));
-                x.fixed_rows_mut::<3>(GRAVITY).copy_from(&(frame.transpose() * g));
+                x.fixed_rows_mut::<3>(GRAVITY)
+                    .copy_from(&(frame.transpose() * g));
                 x
             })
             .collect();
         let loads = self.element_loads(1.0);
-        self.converged_state(t, unknowns, root, (self.tip.force, self.tip.moment), loads, None)
+        self.converged_state(
+            t,
+            unknowns,
+            root,
+            (self.tip.force, self.tip.moment),
+            loads,
+            None,
+        )
     }
 
     /// Packs a converged solution with its per-element step values; `rate` from the scheme, or
@@ -149,7 +171,13 @@ impl BeamProblem {
         loads: Vec<ElementLoad>,
         rate: Option<(&GenAlpha, f64, &[ElementStep])>,
     ) -> BeamState {
-        let parts = spatial_residuals(&self.model, &unknowns, &root, (&tip_components.0, &tip_components.1), &loads);
+        let parts = spatial_residuals(
+            &self.model,
+            &unknowns,
+            &root,
+            (&tip_components.0, &tip_components.1),
+            &loads,
+        );
         let elements = parts
             .into_iter()
             .enumerate()
@@ -178,7 +206,12 @@ impl BeamProblem {
 
     /// Steady solution (`Ẋ = 0`) at time t, loads (and hub speed) applied in `load_steps`
     /// equal increments; an increment whose Newton iterations fail is bisected up to 10 times.
-    pub fn steady(&self, t: f64, load_steps: usize, start: Option<&BeamState>) -> Result<BeamState> {
+    pub fn steady(
+        &self,
+        t: f64,
+        load_steps: usize,
+        start: Option<&BeamState>,
+    ) -> Result<BeamState> {
         let n = self.model.element_count();
         let scales = self.scales();
         let mut y = start.map_or_else(|| vec![NodeValues::zeros(); n], |s| s.unknowns.clone());
@@ -194,7 +227,9 @@ impl BeamProblem {
         while reached < 1.0 || last.is_none() {
             let lambda = (reached + increment).min(1.0);
             let loads = self.element_loads(lambda);
-            let mut root = self.root.values(t, &self.gravity, &self.model.root_section_frame());
+            let mut root = self
+                .root
+                .values(t, &self.gravity, &self.model.root_section_frame());
             root.velocity *= lambda;
             root.angular_velocity *= lambda;
             root.gravity *= lambda;
@@ -204,7 +239,16 @@ impl BeamProblem {
                 frame: self.tip.frame,
             };
             let mut trial = y.clone();
-            let mut system = BeamSystem::new(&self.model, root, tip, &loads, &loads, &histories, StepWeights::STEADY, &trial);
+            let mut system = BeamSystem::new(
+                &self.model,
+                root,
+                tip,
+                &loads,
+                &loads,
+                &histories,
+                StepWeights::STEADY,
+                &trial,
+            );
             let outcome = newton::solve(&mut system, &mut trial, &scales, &options);
             if outcome.converged {
                 y = trial;
@@ -213,7 +257,9 @@ impl BeamProblem {
             } else {
                 bisections += 1;
                 if bisections > 10 {
-                    return Err(outcome.failure(t, format!("steady solve at load factor {lambda:.4}")));
+                    return Err(
+                        outcome.failure(t, format!("steady solve at load factor {lambda:.4}"))
+                    );
                 }
                 increment *= 0.5;
             }
@@ -245,7 +291,12 @@ pub struct Transient<'p> {
 }
 
 impl<'p> Transient<'p> {
-    pub fn new(problem: &'p BeamProblem, rho_inf: f64, averaging: Averaging, initial: BeamState) -> Self {
+    pub fn new(
+        problem: &'p BeamProblem,
+        rho_inf: f64,
+        averaging: Averaging,
+        initial: BeamState,
+    ) -> Self {
         Transient {
             problem,
             scheme: GenAlpha::new(rho_inf, averaging),
@@ -304,7 +355,16 @@ impl<'p> Transient<'p> {
             .collect();
         let weights = self.scheme.weights(dt);
         let mut y = self.state.unknowns.clone();
-        let mut system = BeamSystem::new(&p.model, root, tip, &loads, &loads_eval, &histories, weights, &y);
+        let mut system = BeamSystem::new(
+            &p.model,
+            root,
+            tip,
+            &loads,
+            &loads_eval,
+            &histories,
+            weights,
+            &y,
+        );
         let outcome = newton::solve(&mut system, &mut y, &p.scales(), &p.newton);
         self.statistics.newton_iterations += outcome.iterations;
         if !outcome.converged {
@@ -312,7 +372,14 @@ impl<'p> Transient<'p> {
         }
         let tip_components = system.tip_components;
         let prev = std::mem::take(&mut self.state.elements);
-        self.state = p.converged_state(t, y, root, tip_components, loads, Some((&self.scheme, dt, &prev)));
+        self.state = p.converged_state(
+            t,
+            y,
+            root,
+            tip_components,
+            loads,
+            Some((&self.scheme, dt, &prev)),
+        );
         self.statistics.steps += 1;
         Ok(())
     }
@@ -320,17 +387,41 @@ impl<'p> Transient<'p> {
 
 /// The tip node's values of a state (in the tip frame).
 pub fn tip_node(state: &BeamState) -> NodeValues {
-    node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, state.unknowns.len())
+    node_values(
+        &state.unknowns,
+        &state.root,
+        &state.tip_components.0,
+        &state.tip_components.1,
+        state.unknowns.len(),
+    )
 }
 
 /// The root node's values of a state (in the root frame).
 pub fn root_node(state: &BeamState) -> NodeValues {
-    node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, 0)
+    node_values(
+        &state.unknowns,
+        &state.root,
+        &state.tip_components.0,
+        &state.tip_components.1,
+        0,
+    )
 }
 
 /// Midpoint of element k of a state.
 pub fn midpoint(problem: &BeamProblem, state: &BeamState, k: usize) -> NodeValues {
-    let left = node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, k);
-    let right = node_values(&state.unknowns, &state.root, &state.tip_components.0, &state.tip_components.1, k + 1);
+    let left = node_values(
+        &state.unknowns,
+        &state.root,
+        &state.tip_components.0,
+        &state.tip_components.1,
+        k,
+    );
+    let right = node_values(
+        &state.unknowns,
+        &state.root,
+        &state.tip_components.0,
+        &state.tip_components.1,
+        k + 1,
+    );
     element_midpoint(&problem.model, &left, &right, k).0
 }

@@ -77,23 +77,31 @@ pub fn node_values(
     let n = y.len();
     let mut x = NodeValues::zeros();
     if k < n {
-        x.fixed_rows_mut::<6>(FORCE).copy_from(&y[k].fixed_rows::<6>(FORCE));
+        x.fixed_rows_mut::<6>(FORCE)
+            .copy_from(&y[k].fixed_rows::<6>(FORCE));
     } else {
         x.fixed_rows_mut::<3>(FORCE).copy_from(tip_force);
         x.fixed_rows_mut::<3>(MOMENT).copy_from(tip_moment);
     }
     if k == 0 {
         x.fixed_rows_mut::<3>(VELOCITY).copy_from(&root.velocity);
-        x.fixed_rows_mut::<3>(ANGULAR_VELOCITY).copy_from(&root.angular_velocity);
+        x.fixed_rows_mut::<3>(ANGULAR_VELOCITY)
+            .copy_from(&root.angular_velocity);
         x.fixed_rows_mut::<3>(GRAVITY).copy_from(&root.gravity);
     } else {
-        x.fixed_rows_mut::<9>(VELOCITY).copy_from(&y[k - 1].fixed_rows::<9>(VELOCITY));
+        x.fixed_rows_mut::<9>(VELOCITY)
+            .copy_from(&y[k - 1].fixed_rows::<9>(VELOCITY));
     }
     x
 }
 
 /// Midpoint value and nodal difference of element k (right node rotated into its frame).
-pub fn element_midpoint(model: &BeamModel, left: &NodeValues, right: &NodeValues, k: usize) -> (NodeValues, NodeValues) {
+pub fn element_midpoint(
+    model: &BeamModel,
+    left: &NodeValues,
+    right: &NodeValues,
+    k: usize,
+) -> (NodeValues, NodeValues) {
     let right = crate::physics::beam::rotate_node(&model.elements[k].frame_break, right);
     (0.5 * (left + right), right - left)
 }
@@ -129,7 +137,10 @@ impl<'a> BeamSystem<'a> {
     fn update_tip_components(&mut self, y: &[NodeValues]) {
         if self.tip.frame == TipLoadFrame::Fixed {
             let c = tip_frame(self.model, y, &self.root, self.loads, self.tip_components);
-            self.tip_components = (c.transpose() * self.tip.force, c.transpose() * self.tip.moment);
+            self.tip_components = (
+                c.transpose() * self.tip.force,
+                c.transpose() * self.tip.moment,
+            );
         }
     }
 }
@@ -137,7 +148,13 @@ impl<'a> BeamSystem<'a> {
 #[allow(clippy::needless_range_loop)] // element k pairs nodes k and k+1 of several arrays
 /// Deformed tip frame (B components → root components) from the current unknowns, by the Cayley
 /// recursion of Eq. C.3 with `tip` as the tip node's F, M.
-fn tip_frame(model: &BeamModel, y: &[NodeValues], root: &RootValues, loads: &[ElementLoad], tip: (Vec3, Vec3)) -> Mat3 {
+fn tip_frame(
+    model: &BeamModel,
+    y: &[NodeValues],
+    root: &RootValues,
+    loads: &[ElementLoad],
+    tip: (Vec3, Vec3),
+) -> Mat3 {
     let n = model.element_count();
     let mut frame = Mat3::identity();
     for k in 0..n {
@@ -171,18 +188,27 @@ impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
             let right = node_values(y, &self.root, &tip_force, &tip_moment, k + 1);
             let e = &self.model.elements[k];
             let a = &self.model.rate_matrices[k];
-            let (load, load_eval, history) = (&self.loads[k], &self.loads_eval[k], &self.histories[k]);
-            residual[k] = element_residual(e, a, &left, &right, load, load_eval, &self.weights, history);
+            let (load, load_eval, history) =
+                (&self.loads[k], &self.loads_eval[k], &self.histories[k]);
+            residual[k] =
+                element_residual(e, a, &left, &right, load, load_eval, &self.weights, history);
             if let Some(jac) = jacobian.as_deref_mut() {
-                let (d_left, d_right) = element_jacobian(e, a, &left, &right, load, load_eval, &self.weights, history);
+                let (d_left, d_right) =
+                    element_jacobian(e, a, &left, &right, load, load_eval, &self.weights, history);
                 let diag = &mut jac.diagonal[k];
-                diag.fixed_columns_mut::<6>(FORCE).copy_from(&d_left.fixed_columns::<6>(FORCE));
-                diag.fixed_columns_mut::<9>(VELOCITY).copy_from(&d_right.fixed_columns::<9>(VELOCITY));
+                diag.fixed_columns_mut::<6>(FORCE)
+                    .copy_from(&d_left.fixed_columns::<6>(FORCE));
+                diag.fixed_columns_mut::<9>(VELOCITY)
+                    .copy_from(&d_right.fixed_columns::<9>(VELOCITY));
                 if k > 0 {
-                    jac.lower[k].fixed_columns_mut::<9>(VELOCITY).copy_from(&d_left.fixed_columns::<9>(VELOCITY));
+                    jac.lower[k]
+                        .fixed_columns_mut::<9>(VELOCITY)
+                        .copy_from(&d_left.fixed_columns::<9>(VELOCITY));
                 }
                 if k + 1 < n {
-                    jac.upper[k].fixed_columns_mut::<6>(FORCE).copy_from(&d_right.fixed_columns::<6>(FORCE));
+                    jac.upper[k]
+                        .fixed_columns_mut::<6>(FORCE)
+                        .copy_from(&d_right.fixed_columns::<6>(FORCE));
                 }
             }
             left = right;
@@ -198,7 +224,13 @@ impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
 
 /// The spatial residual `G = B·dX + Δ·Z` of every element at a converged state (the Z-averaged
 /// history of the next step).
-pub fn spatial_residuals(model: &BeamModel, y: &[NodeValues], root: &RootValues, tip: (&Vec3, &Vec3), loads: &[ElementLoad]) -> Vec<(NodeValues, NodeValues, NodeValues)> {
+pub fn spatial_residuals(
+    model: &BeamModel,
+    y: &[NodeValues],
+    root: &RootValues,
+    tip: (&Vec3, &Vec3),
+    loads: &[ElementLoad],
+) -> Vec<(NodeValues, NodeValues, NodeValues)> {
     (0..model.element_count())
         .map(|k| {
             let left = node_values(y, root, tip.0, tip.1, k);
@@ -222,17 +254,36 @@ pub struct LoadScales {
 }
 
 impl LoadScales {
-    pub fn estimate(model: &BeamModel, max_tip_speed_m_s: f64, gravity: f64, tip: &TipLoad) -> LoadScales {
+    pub fn estimate(
+        model: &BeamModel,
+        max_tip_speed_m_s: f64,
+        gravity: f64,
+        tip: &TipLoad,
+    ) -> LoadScales {
         let length = model.length_m();
         let mu = model.mass_per_length.iter().cloned().fold(0.0, f64::max);
-        let speed = max_tip_speed_m_s.max((gravity * length).sqrt()).max(0.1 * length);
+        let speed = max_tip_speed_m_s
+            .max((gravity * length).sqrt())
+            .max(0.1 * length);
         let bending = model
             .elements
             .iter()
-            .map(|e| 1.0 / e.compliance[(4, 4)].max(e.compliance[(5, 5)]).max(f64::MIN_POSITIVE))
+            .map(|e| {
+                1.0 / e.compliance[(4, 4)]
+                    .max(e.compliance[(5, 5)])
+                    .max(f64::MIN_POSITIVE)
+            })
             .fold(f64::INFINITY, f64::min);
-        let actuation_force = model.actuation.iter().map(|a| a.fixed_rows::<3>(0).amax()).fold(0.0, f64::max);
-        let actuation_moment = model.actuation.iter().map(|a| a.fixed_rows::<3>(3).amax()).fold(0.0, f64::max);
+        let actuation_force = model
+            .actuation
+            .iter()
+            .map(|a| a.fixed_rows::<3>(0).amax())
+            .fold(0.0, f64::max);
+        let actuation_moment = model
+            .actuation
+            .iter()
+            .map(|a| a.fixed_rows::<3>(3).amax())
+            .fold(0.0, f64::max);
         let force = (mu * gravity * length)
             .max(mu * max_tip_speed_m_s * max_tip_speed_m_s)
             .max(tip.force.amax())

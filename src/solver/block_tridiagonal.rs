@@ -24,7 +24,11 @@ impl<const B: usize> BlockTridiagonal<B> {
 
     /// Off-diagonal blocks whose only nonzero columns are `lower_columns` and `upper_columns`;
     /// entries outside them must stay zero.
-    pub fn with_sparsity(blocks: usize, lower_columns: Range<usize>, upper_columns: Range<usize>) -> Self {
+    pub fn with_sparsity(
+        blocks: usize,
+        lower_columns: Range<usize>,
+        upper_columns: Range<usize>,
+    ) -> Self {
         BlockTridiagonal {
             lower: vec![SMatrix::zeros(); blocks],
             diagonal: vec![SMatrix::zeros(); blocks],
@@ -135,7 +139,13 @@ pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B
         let (p, best) = column[j..]
             .iter()
             .enumerate()
-            .fold((j, 0.0f64), |(bp, bv), (i, v)| if v.abs() > bv { (j + i, v.abs()) } else { (bp, bv) });
+            .fold((j, 0.0f64), |(bp, bv), (i, v)| {
+                if v.abs() > bv {
+                    (j + i, v.abs())
+                } else {
+                    (bp, bv)
+                }
+            });
         if !(best > 0.0 && best.is_finite()) {
             return None;
         }
@@ -164,7 +174,11 @@ pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B
 }
 
 /// Solves `A·x = b` in place with the factors of [`lu_factor`].
-pub fn lu_solve<const B: usize>(lu: &SMatrix<f64, B, B>, pivots: &[usize; B], b: &mut SVector<f64, B>) {
+pub fn lu_solve<const B: usize>(
+    lu: &SMatrix<f64, B, B>,
+    pivots: &[usize; B],
+    b: &mut SVector<f64, B>,
+) {
     let m = lu.as_slice();
     let x = b.as_mut_slice();
     for (j, &p) in pivots.iter().enumerate() {
@@ -198,7 +212,9 @@ mod tests {
         let n = 5;
         let mut seed = 1u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         };
         let mut sys = BlockTridiagonal::<B>::zeros(n);
@@ -210,12 +226,18 @@ mod tests {
         let rhs: Vec<SVector<f64, B>> = (0..n).map(|_| SVector::from_fn(|_, _| rnd())).collect();
         let mut dense = DMatrix::zeros(n * B, n * B);
         for k in 0..n {
-            dense.view_mut((k * B, k * B), (B, B)).copy_from(&sys.diagonal[k]);
+            dense
+                .view_mut((k * B, k * B), (B, B))
+                .copy_from(&sys.diagonal[k]);
             if k > 0 {
-                dense.view_mut((k * B, (k - 1) * B), (B, B)).copy_from(&sys.lower[k]);
+                dense
+                    .view_mut((k * B, (k - 1) * B), (B, B))
+                    .copy_from(&sys.lower[k]);
             }
             if k + 1 < n {
-                dense.view_mut((k * B, (k + 1) * B), (B, B)).copy_from(&sys.upper[k]);
+                dense
+                    .view_mut((k * B, (k + 1) * B), (B, B))
+                    .copy_from(&sys.upper[k]);
             }
         }
         let b = DVector::from_iterator(n * B, rhs.iter().flat_map(|v| v.iter().copied()));

@@ -57,7 +57,13 @@ impl GenAlpha {
     }
 
     /// The parts of Eq. 4.14 that belong to the previous level, for one element.
-    pub fn history(&self, dt: f64, length_m: f64, rate_matrix: &ElementMatrix, prev: &ElementStep) -> ElementHistory {
+    pub fn history(
+        &self,
+        dt: f64,
+        length_m: f64,
+        rate_matrix: &ElementMatrix,
+        prev: &ElementStep,
+    ) -> ElementHistory {
         let mut residual_offset = self.alpha_m * length_m * (rate_matrix * prev.rate);
         if self.averaging == Averaging::ZAveraged {
             residual_offset += self.alpha_f * prev.spatial;

@@ -5,5 +5,5 @@ pub mod beam_solver;
 pub mod beam_system;
 pub mod block_tridiagonal;
 pub mod gen_alpha;
-pub mod newton;
 pub mod modal;
+pub mod newton;

@@ -27,12 +27,15 @@ fn dense(system: &BlockTridiagonal<NODE_DOF>) -> DMatrix<f64> {
     let n = system.blocks();
     let mut m = DMatrix::zeros(n * NODE_DOF, n * NODE_DOF);
     for k in 0..n {
-        m.view_mut((k * NODE_DOF, k * NODE_DOF), (NODE_DOF, NODE_DOF)).copy_from(&system.diagonal[k]);
+        m.view_mut((k * NODE_DOF, k * NODE_DOF), (NODE_DOF, NODE_DOF))
+            .copy_from(&system.diagonal[k]);
         if k > 0 {
-            m.view_mut((k * NODE_DOF, (k - 1) * NODE_DOF), (NODE_DOF, NODE_DOF)).copy_from(&system.lower[k]);
+            m.view_mut((k * NODE_DOF, (k - 1) * NODE_DOF), (NODE_DOF, NODE_DOF))
+                .copy_from(&system.lower[k]);
         }
         if k + 1 < n {
-            m.view_mut((k * NODE_DOF, (k + 1) * NODE_DOF), (NODE_DOF, NODE_DOF)).copy_from(&system.upper[k]);
+            m.view_mut((k * NODE_DOF, (k + 1) * NODE_DOF), (NODE_DOF, NODE_DOF))
+                .copy_from(&system.upper[k]);
         }
     }
     m
@@ -62,9 +65,19 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
     let n = problem.model.element_count();
     let stiffness = jacobian(problem, state, StepWeights::STEADY);
     // The rate Jacobian: only the rate term, unit gain; the gravity rows carry no rate.
-    let mut mass = jacobian(problem, state, StepWeights { rate: 1.0, rate_gain: 1.0, spatial: 0.0, state_average: 0.0 });
+    let mut mass = jacobian(
+        problem,
+        state,
+        StepWeights {
+            rate: 1.0,
+            rate_gain: 1.0,
+            spatial: 0.0,
+            state_average: 0.0,
+        },
+    );
     for k in 0..n {
-        mass.view_mut((k * NODE_DOF + ROW_GRAVITY, 0), (3, n * NODE_DOF)).fill(0.0);
+        mass.view_mut((k * NODE_DOF + ROW_GRAVITY, 0), (3, n * NODE_DOF))
+            .fill(0.0);
     }
     let lu = stiffness.clone().lu();
     let reduced = lu.solve(&mass).ok_or_else(|| Error::Convergence {
@@ -124,7 +137,13 @@ fn mode_from(lambda: Complex<f64>, shape: &DVector<Complex<f64>>, n: usize) -> M
         .map(|i| real[i].abs())
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
-    let pick = |k: usize, at: usize| [real[k * NODE_DOF + at] / peak, real[k * NODE_DOF + at + 1] / peak, real[k * NODE_DOF + at + 2] / peak];
+    let pick = |k: usize, at: usize| {
+        [
+            real[k * NODE_DOF + at] / peak,
+            real[k * NODE_DOF + at + 1] / peak,
+            real[k * NODE_DOF + at + 2] / peak,
+        ]
+    };
     Mode {
         frequency_hz: lambda.im.abs() / (2.0 * std::f64::consts::PI),
         damping_ratio: -lambda.re / lambda.norm(),

@@ -86,7 +86,10 @@ impl NewtonOutcome {
 fn scaled_norm<const B: usize>(v: &[SVector<f64, B>], scale: &SVector<f64, B>) -> f64 {
     v.iter()
         .flat_map(|b| b.iter().zip(scale.iter()).map(|(x, s)| (x / s).abs()))
-        .fold(0.0, |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x) })
+        .fold(
+            0.0,
+            |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x) },
+        )
 }
 
 /// Iterates `y ← y − J⁻¹ r` from the given `y`. The linear solve runs on the scaled system
@@ -122,7 +125,9 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         outcome.iterations = it;
         // A fresh Jacobian at the start, at every iteration for full Newton, and whenever the
         // last increment shrank by less than REFRESH_RATIO.
-        let stale = !factored || !options.reuse_jacobian || outcome.increment > REFRESH_RATIO * previous_increment;
+        let stale = !factored
+            || !options.reuse_jacobian
+            || outcome.increment > REFRESH_RATIO * previous_increment;
         if stale {
             system.assemble(y, &mut residual, Some(&mut jacobian));
             jacobian.scale(&row, &scales.unknown);
@@ -135,11 +140,18 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         let mut delta: Vec<SVector<f64, B>> =
             residual.iter().map(|r| -r.component_mul(&row)).collect();
         jacobian.solve_factored(&mut delta);
-        previous_increment = if stale { f64::INFINITY } else { outcome.increment };
-        outcome.increment = delta
-            .iter()
-            .flat_map(|d| d.iter())
-            .fold(0.0, |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x.abs()) });
+        previous_increment = if stale {
+            f64::INFINITY
+        } else {
+            outcome.increment
+        };
+        outcome.increment = delta.iter().flat_map(|d| d.iter()).fold(0.0, |m: f64, x| {
+            if x.is_nan() {
+                f64::INFINITY
+            } else {
+                m.max(x.abs())
+            }
+        });
         for (yk, dk) in y.iter_mut().zip(delta.iter()) {
             *yk += dk.component_mul(&scales.unknown);
         }

@@ -224,7 +224,10 @@ fn build(file: &SectionFile, map: &SourceMap) -> Result<Section> {
             Some(Airfoil::naca(&a.naca, a.chord_m, le).ok_or_else(|| {
                 map.error(
                     "airfoil.naca",
-                    format!("`{}` is not a NACA 4-digit designation (e.g. \"0012\", \"2412\")", a.naca),
+                    format!(
+                        "`{}` is not a NACA 4-digit designation (e.g. \"0012\", \"2412\")",
+                        a.naca
+                    ),
                 )
             })?)
         }
@@ -244,7 +247,10 @@ fn build(file: &SectionFile, map: &SourceMap) -> Result<Section> {
     for (i, w) in file.walls.iter().enumerate() {
         let key = format!("walls[{i}]");
         if file.walls[..i].iter().any(|o| o.name == w.name) {
-            return Err(map.error(&format!("{key}.name"), format!("wall name `{}` is used twice", w.name)));
+            return Err(map.error(
+                &format!("{key}.name"),
+                format!("wall name `{}` is used twice", w.name),
+            ));
         }
         let lam = file.laminates.get(&w.laminate).ok_or_else(|| {
             map.error(
@@ -316,7 +322,11 @@ fn check_material(map: &SourceMap, key: &str, m: &MaterialSpec) -> Result<()> {
     if let Some(t) = m.ply_thickness_m {
         map.positive(&format!("{key}.ply_thickness_m"), t)?;
     }
-    for (k, d) in [("d111_m_v", m.d111_m_v), ("d122_m_v", m.d122_m_v), ("d112_m_v", m.d112_m_v)] {
+    for (k, d) in [
+        ("d111_m_v", m.d111_m_v),
+        ("d122_m_v", m.d122_m_v),
+        ("d112_m_v", m.d112_m_v),
+    ] {
         if !d.is_finite() {
             return Err(map.error(&format!("{key}.{k}"), format!("must be finite (got {d})")));
         }
@@ -333,7 +343,10 @@ fn check_groups(file: &SectionFile, map: &SourceMap) -> Result<Vec<VoltageGroup>
         .iter()
         .map(|(name, &v)| {
             if !v.is_finite() {
-                return Err(map.error(&format!("actuation.groups_v.{name}"), format!("must be finite (got {v})")));
+                return Err(map.error(
+                    &format!("actuation.groups_v.{name}"),
+                    format!("must be finite (got {v})"),
+                ));
             }
             Ok(VoltageGroup {
                 name: name.clone(),
@@ -352,7 +365,10 @@ fn plies(
     used_groups: &mut [bool],
 ) -> Result<Vec<Ply>> {
     if lam.plies.is_empty() {
-        return Err(map.error(&format!("laminates.{lam_name}.plies"), "a laminate needs at least one ply"));
+        return Err(map.error(
+            &format!("laminates.{lam_name}.plies"),
+            "a laminate needs at least one ply",
+        ));
     }
     let mut out = Vec::new();
     for (j, p) in lam.plies.iter().enumerate() {
@@ -384,7 +400,10 @@ fn plies(
             }
         };
         if !p.angle_deg.is_finite() {
-            return Err(map.error(&format!("{key}.angle_deg"), "must be a finite angle in degrees"));
+            return Err(map.error(
+                &format!("{key}.angle_deg"),
+                "must be a finite angle in degrees",
+            ));
         }
         if p.count == 0 {
             return Err(map.error(&format!("{key}.count"), "must be ≥ 1"));
@@ -412,7 +431,10 @@ fn plies(
                     )
                 })?;
                 used_groups[gi] = true;
-                (Some(gi), Vector3::new(m.d111_m_v, m.d122_m_v, 2.0 * m.d112_m_v) / de)
+                (
+                    Some(gi),
+                    Vector3::new(m.d111_m_v, m.d122_m_v, 2.0 * m.d112_m_v) / de,
+                )
             }
         };
         let ply = Ply {
@@ -428,9 +450,17 @@ fn plies(
     Ok(out)
 }
 
-fn airfoil_point(map: &SourceMap, key: &str, foil: Option<&Airfoil>, p: &AirfoilPointSpec) -> Result<Point> {
+fn airfoil_point(
+    map: &SourceMap,
+    key: &str,
+    foil: Option<&Airfoil>,
+    p: &AirfoilPointSpec,
+) -> Result<Point> {
     let foil = foil.ok_or_else(|| {
-        map.error(key, "an airfoil point needs an [airfoil] table (naca, chord_m, leading_edge_m)")
+        map.error(
+            key,
+            "an airfoil point needs an [airfoil] table (naca, chord_m, leading_edge_m)",
+        )
     })?;
     map.within(&format!("{key}.x_c"), p.x_c, 0.0, 1.0)?;
     Ok(foil.point(p.surface, p.x_c))
@@ -462,7 +492,12 @@ fn point(
     }
 }
 
-fn geometry(map: &SourceMap, key: &str, w: &WallSpec, foil: Option<&Airfoil>) -> Result<Vec<Piece>> {
+fn geometry(
+    map: &SourceMap,
+    key: &str,
+    w: &WallSpec,
+    foil: Option<&Airfoil>,
+) -> Result<Vec<Piece>> {
     if let Some(a) = &w.airfoil {
         if w.start_m.is_some() || w.start.is_some() || !w.segments.is_empty() {
             return Err(map.error(
@@ -489,7 +524,13 @@ fn geometry(map: &SourceMap, key: &str, w: &WallSpec, foil: Option<&Airfoil>) ->
              or `airfoil = { surface, from_x_c, to_x_c }`",
         ));
     }
-    let mut at = point(map, &format!("{key}.start"), w.start_m, w.start.as_ref(), foil)?;
+    let mut at = point(
+        map,
+        &format!("{key}.start"),
+        w.start_m,
+        w.start.as_ref(),
+        foil,
+    )?;
     let mut pieces = Vec::new();
     for (j, s) in w.segments.iter().enumerate() {
         let k = format!("{key}.segments[{j}]");
@@ -517,18 +558,19 @@ fn geometry(map: &SourceMap, key: &str, w: &WallSpec, foil: Option<&Airfoil>) ->
 
 fn topology(file: &SectionFile, map: &SourceMap, walls: &[Wall]) -> Result<Topology> {
     let ends: Vec<WallEnds> = walls.iter().map(|w| WallEnds::of(&w.pieces)).collect();
-    let extent = ends
-        .iter()
-        .flat_map(|e| [e.start, e.end])
-        .fold((Point::repeat(f64::MAX), Point::repeat(f64::MIN)), |(lo, hi), p| {
-            (lo.inf(&p), hi.sup(&p))
-        });
+    let extent = ends.iter().flat_map(|e| [e.start, e.end]).fold(
+        (Point::repeat(f64::MAX), Point::repeat(f64::MIN)),
+        |(lo, hi), p| (lo.inf(&p), hi.sup(&p)),
+    );
     let tol = 1e-6 * (extent.1 - extent.0).norm().max(1e-3);
     let fmt = |p: Point| format!("({:.6e}, {:.6e}) m", p[0], p[1]);
     if file.cells.is_empty() {
         // ω bridges gaps up to the thickest wall: a web modelled with its clear height still
         // carries ω into the flanges (docs/section.md, [U]).
-        let bridge_m = walls.iter().map(|w| w.matrices.thickness_m).fold(tol, f64::max);
+        let bridge_m = walls
+            .iter()
+            .map(|w| w.matrices.thickness_m)
+            .fold(tol, f64::max);
         return match sectorial_starts(&ends, tol, bridge_m) {
             Ok(omega) => Ok(Topology::Open {
                 omega_at_start_m2: omega,
@@ -555,11 +597,17 @@ fn topology(file: &SectionFile, map: &SourceMap, walls: &[Wall]) -> Result<Topol
             let i = walls.iter().position(|w| &w.name == name).ok_or_else(|| {
                 map.error(
                     &format!("{key}.walls[{j}]"),
-                    format!("unknown wall `{name}`; defined walls: {}", names(walls.iter().map(|w| &w.name))),
+                    format!(
+                        "unknown wall `{name}`; defined walls: {}",
+                        names(walls.iter().map(|w| &w.name))
+                    ),
                 )
             })?;
             if idx.contains(&i) {
-                return Err(map.error(&format!("{key}.walls[{j}]"), format!("wall `{name}` is listed twice")));
+                return Err(map.error(
+                    &format!("{key}.walls[{j}]"),
+                    format!("wall `{name}` is listed twice"),
+                ));
             }
             idx.push(i);
         }

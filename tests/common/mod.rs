@@ -11,13 +11,29 @@ pub struct Lcg(pub u64);
 impl Lcg {
     /// Uniform in [-1, 1).
     pub fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         2.0 * ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 1.0
     }
 }
 
-pub fn classical_section(ea: f64, gj: f64, ei_flap: f64, ei_lag: f64, mass: MassProperties) -> SectionConstants {
-    let stiffness = Stiffness::Classical { ea, gj, ei_flap, ei_lag, ga2: None, ga3: None };
+pub fn classical_section(
+    ea: f64,
+    gj: f64,
+    ei_flap: f64,
+    ei_lag: f64,
+    mass: MassProperties,
+) -> SectionConstants {
+    let stiffness = Stiffness::Classical {
+        ea,
+        gj,
+        ei_flap,
+        ei_lag,
+        ga2: None,
+        ga3: None,
+    };
     SectionConstants {
         compliance: stiffness.compliance().expect("positive stiffness"),
         inertia: mass.inertia_matrix(),
@@ -43,7 +59,11 @@ pub fn epps_chandra_with_axial_stiffness(sweep_deg: f64, ea: f64) -> BeamModel {
     let section = classical_section(ea, 333.396, 220.875, 5.56486e4, mass);
     let mut specs = Vec::new();
     for k in 0..25 {
-        let kink = if k == 21 { kink_frame(sweep_deg.to_radians(), 0.0) } else { Mat3::identity() };
+        let kink = if k == 21 {
+            kink_frame(sweep_deg.to_radians(), 0.0)
+        } else {
+            Mat3::identity()
+        };
         specs.push(ElementSpec {
             length_m: 1.5,
             section: section.clone(),

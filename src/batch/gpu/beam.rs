@@ -39,7 +39,10 @@ pub const INPUT_COMPONENTS: usize = 1 + 3 * 36 + 3 + 9 + 2 * NODE_DOF + 2 * 18 +
 pub const OUTPUT_COMPONENTS: usize = NODE_DOF + 2 * NODE_DOF * NODE_DOF;
 
 /// Appends a matrix row-major (nalgebra stores column-major).
-fn push_row_major<const R: usize, const C: usize>(out: &mut Vec<f64>, m: &nalgebra::SMatrix<f64, R, C>) {
+fn push_row_major<const R: usize, const C: usize>(
+    out: &mut Vec<f64>,
+    m: &nalgebra::SMatrix<f64, R, C>,
+) {
     for r in 0..R {
         for c in 0..C {
             out.push(m[(r, c)]);
@@ -96,9 +99,8 @@ fn pack(inputs: &[ElementInput]) -> Vec<f64> {
 
 fn unpack(soa: &[f64], lanes: usize) -> Vec<ElementOutput> {
     let at = |k: usize, l: usize| soa[k * lanes + l];
-    let matrix = |first: usize, l: usize| {
-        ElementMatrix::from_fn(|r, c| at(first + NODE_DOF * r + c, l))
-    };
+    let matrix =
+        |first: usize, l: usize| ElementMatrix::from_fn(|r, c| at(first + NODE_DOF * r + c, l));
     (0..lanes)
         .map(|l| ElementOutput {
             residual: NodeValues::from_fn(|i, _| at(i, l)),
@@ -123,7 +125,11 @@ impl BeamTwinKernel {
 
     /// `element_residual` and `element_jacobian` of every input, on the GPU, in dispatches no
     /// larger than the adapter's storage-binding limit.
-    pub fn evaluate(&self, ctx: &GpuContext, inputs: &[ElementInput]) -> Result<Vec<ElementOutput>> {
+    pub fn evaluate(
+        &self,
+        ctx: &GpuContext,
+        inputs: &[ElementInput],
+    ) -> Result<Vec<ElementOutput>> {
         let chunk = ctx.max_lanes(INPUT_COMPONENTS.max(OUTPUT_COMPONENTS));
         let mut outputs = Vec::with_capacity(inputs.len());
         for part in inputs.chunks(chunk) {

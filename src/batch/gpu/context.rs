@@ -106,7 +106,9 @@ impl GpuContext {
         if required {
             panic!("{REQUIRE_GPU_ENV}=1 but no usable GPU: {failure}");
         }
-        notice(format!("skipping GPU test: {failure} (set {REQUIRE_GPU_ENV}=1 to make this a failure)"));
+        notice(format!(
+            "skipping GPU test: {failure} (set {REQUIRE_GPU_ENV}=1 to make this a failure)"
+        ));
         None
     }
 
@@ -157,23 +159,35 @@ impl GpuContext {
     /// Compiles `source` and builds the compute pipeline of its entry point `entry` with the
     /// layout the shader implies. Build each pipeline once and reuse it: drivers compile at
     /// creation (lavapipe takes tens of seconds for the beam kernels).
-    pub fn compute_pipeline(&self, label: &str, source: &str, entry: &str) -> Result<wgpu::ComputePipeline> {
+    pub fn compute_pipeline(
+        &self,
+        label: &str,
+        source: &str,
+        entry: &str,
+    ) -> Result<wgpu::ComputePipeline> {
         if !self.shader_f64 {
-            return Err(Error::Gpu(format!("{label}: adapter {} lacks SHADER_F64", self.info.name)));
+            return Err(Error::Gpu(format!(
+                "{label}: adapter {} lacks SHADER_F64",
+                self.info.name
+            )));
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(label),
-            layout: None,
-            module: &module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let module = self
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+        let pipeline = self
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: None,
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
         match pollster::block_on(scope.pop()) {
             Some(e) => Err(Error::Gpu(format!("{label}: {e}"))),
             None => Ok(pipeline),
@@ -182,20 +196,22 @@ impl GpuContext {
 
     /// A read-only storage buffer holding `data`.
     pub fn upload_f64(&self, label: &str, data: &[f64]) -> wgpu::Buffer {
-        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(data),
-            usage: wgpu::BufferUsages::STORAGE,
-        })
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(data),
+                usage: wgpu::BufferUsages::STORAGE,
+            })
     }
 
     /// A uniform buffer of four `u32` (kernel parameters such as the lane count).
     pub fn upload_params(&self, label: &str, params: [u32; 4]) -> wgpu::Buffer {
-        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
-        })
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(&params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
     }
 
     /// A zeroed read-write storage buffer of `len` f64s that can be read back.
@@ -209,7 +225,12 @@ impl GpuContext {
     }
 
     /// Runs `pipeline` over `lanes` threads with `buffers[i]` bound at `@group(0) @binding(i)`.
-    pub fn dispatch(&self, pipeline: &wgpu::ComputePipeline, buffers: &[&wgpu::Buffer], lanes: usize) -> Result<()> {
+    pub fn dispatch(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        buffers: &[&wgpu::Buffer],
+        lanes: usize,
+    ) -> Result<()> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
