@@ -88,6 +88,12 @@ impl BeamModel {
         }
     }
 
+    /// Undeformed frame of element k at its right node (before any kink to the next element).
+    pub fn frame_at_right(&self, k: usize) -> Mat3 {
+        let e = &self.elements[k];
+        self.frame_at_left[k] * cayley(&(skew(&e.curvature) * e.length_m)).transpose()
+    }
+
     /// The root section frame b_0: b_0 components → root components.
     pub fn root_section_frame(&self) -> Mat3 {
         self.frame_at_left[0]

@@ -39,23 +39,18 @@ impl DeformedShape {
     /// `C^{Bb}` at the tip, rotating the undeformed tip frame into the deformed one (root comps).
     pub fn tip_elastic_rotation(&self, model: &BeamModel) -> Mat3 {
         let n = model.element_count();
-        let undeformed_tip = undeformed_frame_at_right(model, n - 1);
+        let undeformed_tip = model.frame_at_right(n - 1);
         self.node_frame[n] * undeformed_tip.transpose()
     }
 
     /// Elastic tip twist `θ = atan2(C^{Bb}_23, C^{Bb}_33)` in the undeformed tip frame (Eq. C.7).
     pub fn tip_twist_rad(&self, model: &BeamModel) -> f64 {
         let n = model.element_count();
-        let undeformed_tip = undeformed_frame_at_right(model, n - 1);
+        let undeformed_tip = model.frame_at_right(n - 1);
         // C^{Bb} in b components: b-comps → B-comps.
         let c_bb = self.node_frame[n].transpose() * undeformed_tip;
         c_bb[(1, 2)].atan2(c_bb[(2, 2)])
     }
-}
-
-fn undeformed_frame_at_right(model: &BeamModel, k: usize) -> Mat3 {
-    let e = &model.elements[k];
-    model.frame_at_left[k] * cayley(&(skew(&e.curvature) * e.length_m)).transpose()
 }
 
 /// Eq. C.2–C.8: the Cayley recursion of `C^{Ba}` from the root frame `root_frame` (deformed

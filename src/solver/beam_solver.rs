@@ -8,7 +8,8 @@ use super::newton::{self, NewtonOptions, Scales};
 use crate::error::Result;
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
-    element_energy_density, ElementHistory, ElementLoad, NodeValues, StepWeights, GRAVITY, NODE_DOF,
+    element_energy_density, ElementHistory, ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY,
+    GRAVITY, NODE_DOF, VELOCITY,
 };
 use crate::physics::linalg::{Mat3, Vec3};
 use crate::physics::recovery::{recover_shape, DeformedShape, DisplacementRule};
@@ -124,26 +125,22 @@ impl BeamProblem {
             root.angular_velocity = Vec3::zeros();
         }
         let root_in_hub = Vec3::new(self.root.hub_offset_m, 0.0, 0.0);
+        let section = self.model.root_section_frame();
+        let (w, g) = (section * root.angular_velocity, section * root.gravity);
         let unknowns = (0..n)
             .map(|k| {
                 // Node k+1 in element (k+1)'s frame (the tip node in the last element's frame).
                 let frame = if k + 1 < n {
                     self.model.frame_at_left[k + 1]
                 } else {
-                    let e = &self.model.elements[k];
-                    self.model.frame_at_left[k]
-                        * crate::physics::linalg::cayley(
-                            &(crate::physics::linalg::skew(&e.curvature) * e.length_m),
-                        )
-                        .transpose()
+                    self.model.frame_at_right(k)
                 };
                 let r = root_in_hub + self.model.node_position_m[k + 1];
-                let section = self.model.root_section_frame();
-                let (w, g) = (section * root.angular_velocity, section * root.gravity);
                 let mut x = NodeValues::zeros();
-                x.fixed_rows_mut::<3>(6)
+                x.fixed_rows_mut::<3>(VELOCITY)
                     .copy_from(&(frame.transpose() * w.cross(&r)));
-                x.fixed_rows_mut::<3>(9).copy_from(&(frame.transpose() * w));
+                x.fixed_rows_mut::<3>(ANGULAR_VELOCITY)
+                    .copy_from(&(frame.transpose() * w));
                 x.fixed_rows_mut::<3>(GRAVITY)
                     .copy_from(&(frame.transpose() * g));
                 x
@@ -288,6 +285,7 @@ pub struct Transient<'p> {
     pub max_halvings: usize,
     /// A time-dependent tip load in place of the problem's constant one.
     tip_schedule: Option<Box<dyn Fn(f64) -> TipLoad + 'p>>,
+    scales: Scales<NODE_DOF>,
 }
 
 impl<'p> Transient<'p> {
@@ -304,6 +302,7 @@ impl<'p> Transient<'p> {
             statistics: StepStatistics::default(),
             max_halvings: 6,
             tip_schedule: None,
+            scales: problem.scales(),
         }
     }
 
@@ -365,7 +364,7 @@ impl<'p> Transient<'p> {
             weights,
             &y,
         );
-        let outcome = newton::solve(&mut system, &mut y, &p.scales(), &p.newton);
+        let outcome = newton::solve(&mut system, &mut y, &self.scales, &p.newton);
         self.statistics.newton_iterations += outcome.iterations;
         if !outcome.converged {
             return Err(outcome.failure(t, format!("transient step Δt = {dt:.3e} s")));

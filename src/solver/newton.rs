@@ -113,7 +113,14 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
     let mut factored = false;
     let mut previous_increment = f64::INFINITY;
     for it in 1..=options.max_iterations {
-        system.assemble(y, &mut residual, None);
+        // A fresh Jacobian at the start, at every iteration for full Newton, and whenever the
+        // last increment shrank by less than REFRESH_RATIO. It is assembled with the residual,
+        // unless the last increment already met the tolerance (then likely converged).
+        let stale = !factored
+            || !options.reuse_jacobian
+            || outcome.increment > REFRESH_RATIO * previous_increment;
+        let mut assembled = stale && outcome.increment > options.tolerance;
+        system.assemble(y, &mut residual, assembled.then_some(&mut jacobian));
         outcome.residual = scaled_norm(&residual, &scales.equation);
         if !outcome.residual.is_finite() {
             return outcome;
@@ -123,13 +130,11 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
             return outcome;
         }
         outcome.iterations = it;
-        // A fresh Jacobian at the start, at every iteration for full Newton, and whenever the
-        // last increment shrank by less than REFRESH_RATIO.
-        let stale = !factored
-            || !options.reuse_jacobian
-            || outcome.increment > REFRESH_RATIO * previous_increment;
         if stale {
-            system.assemble(y, &mut residual, Some(&mut jacobian));
+            if !assembled {
+                system.assemble(y, &mut residual, Some(&mut jacobian));
+                assembled = true;
+            }
             jacobian.scale(&row, &scales.unknown);
             if jacobian.factor().is_none() {
                 outcome.increment = f64::INFINITY;
@@ -140,7 +145,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         let mut delta: Vec<SVector<f64, B>> =
             residual.iter().map(|r| -r.component_mul(&row)).collect();
         jacobian.solve_factored(&mut delta);
-        previous_increment = if stale {
+        previous_increment = if assembled {
             f64::INFINITY
         } else {
             outcome.increment
