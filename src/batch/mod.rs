@@ -1,3 +1,4 @@
 //! Batches of lanes and the backends that step them (`00-design.md` §2).
 
 pub mod gpu;
+pub mod metrics;
