@@ -38,3 +38,94 @@ pub enum CaseStatus {
     /// The lane stopped; the reason names the time and what did not converge.
     Failed(String),
 }
+
+/// Running extremes of one blade's samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricAccumulator {
+    pub tip_down_pct_r: f64,
+    pub tip_down_time_s: f64,
+    pub tip_up_pct_r: f64,
+    pub tip_up_time_s: f64,
+    pub flap_angle_max_deg: f64,
+    pub flap_angle_min_deg: f64,
+    pub lag_angle_max_deg: f64,
+    pub flap_link_force_max_n: f64,
+    pub stop_impacts: u32,
+    pub stop_penetration_max_m: f64,
+    in_contact: bool,
+}
+
+impl Default for MetricAccumulator {
+    fn default() -> Self {
+        MetricAccumulator {
+            tip_down_pct_r: f64::INFINITY,
+            tip_down_time_s: 0.0,
+            tip_up_pct_r: f64::NEG_INFINITY,
+            tip_up_time_s: 0.0,
+            flap_angle_max_deg: f64::NEG_INFINITY,
+            flap_angle_min_deg: f64::INFINITY,
+            lag_angle_max_deg: 0.0,
+            flap_link_force_max_n: 0.0,
+            stop_impacts: 0,
+            stop_penetration_max_m: 0.0,
+            in_contact: false,
+        }
+    }
+}
+
+impl MetricAccumulator {
+    pub fn add(&mut self, s: &crate::solver::rotor_solver::BladeSample) {
+        if s.tip_total_pct_r < self.tip_down_pct_r {
+            self.tip_down_pct_r = s.tip_total_pct_r;
+            self.tip_down_time_s = s.time_s;
+        }
+        if s.tip_total_pct_r > self.tip_up_pct_r {
+            self.tip_up_pct_r = s.tip_total_pct_r;
+            self.tip_up_time_s = s.time_s;
+        }
+        self.flap_angle_max_deg = self.flap_angle_max_deg.max(s.flap_angle_deg);
+        self.flap_angle_min_deg = self.flap_angle_min_deg.min(s.flap_angle_deg);
+        self.lag_angle_max_deg = self.lag_angle_max_deg.max(s.lag_angle_deg.abs());
+        self.flap_link_force_max_n = self.flap_link_force_max_n.max(s.flap_link_force_n.abs());
+        let contact = s.stop_penetration_m > 0.0;
+        if contact && !self.in_contact {
+            self.stop_impacts += 1;
+        }
+        self.in_contact = contact;
+        self.stop_penetration_max_m = self.stop_penetration_max_m.max(s.stop_penetration_m);
+    }
+
+    /// The case metrics: the worst over the blades (most downward / upward tip, largest
+    /// angles and forces, impacts summed).
+    pub fn worst<'a>(
+        blades: impl Iterator<Item = &'a MetricAccumulator>,
+        strike_threshold_pct_r: f64,
+    ) -> CaseMetrics {
+        let mut m = CaseMetrics {
+            tip_down_pct_r: f64::INFINITY,
+            tip_up_pct_r: f64::NEG_INFINITY,
+            flap_angle_max_deg: f64::NEG_INFINITY,
+            flap_angle_min_deg: f64::INFINITY,
+            ..Default::default()
+        };
+        for (b, a) in blades.enumerate() {
+            if a.tip_down_pct_r < m.tip_down_pct_r {
+                m.tip_down_pct_r = a.tip_down_pct_r;
+                m.tip_down_time_s = a.tip_down_time_s;
+                m.worst_blade = b as u32;
+            }
+            if a.tip_up_pct_r > m.tip_up_pct_r {
+                m.tip_up_pct_r = a.tip_up_pct_r;
+                m.tip_up_time_s = a.tip_up_time_s;
+            }
+            m.flap_angle_max_deg = m.flap_angle_max_deg.max(a.flap_angle_max_deg);
+            m.flap_angle_min_deg = m.flap_angle_min_deg.min(a.flap_angle_min_deg);
+            m.lag_angle_max_deg = m.lag_angle_max_deg.max(a.lag_angle_max_deg);
+            m.flap_link_force_max_n = m.flap_link_force_max_n.max(a.flap_link_force_max_n);
+            m.stop_impacts += a.stop_impacts;
+            m.stop_penetration_max_m = m.stop_penetration_max_m.max(a.stop_penetration_max_m);
+        }
+        m.tunnel_strike = m.tip_down_pct_r < -strike_threshold_pct_r;
+        m
+    }
+}

@@ -100,7 +100,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<BeamReport> {
 
 /// The problem a beam file describes.
 pub fn build_problem(file: &BeamFile, src: &SourceMap) -> Result<BeamProblem> {
-    let specs = beam_input::elements(file, src)?;
+    let specs = beam_input::elements(&file.segment, file.beamdyn.as_ref(), src)?;
     src.non_negative("damping.eta", file.damping.eta)?;
     src.non_negative("damping.delta", file.damping.delta)?;
     let model = BeamModel::new(

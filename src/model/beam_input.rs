@@ -6,12 +6,16 @@ use super::beamdyn;
 use super::section::{MassProperties, SectionConstants, Stiffness};
 use crate::error::Result;
 use crate::physics::linalg::{Mat3, Mat6, Vec3, Vec6};
-use crate::spec::beam::{BeamFile, SectionSpec};
+use crate::spec::beam::{BeamDynSpec, SectionSpec, SegmentSpec};
 use crate::spec::{Check, SourceMap};
 
-/// The elements root to tip.
-pub fn elements(file: &BeamFile, src: &SourceMap) -> Result<Vec<ElementSpec>> {
-    match (&file.beamdyn, file.segment.is_empty()) {
+/// The elements root to tip, from `[[segment]]` tables or a `[beamdyn]` table.
+pub fn elements(
+    segments: &[SegmentSpec],
+    beamdyn: Option<&BeamDynSpec>,
+    src: &SourceMap,
+) -> Result<Vec<ElementSpec>> {
+    match (beamdyn, segments.is_empty()) {
         (Some(_), false) => Err(src.error(
             "beamdyn",
             "give either [[segment]] tables or a [beamdyn] table, not both",
@@ -23,7 +27,7 @@ pub fn elements(file: &BeamFile, src: &SourceMap) -> Result<Vec<ElementSpec>> {
         (Some(bd), true) => beamdyn_elements(bd, src),
         (None, false) => {
             let mut out = Vec::new();
-            for (i, seg) in file.segment.iter().enumerate() {
+            for (i, seg) in segments.iter().enumerate() {
                 let key = |k: &str| format!("segment[{i}].{k}");
                 src.positive(&key("length_m"), seg.length_m)?;
                 if !(1..=100_000).contains(&seg.elements) {
@@ -104,8 +108,21 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
         ("ei_flap_nm2", s.ei_flap_nm2),
         ("ei_lag_nm2", s.ei_lag_nm2),
     ];
-    let stiffness = match s.stiffness_matrix {
-        Some(m) => {
+    let given = [
+        s.stiffness_matrix.is_some(),
+        s.classical_stiffness_matrix.is_some(),
+    ];
+    if given == [true, true] {
+        return Err(src.error(
+            &k("classical_stiffness_matrix"),
+            "give either `stiffness_matrix` (6×6) or `classical_stiffness_matrix` (4×4), not both",
+        ));
+    }
+    let stiffness = match s.stiffness_matrix.map(|m| Stiffness::Matrix(Mat6::from_fn(|r, c| m[r][c]))).or(
+        s.classical_stiffness_matrix
+            .map(|m| Stiffness::Reduced(nalgebra::Matrix4::from_fn(|r, c| m[r][c]))),
+    ) {
+        Some(matrix) => {
             if let Some((name, _)) = classical
                 .iter()
                 .chain([("ga2_n", s.ga2_n), ("ga3_n", s.ga3_n)].iter())
@@ -113,10 +130,10 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
             {
                 return Err(src.error(
                     &k(name),
-                    "give either `stiffness_matrix` or the classical stiffnesses, not both",
+                    "give either a stiffness matrix or the classical stiffnesses, not both",
                 ));
             }
-            Stiffness::Matrix(Mat6::from_fn(|r, c| m[r][c]))
+            matrix
         }
         None => {
             for (name, v) in classical {
@@ -140,12 +157,18 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
             }
         }
     };
+    let scale = s.scale.unwrap_or(1.0);
+    src.positive(&k("scale"), scale)?;
     let compliance = stiffness.compliance().ok_or_else(|| {
         src.error(
-            &k("stiffness_matrix"),
+            &k(if given[1] {
+                "classical_stiffness_matrix"
+            } else {
+                "stiffness_matrix"
+            }),
             "must be symmetric positive definite",
         )
-    })?;
+    })? / scale;
     let required = |name: &str, v: Option<f64>| {
         v.ok_or_else(|| src.error(&k(name), "missing (kg/m or kg·m, ≥ 0)"))
     };
@@ -174,7 +197,7 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
     };
     Ok(SectionConstants {
         compliance,
-        inertia: mass.inertia_matrix(),
+        inertia: mass.inertia_matrix() * scale,
         actuation: Vec6::from_row_slice(&actuation),
     })
 }
@@ -189,6 +212,11 @@ fn section_from_file(
 ) -> Result<SectionConstants> {
     let given = [
         ("stiffness_matrix", s.stiffness_matrix.is_some()),
+        (
+            "classical_stiffness_matrix",
+            s.classical_stiffness_matrix.is_some(),
+        ),
+        ("scale", s.scale.is_some()),
         ("ea_n", s.ea_n.is_some()),
         ("gj_nm2", s.gj_nm2.is_some()),
         ("ei_flap_nm2", s.ei_flap_nm2.is_some()),

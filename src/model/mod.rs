@@ -3,4 +3,6 @@
 pub mod beam;
 pub mod beam_input;
 pub mod beamdyn;
+pub mod rotor;
+pub mod rotor_input;
 pub mod section;

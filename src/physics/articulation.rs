@@ -145,6 +145,171 @@ impl LinkKinematics {
     }
 }
 
+/// A rigid link: a uniform solid cylinder along its e1 from the inboard hinge (Table 9.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidLink {
+    pub mass_kg: f64,
+    pub length_m: f64,
+    pub radius_m: f64,
+}
+
+impl RigidLink {
+    /// Principal inertia about the mass centre, in the link frame.
+    pub fn inertia(&self) -> Mat3 {
+        let (m, l, r) = (self.mass_kg, self.length_m, self.radius_m);
+        let axial = 0.5 * m * r * r;
+        let transverse = m * (3.0 * r * r + l * l) / 12.0;
+        Mat3::from_diagonal(&Vec3::new(axial, transverse, transverse))
+    }
+
+    /// Inboard hinge to mass centre, in the link frame.
+    pub fn mass_centre(&self) -> Vec3 {
+        Vec3::new(0.5 * self.length_m, 0.0, 0.0)
+    }
+}
+
+/// `X = [Ω1; V1; Ω2; V2]` of Eq. 3.94: body angular velocities and mass-centre velocities of the
+/// flap link (R1 components) and the lead-lag link (R2 components), or their rates.
+pub type LinkState = nalgebra::SVector<f64, 12>;
+
+impl LinkKinematics {
+    /// `X` of Eq. 3.94 from the chain.
+    pub fn link_state(&self) -> LinkState {
+        let mut x = LinkState::zeros();
+        x.fixed_rows_mut::<3>(0)
+            .copy_from(&self.flap_link_angular_velocity);
+        x.fixed_rows_mut::<3>(3)
+            .copy_from(&self.flap_link_cm_velocity);
+        x.fixed_rows_mut::<3>(6)
+            .copy_from(&self.lag_link_angular_velocity);
+        x.fixed_rows_mut::<3>(9).copy_from(&self.lag_link_cm_velocity);
+        x
+    }
+}
+
+/// Loads on the links besides inertia, in each link's own frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkLoads {
+    /// Force and moment the blade root exerts on the lead-lag link at the attachment (R2).
+    pub root_force: Vec3,
+    pub root_moment: Vec3,
+    /// Gravity per unit mass in R1 and in R2.
+    pub gravity_flap_link: Vec3,
+    pub gravity_lag_link: Vec3,
+}
+
+/// The inertial wrench `[I·Ω̇ + Ω~IΩ; m(V̇ + Ω~V)]` of one link about its mass centre, split into
+/// the part linear in the rates and the rest (Eq. 3.94's `C·Ẋ` and the gyroscopic part of `Q`).
+fn inertial_wrench(
+    link: &RigidLink,
+    w: &Vec3,
+    v: &Vec3,
+    w_dot: &Vec3,
+    v_dot: &Vec3,
+) -> ((Vec3, Vec3), (Vec3, Vec3)) {
+    let inertia = link.inertia();
+    (
+        (inertia * w_dot, link.mass_kg * v_dot),
+        (w.cross(&(inertia * w)), link.mass_kg * w.cross(v)),
+    )
+}
+
+/// Partial angular velocities and partial mass-centre velocities of both links with respect to
+/// the flap rate β̇ and the lag rate ζ̇ (body components): `[(∂Ω1, ∂V1, ∂Ω2, ∂V2); 2]`.
+fn partial_velocities(
+    k: &LinkKinematics,
+    flap_link: &RigidLink,
+    lag_link: &RigidLink,
+) -> [[Vec3; 4]; 2] {
+    let to_lag = k.lag_frame.transpose();
+    let flap_axis = -Vec3::y(); // β turns about −e2 of R1
+    let flap_in_lag = to_lag * flap_axis;
+    let lag_hinge_in_r1 = Vec3::new(flap_link.length_m, 0.0, 0.0);
+    [
+        [
+            flap_axis,
+            flap_axis.cross(&flap_link.mass_centre()),
+            flap_in_lag,
+            to_lag * flap_axis.cross(&lag_hinge_in_r1) + flap_in_lag.cross(&lag_link.mass_centre()),
+        ],
+        [
+            Vec3::zeros(),
+            Vec3::zeros(),
+            Vec3::z(),
+            Vec3::z().cross(&lag_link.mass_centre()),
+        ],
+    ]
+}
+
+/// Generalized forces of the flap and lag hinge coordinates: Eq. 3.94 projected on the partial
+/// velocities of both links (Kane's form of the moment equations about the hinge axes, in which
+/// the joint reactions drop out). Returns `(rate part, rest)`: the rate part is linear in the link
+/// rates `x_dot` (`Σ ∂·C·Ẋ`), the rest holds the gyroscopic terms minus the applied loads
+/// (gravity and the blade root load). Hinge springs, stops and dampers are added by the caller as
+/// generalized moments.
+pub fn hinge_generalized_forces(
+    k: &LinkKinematics,
+    flap_link: &RigidLink,
+    lag_link: &RigidLink,
+    x_dot: &LinkState,
+    loads: &LinkLoads,
+) -> ([f64; 2], [f64; 2]) {
+    let part = |x: &LinkState, at: usize| -> Vec3 { x.fixed_rows::<3>(at).into_owned() };
+    let (rate1, gyro1) = inertial_wrench(
+        flap_link,
+        &k.flap_link_angular_velocity,
+        &k.flap_link_cm_velocity,
+        &part(x_dot, 0),
+        &part(x_dot, 3),
+    );
+    let (rate2, gyro2) = inertial_wrench(
+        lag_link,
+        &k.lag_link_angular_velocity,
+        &k.lag_link_cm_velocity,
+        &part(x_dot, 6),
+        &part(x_dot, 9),
+    );
+    // Applied loads about each mass centre: gravity, and on the lag link the blade root load at
+    // the attachment (the link's outboard end).
+    let applied1 = (Vec3::zeros(), flap_link.mass_kg * loads.gravity_flap_link);
+    let arm = Vec3::new(lag_link.length_m, 0.0, 0.0) - lag_link.mass_centre();
+    let applied2 = (
+        loads.root_moment + arm.cross(&loads.root_force),
+        lag_link.mass_kg * loads.gravity_lag_link + loads.root_force,
+    );
+    let partials = partial_velocities(k, flap_link, lag_link);
+    let mut rate = [0.0; 2];
+    let mut rest = [0.0; 2];
+    for (q, p) in partials.iter().enumerate() {
+        rate[q] = p[0].dot(&rate1.0) + p[1].dot(&rate1.1) + p[2].dot(&rate2.0) + p[3].dot(&rate2.1);
+        rest[q] = p[0].dot(&(gyro1.0 - applied1.0))
+            + p[1].dot(&(gyro1.1 - applied1.1))
+            + p[2].dot(&(gyro2.0 - applied2.0))
+            + p[3].dot(&(gyro2.1 - applied2.1));
+    }
+    (rate, rest)
+}
+
+/// The reaction force the hub exerts on the flap link at the flap hinge (R1 components): Newton's
+/// law of both links with the blade root load (Eq. 3.94's force rows, the joint reaction
+/// `F_R1` of Eq. 3.105 recovered after the solve).
+pub fn flap_hinge_reaction(
+    k: &LinkKinematics,
+    flap_link: &RigidLink,
+    lag_link: &RigidLink,
+    x_dot: &LinkState,
+    loads: &LinkLoads,
+) -> Vec3 {
+    let part = |x: &LinkState, at: usize| -> Vec3 { x.fixed_rows::<3>(at).into_owned() };
+    let momentum1 = flap_link.mass_kg
+        * (part(x_dot, 3) + k.flap_link_angular_velocity.cross(&k.flap_link_cm_velocity));
+    let momentum2 = lag_link.mass_kg
+        * (part(x_dot, 9) + k.lag_link_angular_velocity.cross(&k.lag_link_cm_velocity));
+    // Link 2: F_R2 + m2·g + F_root = m2·a2; link 1: F_R1 − C^{R1R2}F_R2 + m1·g = m1·a1.
+    let lag_hinge = momentum2 - lag_link.mass_kg * loads.gravity_lag_link - loads.root_force;
+    momentum1 - flap_link.mass_kg * loads.gravity_flap_link + k.lag_frame * lag_hinge
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

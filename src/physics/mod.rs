@@ -10,4 +10,5 @@ pub mod linalg;
 pub mod recovery;
 pub mod ship_motion;
 pub mod speed_schedule;
+pub mod stops;
 pub mod turbulence;

@@ -246,7 +246,7 @@ impl BeamProblem {
                 StepWeights::STEADY,
                 &trial,
             );
-            let outcome = newton::solve(&mut system, &mut trial, &scales, &options);
+            let outcome = newton::solve(&mut system, &mut trial, &[scales], &options);
             if outcome.converged {
                 y = trial;
                 reached = lambda;
@@ -364,7 +364,7 @@ impl<'p> Transient<'p> {
             weights,
             &y,
         );
-        let outcome = newton::solve(&mut system, &mut y, &self.scales, &p.newton);
+        let outcome = newton::solve(&mut system, &mut y, &[self.scales], &p.newton);
         self.statistics.newton_iterations += outcome.iterations;
         if !outcome.converged {
             return Err(outcome.failure(t, format!("transient step Δt = {dt:.3e} s")));

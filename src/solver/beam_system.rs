@@ -172,13 +172,17 @@ fn tip_frame(
     frame
 }
 
-impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
+impl BeamSystem<'_> {
+    /// Residual and Jacobian of the beam's elements into blocks `offset..offset + N` of a larger
+    /// system. With `offset > 0` the root values `V_0, Ω_0, g_0` are unknowns of block
+    /// `offset − 1` (an articulated hub), so element 0's left-node columns go to `lower[offset]`.
     #[allow(clippy::needless_range_loop)] // element k pairs nodes k and k+1 of several arrays
-    fn assemble(
+    pub fn assemble_blocks(
         &mut self,
         y: &[NodeValues],
         residual: &mut [NodeValues],
         mut jacobian: Option<&mut BlockTridiagonal<NODE_DOF>>,
+        offset: usize,
     ) {
         let n = y.len();
         self.update_tip_components(y);
@@ -195,24 +199,36 @@ impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
             if let Some(jac) = jacobian.as_deref_mut() {
                 let (d_left, d_right) =
                     element_jacobian(e, a, &left, &right, load, load_eval, &self.weights, history);
-                let diag = &mut jac.diagonal[k];
+                let b = k + offset;
+                let diag = &mut jac.diagonal[b];
                 diag.fixed_columns_mut::<6>(FORCE)
                     .copy_from(&d_left.fixed_columns::<6>(FORCE));
                 diag.fixed_columns_mut::<9>(VELOCITY)
                     .copy_from(&d_right.fixed_columns::<9>(VELOCITY));
-                if k > 0 {
-                    jac.lower[k]
+                if b > 0 {
+                    jac.lower[b]
                         .fixed_columns_mut::<9>(VELOCITY)
                         .copy_from(&d_left.fixed_columns::<9>(VELOCITY));
                 }
                 if k + 1 < n {
-                    jac.upper[k]
+                    jac.upper[b]
                         .fixed_columns_mut::<6>(FORCE)
                         .copy_from(&d_right.fixed_columns::<6>(FORCE));
                 }
             }
             left = right;
         }
+    }
+}
+
+impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
+    fn assemble(
+        &mut self,
+        y: &[NodeValues],
+        residual: &mut [NodeValues],
+        jacobian: Option<&mut BlockTridiagonal<NODE_DOF>>,
+    ) {
+        self.assemble_blocks(y, residual, jacobian, 0);
     }
 
     /// Element k couples to block k−1 through its left node's V, Ω, g and to block k+1 through

@@ -43,14 +43,22 @@ impl<const B: usize> BlockTridiagonal<B> {
         self.diagonal.len()
     }
 
-    /// Scales row `i` of every block row by `rows[i]` and column `j` of every block column by
-    /// `cols[j]` (the same scaling in each block).
-    pub fn scale(&mut self, rows: &SVector<f64, B>, cols: &SVector<f64, B>) {
-        let factors = rows * cols.transpose();
-        let apply = |m: &mut SMatrix<f64, B, B>| m.component_mul_assign(&factors);
-        self.lower.iter_mut().for_each(apply);
-        self.diagonal.iter_mut().for_each(apply);
-        self.upper.iter_mut().for_each(apply);
+    /// Scales row `i` of block row k by `rows[k][i]` and column `j` of block column k by
+    /// `cols[k][j]`; a slice shorter than the system repeats its last entry for the remaining
+    /// blocks.
+    pub fn scale(&mut self, rows: &[SVector<f64, B>], cols: &[SVector<f64, B>]) {
+        let at = |v: &[SVector<f64, B>], k: usize| v[k.min(v.len() - 1)];
+        let n = self.blocks();
+        for k in 0..n {
+            let r = at(rows, k);
+            self.diagonal[k].component_mul_assign(&(r * at(cols, k).transpose()));
+            if k > 0 {
+                self.lower[k].component_mul_assign(&(r * at(cols, k - 1).transpose()));
+            }
+            if k + 1 < n {
+                self.upper[k].component_mul_assign(&(r * at(cols, k + 1).transpose()));
+            }
+        }
     }
 
     /// `y = A·x`.

@@ -7,3 +7,5 @@ pub mod block_tridiagonal;
 pub mod gen_alpha;
 pub mod modal;
 pub mod newton;
+pub mod rotor_solver;
+pub mod rotor_system;

@@ -83,9 +83,22 @@ impl NewtonOutcome {
     }
 }
 
-fn scaled_norm<const B: usize>(v: &[SVector<f64, B>], scale: &SVector<f64, B>) -> f64 {
+/// The scales of block k: a slice shorter than the system repeats its last entry.
+fn block_scales<const B: usize>(scales: &[Scales<B>], k: usize) -> &Scales<B> {
+    &scales[k.min(scales.len() - 1)]
+}
+
+fn scaled_norm<const B: usize>(
+    v: &[SVector<f64, B>],
+    scales: &[Scales<B>],
+    of: fn(&Scales<B>) -> &SVector<f64, B>,
+) -> f64 {
     v.iter()
-        .flat_map(|b| b.iter().zip(scale.iter()).map(|(x, s)| (x / s).abs()))
+        .enumerate()
+        .flat_map(|(k, b)| {
+            let s = of(block_scales(scales, k));
+            b.iter().zip(s.iter()).map(|(x, s)| (x / s).abs())
+        })
         .fold(
             0.0,
             |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x) },
@@ -93,17 +106,23 @@ fn scaled_norm<const B: usize>(v: &[SVector<f64, B>], scale: &SVector<f64, B>) -
 }
 
 /// Iterates `y ← y − J⁻¹ r` from the given `y`. The linear solve runs on the scaled system
-/// `(R J C)(C⁻¹ δ) = −R r` with `R = 1/equation`, `C = unknown`.
+/// `(R J C)(C⁻¹ δ) = −R r` with `R = 1/equation`, `C = unknown`. `scales` are per block; a
+/// slice shorter than the system repeats its last entry (one entry: the same for all blocks).
 pub fn solve<const B: usize, S: BlockSystem<B>>(
     system: &mut S,
     y: &mut [SVector<f64, B>],
-    scales: &Scales<B>,
+    scales: &[Scales<B>],
     options: &NewtonOptions,
 ) -> NewtonOutcome {
     let n = y.len();
     let mut residual = vec![SVector::<f64, B>::zeros(); n];
     let mut jacobian = system.jacobian(n);
-    let row = scales.equation.map(|s| 1.0 / s);
+    let rows: Vec<SVector<f64, B>> = scales
+        .iter()
+        .map(|s| s.equation.map(|e| 1.0 / e))
+        .collect();
+    let columns: Vec<SVector<f64, B>> = scales.iter().map(|s| s.unknown).collect();
+    let row = |k: usize| rows[k.min(rows.len() - 1)];
     let mut outcome = NewtonOutcome {
         converged: false,
         iterations: 0,
@@ -121,7 +140,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
             || outcome.increment > REFRESH_RATIO * previous_increment;
         let mut assembled = stale && outcome.increment > options.tolerance;
         system.assemble(y, &mut residual, assembled.then_some(&mut jacobian));
-        outcome.residual = scaled_norm(&residual, &scales.equation);
+        outcome.residual = scaled_norm(&residual, scales, |s| &s.equation);
         if !outcome.residual.is_finite() {
             return outcome;
         }
@@ -135,7 +154,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
                 system.assemble(y, &mut residual, Some(&mut jacobian));
                 assembled = true;
             }
-            jacobian.scale(&row, &scales.unknown);
+            jacobian.scale(&rows, &columns);
             if jacobian.factor().is_none() {
                 outcome.increment = f64::INFINITY;
                 return outcome;
@@ -143,7 +162,11 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
             factored = true;
         }
         let mut delta: Vec<SVector<f64, B>> =
-            residual.iter().map(|r| -r.component_mul(&row)).collect();
+            residual
+            .iter()
+            .enumerate()
+            .map(|(k, r)| -r.component_mul(&row(k)))
+            .collect();
         jacobian.solve_factored(&mut delta);
         previous_increment = if assembled {
             f64::INFINITY
@@ -157,8 +180,8 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
                 m.max(x.abs())
             }
         });
-        for (yk, dk) in y.iter_mut().zip(delta.iter()) {
-            *yk += dk.component_mul(&scales.unknown);
+        for (k, (yk, dk)) in y.iter_mut().zip(delta.iter()).enumerate() {
+            *yk += dk.component_mul(&block_scales(scales, k).unknown);
         }
         if !outcome.increment.is_finite() {
             return outcome;
@@ -166,7 +189,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
     }
     // One last residual at the final iterate decides convergence.
     system.assemble(y, &mut residual, None);
-    outcome.residual = scaled_norm(&residual, &scales.equation);
+    outcome.residual = scaled_norm(&residual, scales, |s| &s.equation);
     outcome.converged = options.met(&outcome);
     outcome
 }

@@ -67,6 +67,12 @@ pub struct SectionSpec {
     pub from: Option<PathBuf>,
     /// 6×6 stiffness, order `[γ11, 2γ12, 2γ13, κ1, κ2, κ3]` (N, N·m, N·m²).
     pub stiffness_matrix: Option<[[f64; 6]; 6]>,
+    /// Classical (shear-rigid) 4×4 stiffness with couplings, order `[γ11, κ1, κ2, κ3]`, as a
+    /// cross-section analysis gives it (e.g. Eq. 9.2).
+    pub classical_stiffness_matrix: Option<[[f64; 4]; 4]>,
+    /// Multiplies the stiffness and the mass properties (not the actuation): the IATR's root
+    /// cutoff element is the elastic blade's section × 1.5 (§9.2).
+    pub scale: Option<f64>,
     pub ea_n: Option<f64>,
     pub gj_nm2: Option<f64>,
     pub ei_flap_nm2: Option<f64>,

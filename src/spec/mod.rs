@@ -6,3 +6,5 @@ pub mod source;
 
 pub use source::{Check, SourceMap};
 pub mod beam;
+pub mod case;
+pub mod rotor;

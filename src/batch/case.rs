@@ -1,0 +1,209 @@
+//! One case, loaded and run: the rotor, its prescribed inputs and numerics from a case file, and
+//! the march of every blade through the manoeuvre, with the plotted histories and the metrics.
+
+use super::metrics::{CaseMetrics, MetricAccumulator};
+use crate::error::{Error, Result};
+use crate::model::rotor::RotorModel;
+use crate::model::rotor_input::rotor_model;
+use crate::physics::actuation::{Actuation, ActuationContext};
+use crate::physics::linalg::Vec3;
+use crate::physics::ship_motion::ShipMotion;
+use crate::physics::speed_schedule::RotationSense;
+use crate::solver::beam_solver::StepStatistics;
+use crate::solver::newton::NewtonOptions;
+use crate::solver::rotor_solver::{BladeLane, BladeSample, RotorCase, RotorTransient};
+use crate::spec::case::CaseFile;
+use crate::spec::rotor::RotorFile;
+use crate::spec::{Check, SourceMap};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// A case ready to run.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub name: String,
+    pub rotor: RotorModel,
+    pub inputs: RotorCase,
+    pub dt_s: f64,
+    pub t_end_s: f64,
+    pub max_halvings: usize,
+    pub history_every: usize,
+    pub strike_threshold_pct_r: f64,
+}
+
+/// One blade's run.
+#[derive(Clone, Debug)]
+pub struct BladeRun {
+    pub samples: Vec<BladeSample>,
+    pub statistics: StepStatistics,
+    pub accumulator: MetricAccumulator,
+}
+
+/// All blades of a case.
+#[derive(Clone, Debug)]
+pub struct CaseRun {
+    pub metrics: CaseMetrics,
+    pub blades: Vec<BladeRun>,
+}
+
+impl Case {
+    /// Reads and checks a case file and the rotor file it names.
+    pub fn load(path: &Path) -> Result<Case> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Input {
+            file: path.to_path_buf(),
+            line: None,
+            key: String::new(),
+            message: format!("cannot read: {e}"),
+        })?;
+        Case::parse(path, &text)
+    }
+
+    /// A case from its text; `path` names it in errors and anchors its relative paths.
+    pub fn parse(path: &Path, text: &str) -> Result<Case> {
+        let (file, src): (CaseFile, SourceMap) = SourceMap::parse(path, text)?;
+        let name = file.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map_or("case".into(), |s| s.to_string_lossy().into_owned())
+        });
+        let rotor_path = src.resolve(&file.rotor);
+        if !rotor_path.is_file() {
+            return Err(src.error(
+                "rotor",
+                format!("no rotor file at {}", rotor_path.display()),
+            ));
+        }
+        let (rotor_file, rotor_src): (RotorFile, SourceMap) = SourceMap::load(&rotor_path)?;
+        let rotor_name = rotor_file.name.clone().unwrap_or_else(|| "rotor".into());
+        let (rotor, _aero) = rotor_model(
+            &rotor_file,
+            &rotor_src,
+            rotor_name,
+            file.actuator.as_deref(),
+        )?;
+
+        let speed = file.manoeuvre.build(&src, "manoeuvre")?;
+        if speed.rotation() == RotationSense::Cw {
+            return Err(src.error(
+                "manoeuvre.rotation",
+                "only \"ccw\" rotors are modelled (the blade frame has e3 up); a clockwise \
+                 rotor's results are the counter-clockwise ones at WOD 360° − ψ",
+            ));
+        }
+        let ship = match &file.ship_motion {
+            Some(spec) => spec.build(&src, "ship_motion")?,
+            None => ShipMotion::still(),
+        };
+        let (wind_kn, wod_deg) = file
+            .environment
+            .as_ref()
+            .map_or((0.0, 0.0), |e| (e.wind_kn, e.wod_deg));
+        let actuation = match &file.actuation {
+            Some(spec) => spec.build(
+                &src,
+                "actuation",
+                &ActuationContext {
+                    schedule: &speed,
+                    wind_kn,
+                    wod_deg,
+                },
+            )?,
+            None => Actuation::None,
+        };
+        let n = &file.numerics;
+        src.positive("numerics.dt_s", n.dt_s)?;
+        if n.t_end_s <= n.dt_s {
+            return Err(src.error(
+                "numerics.t_end_s",
+                format!("must exceed numerics.dt_s = {} s (got {})", n.dt_s, n.t_end_s),
+            ));
+        }
+        src.within("numerics.rho_inf", n.rho_inf, 0.0, 1.0)?;
+        src.within("numerics.newton_tolerance", n.newton_tolerance, 1e-14, 1e-2)?;
+        src.within(
+            "numerics.newton_max_iterations",
+            n.newton_max_iterations as f64,
+            1.0,
+            1000.0,
+        )?;
+        src.within("numerics.max_halvings", n.max_halvings as f64, 0.0, 20.0)?;
+        src.positive("ship.gravity_m_s2", file.ship.gravity_m_s2)
+            .or_else(|_| src.non_negative("ship.gravity_m_s2", file.ship.gravity_m_s2))?;
+        src.positive("output.strike_threshold_pct_r", file.output.strike_threshold_pct_r)?;
+        src.within(
+            "output.history_every",
+            file.output.history_every as f64,
+            1.0,
+            1e6,
+        )?;
+        Ok(Case {
+            name,
+            rotor,
+            inputs: RotorCase {
+                speed,
+                ship,
+                hub_position_m: Vec3::from(file.ship.hub_position_m),
+                gravity_m_s2: file.ship.gravity_m_s2,
+                actuation,
+                rho_inf: n.rho_inf,
+                averaging: n.averaging,
+                newton: NewtonOptions {
+                    tolerance: n.newton_tolerance,
+                    residual_tolerance: n.newton_tolerance.max(1e-8),
+                    max_iterations: n.newton_max_iterations,
+                    reuse_jacobian: n.newton_reuse_jacobian,
+                },
+                displacement_rule: n.displacement_rule,
+            },
+            dt_s: n.dt_s,
+            t_end_s: n.t_end_s,
+            max_halvings: n.max_halvings,
+            history_every: file.output.history_every,
+            strike_threshold_pct_r: file.output.strike_threshold_pct_r,
+        })
+    }
+
+    /// Steps in the run.
+    pub fn steps(&self) -> usize {
+        (self.t_end_s / self.dt_s).round() as usize
+    }
+
+    /// Blade `index` from its initial equilibrium to `t_end_s`; `on_step` is told each step.
+    pub fn run_blade(&self, index: usize, on_step: &(dyn Fn() + Sync)) -> Result<BladeRun> {
+        let lane = BladeLane::new(&self.rotor, &self.inputs, index);
+        let initial = lane.equilibrium(0.0)?;
+        let mut transient = RotorTransient::new(&lane, initial);
+        transient.max_halvings = self.max_halvings;
+        let mut accumulator = MetricAccumulator::default();
+        let first = lane.sample(&transient.state);
+        accumulator.add(&first);
+        let mut samples = vec![first];
+        let steps = self.steps();
+        for step in 1..=steps {
+            transient.advance(self.dt_s)?;
+            let sample = lane.sample(&transient.state);
+            accumulator.add(&sample);
+            if step % self.history_every == 0 || step == steps {
+                samples.push(sample);
+            }
+            on_step();
+        }
+        Ok(BladeRun {
+            samples,
+            statistics: transient.statistics,
+            accumulator,
+        })
+    }
+
+    /// Every blade (in parallel), and the case metrics: the worst over the blades.
+    pub fn run(&self, on_step: &(dyn Fn() + Sync)) -> Result<CaseRun> {
+        let blades: Vec<BladeRun> = (0..self.rotor.blades)
+            .into_par_iter()
+            .map(|b| self.run_blade(b, on_step))
+            .collect::<Result<_>>()?;
+        let metrics = MetricAccumulator::worst(
+            blades.iter().map(|b| &b.accumulator),
+            self.strike_threshold_pct_r,
+        );
+        Ok(CaseRun { metrics, blades })
+    }
+}

@@ -1,0 +1,573 @@
+//! One blade of a rotor through a manoeuvre: initial equilibrium (on the droop stops at rest, or
+//! steady at speed), then generalized-α time marching of the hub and the beam together, with
+//! step halving on Newton failure (`02-solver.md` §1.7, §2.5).
+
+use super::beam_solver::StepStatistics;
+use super::beam_system::{spatial_residuals, BeamSystem, LoadScales, RootValues, TipLoad};
+use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
+use super::newton::{self, NewtonOptions, Scales};
+use super::rotor_system::{
+    evaluate_hub, root_values, HubEvaluation, HubHistory, HubInputs, RotorSystem, FLAP_ANGLE,
+    FLAP_RATE, LAG_ANGLE, LAG_RATE,
+};
+use crate::error::Result;
+use crate::model::rotor::{Hinges, HubModel, RotorModel};
+use crate::physics::actuation::Actuation;
+use crate::physics::articulation::{flap_hinge_reaction, ShipFrame};
+use crate::physics::beam::{
+    ElementHistory, ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY,
+    MOMENT, NODE_DOF, VELOCITY,
+};
+use crate::physics::linalg::Vec3;
+use crate::physics::recovery::{recover_shape, DisplacementRule};
+use crate::physics::ship_motion::ShipMotion;
+use crate::physics::speed_schedule::SpeedSchedule;
+
+/// Everything prescribed about a case that all its blades share.
+#[derive(Clone, Debug)]
+pub struct RotorCase {
+    pub speed: SpeedSchedule,
+    pub ship: ShipMotion,
+    /// Hub centre relative to the ship's motion reference point, ship axes (R_HR + R_HB of
+    /// Fig. 3.5).
+    pub hub_position_m: Vec3,
+    pub gravity_m_s2: f64,
+    pub actuation: Actuation,
+    pub rho_inf: f64,
+    pub averaging: Averaging,
+    pub newton: NewtonOptions,
+    pub displacement_rule: DisplacementRule,
+}
+
+/// What the hub keeps from a converged level.
+#[derive(Clone, Copy, Debug)]
+pub struct HubStep {
+    /// Scheme rates of (β, ζ).
+    pub angle_rate: [f64; 2],
+    pub eval: HubEvaluation,
+}
+
+/// A converged solution of one blade at one time.
+#[derive(Clone, Debug)]
+pub struct RotorState {
+    pub time_s: f64,
+    /// Block 0: the hub; blocks 1..=N: the beam (`[F_k, M_k, V_{k+1}, Ω_{k+1}, g_{k+1}]`).
+    pub unknowns: Vec<NodeValues>,
+    pub inputs: HubInputs,
+    pub elements: Vec<ElementStep>,
+    pub loads: Vec<ElementLoad>,
+    pub hub: HubStep,
+}
+
+impl RotorState {
+    pub fn flap_angle_rad(&self) -> f64 {
+        self.unknowns[0][FLAP_ANGLE]
+    }
+    pub fn lag_angle_rad(&self) -> f64 {
+        self.unknowns[0][LAG_ANGLE]
+    }
+    pub fn root(&self) -> RootValues {
+        root_values(&self.unknowns[0])
+    }
+    /// Blade root force and moment `F_0, M_0` (b_0 components).
+    pub fn root_load(&self) -> (Vec3, Vec3) {
+        let b = &self.unknowns[1];
+        (
+            b.fixed_rows::<3>(FORCE).into_owned(),
+            b.fixed_rows::<3>(MOMENT).into_owned(),
+        )
+    }
+}
+
+/// The quantities the thesis plots (Fig. 9.14, Eq. 9.8), for one blade at one time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BladeSample {
+    pub time_s: f64,
+    pub hub_speed_rad_s: f64,
+    pub azimuth_rad: f64,
+    /// Tip height above the hub plane (ship z), % R: rigid flap plus elastic deflection.
+    pub tip_total_pct_r: f64,
+    /// The elastic part alone.
+    pub tip_elastic_pct_r: f64,
+    pub flap_angle_deg: f64,
+    pub lag_angle_deg: f64,
+    /// Flapwise (R1 e3) component of the hub's reaction on the flap link.
+    pub flap_link_force_n: f64,
+    pub root_force_n: [f64; 3],
+    pub root_moment_nm: [f64; 3],
+    pub tip_twist_deg: f64,
+    pub voltage_v: f64,
+    /// Penetration of whichever stop is in contact (0 if none).
+    pub stop_penetration_m: f64,
+}
+
+/// One blade of a case.
+pub struct BladeLane<'a> {
+    pub rotor: &'a RotorModel,
+    pub case: &'a RotorCase,
+    pub azimuth_offset_rad: f64,
+    scales: [Scales<NODE_DOF>; 2],
+    root_load_scale: (f64, f64),
+    hub_unknown_scale: NodeValues,
+}
+
+impl<'a> BladeLane<'a> {
+    /// Blade `index` of `rotor.blades`, at azimuth offset 2π·index/Nb.
+    pub fn new(rotor: &'a RotorModel, case: &'a RotorCase, index: usize) -> Self {
+        let omega_max = rotor.hub.omega_max_rad_s;
+        let loads = LoadScales::estimate(
+            &rotor.blade,
+            omega_max * rotor.radius_m,
+            case.gravity_m_s2,
+            &TipLoad::default(),
+        );
+        let length = rotor.blade.length_m();
+        let beam = loads.scales(length);
+        let mut unknown = beam.unknown;
+        let mut equation = beam.equation;
+        for (at, angle, rate) in [(FLAP_ANGLE, 0.01, 1.0), (LAG_ANGLE, 0.01, 1.0)] {
+            unknown[at] = angle;
+            unknown[at + 2] = rate;
+            // The angle rows are rate relations (rad/s), the rate rows hinge moments.
+            equation[at] = rate;
+            equation[at + 2] = loads.moment_nm;
+        }
+        for at in 4..6 {
+            unknown[at] = 1.0;
+            equation[at] = 1.0;
+        }
+        // The constraint rows carry their unknowns' units.
+        for at in VELOCITY..NODE_DOF {
+            equation[at] = unknown[at];
+        }
+        BladeLane {
+            rotor,
+            case,
+            azimuth_offset_rad: 2.0 * std::f64::consts::PI * index as f64 / rotor.blades as f64,
+            scales: [Scales { unknown, equation }, beam],
+            root_load_scale: (loads.force_n, loads.moment_nm),
+            hub_unknown_scale: unknown,
+        }
+    }
+}
+
+impl BladeLane<'_> {
+    /// The prescribed motion of this blade's hub at time t.
+    pub fn inputs(&self, t: f64) -> HubInputs {
+        let ship = self.case.ship.at(t);
+        let c_si = ship.rotation_si();
+        let w_s = ship.angular_velocity_s();
+        let mut hub = self.case.speed.at(t);
+        hub.psi_rad += self.azimuth_offset_rad;
+        let stops_engaged = self.rotor.hub.stops.as_ref().map_or(0.0, |s| {
+            s.retraction
+                .engaged(hub.omega_rad_s, self.rotor.hub.omega_max_rad_s)
+        });
+        HubInputs {
+            time_s: t,
+            ship: ShipFrame {
+                orientation: c_si.transpose(),
+                angular_velocity: w_s,
+                // Eq. 3.102: the hub centre moves with the ship's reference point and turns
+                // about it.
+                hub_velocity: c_si * ship.velocity_m_s + w_s.cross(&self.case.hub_position_m),
+            },
+            gravity: Vec3::new(0.0, 0.0, -self.case.gravity_m_s2),
+            hub,
+            stops_engaged,
+        }
+    }
+
+    /// Element loads at time t: the actuation of the active plies at this blade's voltage
+    /// (`F_a = V·a`, linear in V, Eq. 9.3) and its rate.
+    pub fn element_loads(&self, inputs: &HubInputs) -> Vec<ElementLoad> {
+        let voltage = self.case.actuation.at(inputs.time_s, &inputs.hub);
+        self.rotor
+            .actuation_per_volt
+            .iter()
+            .map(|a| ElementLoad {
+                actuation: voltage.v * a,
+                actuation_rate: voltage.v_dot_v_s * a,
+                ..Default::default()
+            })
+            .collect()
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn system<'s>(
+        &'s self,
+        hub: &'s HubModel,
+        inputs: HubInputs,
+        history: HubHistory,
+        weights: StepWeights,
+        loads: &'s [ElementLoad],
+        loads_eval: &'s [ElementLoad],
+        histories: &'s [ElementHistory],
+        y: &[NodeValues],
+    ) -> RotorSystem<'s> {
+        RotorSystem {
+            hub,
+            inputs,
+            history,
+            beam: BeamSystem::new(
+                &self.rotor.blade,
+                root_values(&y[0]),
+                TipLoad::default(),
+                loads,
+                loads_eval,
+                histories,
+                weights,
+                &y[1..],
+            ),
+            hub_unknown_scale: self.hub_unknown_scale,
+            root_load_scale: self.root_load_scale,
+        }
+    }
+
+    /// Packs a converged level; `previous` is the level before (None for an equilibrium).
+    #[allow(clippy::too_many_arguments)]
+    fn converged(
+        &self,
+        hub: &HubModel,
+        unknowns: Vec<NodeValues>,
+        inputs: HubInputs,
+        loads: Vec<ElementLoad>,
+        history: &HubHistory,
+        weights: &StepWeights,
+        previous: Option<(&GenAlpha, f64, &RotorState)>,
+    ) -> RotorState {
+        let root = root_values(&unknowns[0]);
+        let zero = Vec3::zeros();
+        let parts = spatial_residuals(
+            &self.rotor.blade,
+            &unknowns[1..],
+            &root,
+            (&zero, &zero),
+            &loads,
+        );
+        let elements = parts
+            .into_iter()
+            .enumerate()
+            .map(|(k, (midpoint, difference, spatial))| ElementStep {
+                midpoint,
+                difference,
+                rate: match previous {
+                    Some((scheme, dt, prev)) => scheme.rate(dt, &midpoint, &prev.elements[k]),
+                    None => NodeValues::zeros(),
+                },
+                spatial,
+            })
+            .collect();
+        let (f0, m0) = (
+            unknowns[1].fixed_rows::<3>(FORCE).into_owned(),
+            unknowns[1].fixed_rows::<3>(MOMENT).into_owned(),
+        );
+        let eval = evaluate_hub(
+            hub,
+            &self.rotor.blade,
+            &inputs,
+            history,
+            weights.rate_gain,
+            &unknowns[0],
+            &f0,
+            &m0,
+        );
+        let angle_rate = [FLAP_ANGLE, LAG_ANGLE]
+            .map(|at| weights.rate_gain * unknowns[0][at])
+            .iter()
+            .zip(history.angle_rate_offset)
+            .map(|(a, b)| a + b)
+            .collect::<Vec<_>>();
+        RotorState {
+            time_s: inputs.time_s,
+            unknowns,
+            inputs,
+            elements,
+            loads,
+            hub: HubStep {
+                angle_rate: [angle_rate[0], angle_rate[1]],
+                eval,
+            },
+        }
+    }
+
+    /// A first guess at equilibrium: the undeformed blade moving rigidly with its root, with
+    /// the centrifugal tension of that motion, and the hinges at `flap_angle_rad`, 0.
+    fn rigid_guess(&self, inputs: &HubInputs, flap_angle_rad: f64) -> Vec<NodeValues> {
+        let blade = &self.rotor.blade;
+        let n = blade.element_count();
+        let mut hub_block = NodeValues::zeros();
+        hub_block[FLAP_ANGLE] = flap_angle_rad;
+        let eval = evaluate_hub(
+            &self.rotor.hub,
+            blade,
+            inputs,
+            &HubHistory::default(),
+            0.0,
+            &hub_block,
+            &Vec3::zeros(),
+            &Vec3::zeros(),
+        );
+        for (at, v) in [
+            (VELOCITY, eval.root.velocity),
+            (ANGULAR_VELOCITY, eval.root.angular_velocity),
+            (GRAVITY, eval.root.gravity),
+        ] {
+            hub_block.fixed_rows_mut::<3>(at).copy_from(&v);
+        }
+        let section = blade.root_section_frame();
+        let (v0, w0, g0) = (
+            section * eval.root.velocity,
+            section * eval.root.angular_velocity,
+            section * eval.root.gravity,
+        );
+        let omega2 = inputs.hub.omega_rad_s.powi(2);
+        let r0 = self.rotor.root_radius_m();
+        let mut out = vec![hub_block];
+        for k in 0..n {
+            let frame = if k + 1 < n {
+                blade.frame_at_left[k + 1]
+            } else {
+                blade.frame_at_right(k)
+            };
+            let r = blade.node_position_m[k + 1];
+            // Tension at node k from the elements outboard of it.
+            let tension: f64 = (k..n)
+                .map(|j| {
+                    let mid = 0.5 * (blade.node_arc_m[j] + blade.node_arc_m[j + 1]);
+                    blade.mass_per_length[j] * blade.elements[j].length_m * omega2 * (r0 + mid)
+                })
+                .sum();
+            let mut x = NodeValues::zeros();
+            x[FORCE] = tension;
+            x.fixed_rows_mut::<3>(VELOCITY)
+                .copy_from(&(frame.transpose() * (v0 + w0.cross(&r))));
+            x.fixed_rows_mut::<3>(ANGULAR_VELOCITY)
+                .copy_from(&(frame.transpose() * w0));
+            x.fixed_rows_mut::<3>(GRAVITY)
+                .copy_from(&(frame.transpose() * g0));
+            out.push(x);
+        }
+        out
+    }
+
+    /// The equilibrium (`Ẋ = 0`) at time t. At rest the lag hinge is held at zero (it has no
+    /// restoring moment there) and the flap hinge starts in contact with the droop stop.
+    pub fn equilibrium(&self, t: f64) -> Result<RotorState> {
+        let inputs = self.inputs(t);
+        let mut hub = self.rotor.hub.clone();
+        let at_rest = inputs.hub.omega_rad_s.abs() < 1e-9;
+        if at_rest && hub.hinges == Hinges::FlapLag {
+            hub.hinges = Hinges::Flap;
+        }
+        let start_flap = match (&hub.stops, at_rest && hub.hinges.flap_free()) {
+            (Some(stops), true) if inputs.stops_engaged > 0.0 => {
+                // Resting on the droop stop: start at the penetration the blade's weight
+                // moment about the hinge would give, so Newton starts in contact.
+                let weight_moment = self.weight_moment(&inputs);
+                let k_rot = inputs.stops_engaged
+                    * stops.law.stiffness_n_m
+                    * stops.law.contact_arm_m.powi(2);
+                stops.flap.lower_rad - weight_moment / k_rot.max(f64::MIN_POSITIVE)
+            }
+            _ => 0.0,
+        };
+        let mut y = self.rigid_guess(&inputs, start_flap);
+        let loads = self.element_loads(&inputs);
+        let histories = vec![ElementHistory::zero(); loads.len()];
+        let history = HubHistory::default();
+        let weights = StepWeights::STEADY;
+        let options = NewtonOptions {
+            max_iterations: self.case.newton.max_iterations.max(50),
+            ..self.case.newton
+        };
+        let outcome = {
+            let mut system = self.system(
+                &hub, inputs, history, weights, &loads, &loads, &histories, &y,
+            );
+            newton::solve(&mut system, &mut y, &self.scales, &options)
+        };
+        if !outcome.converged {
+            return Err(outcome.failure(t, "rotor equilibrium".into()));
+        }
+        Ok(self.converged(&hub, y, inputs, loads, &history, &weights, None))
+    }
+
+    /// The blade's and links' weight moment about the flap hinge (positive: droops the blade).
+    fn weight_moment(&self, inputs: &HubInputs) -> f64 {
+        let g = inputs.gravity.norm();
+        let blade = &self.rotor.blade;
+        let h = &self.rotor.hub;
+        let links = h.flap_link.mass_kg * 0.5 * h.flap_link.length_m
+            + h.lag_link.mass_kg * (h.flap_link.length_m + 0.5 * h.lag_link.length_m);
+        let beam: f64 = (0..blade.element_count())
+            .map(|j| {
+                let mid = 0.5 * (blade.node_arc_m[j] + blade.node_arc_m[j + 1]);
+                blade.mass_per_length[j]
+                    * blade.elements[j].length_m
+                    * (h.flap_link.length_m + h.lag_link.length_m + mid)
+            })
+            .sum();
+        g * (links + beam)
+    }
+
+    /// The history of the hub rows for a step of `dt` from `prev` (gen-α, Z-averaged form).
+    fn hub_history(&self, scheme: &GenAlpha, dt: f64, prev: &RotorState) -> HubHistory {
+        let gain = 1.0 / (scheme.gamma * dt);
+        let carry = dt * (1.0 - scheme.gamma);
+        let block = &prev.unknowns[0];
+        let eval = &prev.hub.eval;
+        let s = [block[FLAP_ANGLE], block[LAG_ANGLE]];
+        let u = [block[FLAP_RATE], block[LAG_RATE]];
+        HubHistory {
+            angle_rate_offset: [0, 1].map(|j| -(s[j] + carry * prev.hub.angle_rate[j]) * gain),
+            link_rate_offset: -(eval.link_state + carry * eval.link_rate) * gain,
+            kinematic_offset: [0, 1]
+                .map(|j| scheme.alpha_m * prev.hub.angle_rate[j] - scheme.alpha_f * u[j]),
+            dynamic_offset: [0, 1]
+                .map(|j| scheme.alpha_m * eval.inertia_part[j] + scheme.alpha_f * eval.rest[j]),
+        }
+    }
+
+    /// The plotted quantities of a state.
+    pub fn sample(&self, state: &RotorState) -> BladeSample {
+        let blade = &self.rotor.blade;
+        let mids: Vec<NodeValues> = state.elements.iter().map(|e| e.midpoint).collect();
+        let shape = recover_shape(
+            blade,
+            &mids,
+            &state.loads,
+            blade.root_section_frame(),
+            self.case.displacement_rule,
+        );
+        let k = &state.hub.eval.kinematics;
+        let to_ship = k.root_in_ship();
+        let tip_undeformed = *blade.node_position_m.last().expect("a beam has nodes");
+        let elastic = to_ship * shape.tip_displacement_m();
+        let total = k.root_position_in_ship(&self.rotor.hub.geometry)
+            + to_ship * tip_undeformed
+            + elastic;
+        let (f0, m0) = state.root_load();
+        let reaction = flap_hinge_reaction(
+            k,
+            &self.rotor.hub.flap_link,
+            &self.rotor.hub.lag_link,
+            &state.hub.eval.link_rate,
+            &state.hub.eval.loads,
+        );
+        let pct = 100.0 / self.rotor.radius_m;
+        BladeSample {
+            time_s: state.time_s,
+            hub_speed_rad_s: state.inputs.hub.omega_rad_s,
+            azimuth_rad: state.inputs.hub.psi_rad,
+            tip_total_pct_r: pct * total.z,
+            tip_elastic_pct_r: pct * elastic.z,
+            flap_angle_deg: state.flap_angle_rad().to_degrees(),
+            lag_angle_deg: state.lag_angle_rad().to_degrees(),
+            flap_link_force_n: reaction.z,
+            root_force_n: f0.into(),
+            root_moment_nm: m0.into(),
+            tip_twist_deg: shape.tip_twist_rad(blade).to_degrees(),
+            voltage_v: self
+                .case
+                .actuation
+                .at(state.time_s, &state.inputs.hub)
+                .v,
+            stop_penetration_m: state
+                .hub
+                .eval
+                .flap_stop
+                .penetration_m
+                .max(state.hub.eval.lag_stop.penetration_m),
+        }
+    }
+}
+
+/// Time marching of one blade.
+pub struct RotorTransient<'l, 'a> {
+    pub lane: &'l BladeLane<'a>,
+    pub scheme: GenAlpha,
+    pub state: RotorState,
+    pub statistics: StepStatistics,
+    /// Bisections allowed inside one requested step.
+    pub max_halvings: usize,
+}
+
+impl<'l, 'a> RotorTransient<'l, 'a> {
+    pub fn new(lane: &'l BladeLane<'a>, initial: RotorState) -> Self {
+        RotorTransient {
+            lane,
+            scheme: GenAlpha::new(lane.case.rho_inf, lane.case.averaging),
+            state: initial,
+            statistics: StepStatistics::default(),
+            max_halvings: 6,
+        }
+    }
+
+    /// Advances by `dt`, halving the step where Newton fails.
+    pub fn advance(&mut self, dt: f64) -> Result<()> {
+        self.advance_halving(dt, 0)
+    }
+
+    fn advance_halving(&mut self, dt: f64, depth: usize) -> Result<()> {
+        match self.try_step(dt) {
+            Err(_) if depth < self.max_halvings => {
+                self.statistics.halvings += 1;
+                self.advance_halving(0.5 * dt, depth + 1)?;
+                self.advance_halving(0.5 * dt, depth + 1)
+            }
+            outcome => outcome,
+        }
+    }
+
+    fn try_step(&mut self, dt: f64) -> Result<()> {
+        let lane = self.lane;
+        let t = self.state.time_s + dt;
+        let inputs = lane.inputs(t);
+        let loads = lane.element_loads(&inputs);
+        let loads_eval: Vec<ElementLoad> = match self.scheme.averaging {
+            Averaging::ZAveraged => loads.clone(),
+            Averaging::StateAveraged => self
+                .state
+                .loads
+                .iter()
+                .zip(loads.iter())
+                .map(|(old, new)| ElementLoad::blend(old, new, 1.0 - self.scheme.alpha_f))
+                .collect(),
+        };
+        let blade = &lane.rotor.blade;
+        let histories: Vec<ElementHistory> = blade
+            .elements
+            .iter()
+            .zip(blade.rate_matrices.iter())
+            .zip(self.state.elements.iter())
+            .map(|((e, a), prev)| self.scheme.history(dt, e.length_m, a, prev))
+            .collect();
+        let history = lane.hub_history(&self.scheme, dt, &self.state);
+        let weights = self.scheme.weights(dt);
+        let mut y = self.state.unknowns.clone();
+        let hub = &lane.rotor.hub;
+        let outcome = {
+            let mut system = lane.system(
+                hub, inputs, history, weights, &loads, &loads_eval, &histories, &y,
+            );
+            newton::solve(&mut system, &mut y, &lane.scales, &lane.case.newton)
+        };
+        self.statistics.newton_iterations += outcome.iterations;
+        if !outcome.converged {
+            return Err(outcome.failure(t, format!("rotor step Δt = {dt:.3e} s")));
+        }
+        let state = lane.converged(
+            hub,
+            y,
+            inputs,
+            loads,
+            &history,
+            &weights,
+            Some((&self.scheme, dt, &self.state)),
+        );
+        self.state = state;
+        self.statistics.steps += 1;
+        Ok(())
+    }
+}

@@ -1,0 +1,139 @@
+//! Case files: one rotor through one manoeuvre in one environment (`bladesail run`; the base of
+//! a sweep). See `docs/run.md` for every key.
+
+use crate::physics::actuation::ActuationSpec;
+use crate::physics::aero::AeroConfig;
+use crate::physics::airwake::AirwakeSpec;
+use crate::physics::recovery::DisplacementRule;
+use crate::physics::ship_motion::ShipMotionSpec;
+use crate::physics::speed_schedule::SpeedScheduleSpec;
+use crate::solver::gen_alpha::Averaging;
+use serde::Deserialize;
+use std::path::PathBuf;
+
+/// The top-level sections a case file may have (a sweep's axis keys start with one of them).
+pub const CASE_SECTIONS: [&str; 11] = [
+    "name",
+    "rotor",
+    "actuator",
+    "manoeuvre",
+    "environment",
+    "aero",
+    "ship_motion",
+    "actuation",
+    "ship",
+    "numerics",
+    "output",
+];
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    /// Output folder `results/<name>/` (default: the file stem).
+    pub name: Option<String>,
+    /// A rotor file (`sweeps/rotors/*.toml`), relative to this file.
+    pub rotor: PathBuf,
+    /// The rotor's actuator set (`[actuators.vectors]` key, e.g. "afc" or "mfc").
+    pub actuator: Option<String>,
+    pub manoeuvre: SpeedScheduleSpec,
+    /// The airwake; absent: vacuum (no aerodynamic loads).
+    pub environment: Option<AirwakeSpec>,
+    /// Aerodynamic model of the blade sections (with `[environment]`).
+    pub aero: Option<AeroConfig>,
+    pub ship_motion: Option<ShipMotionSpec>,
+    pub actuation: Option<ActuationSpec>,
+    #[serde(default)]
+    pub ship: ShipSpec,
+    pub numerics: NumericsSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShipSpec {
+    /// Hub centre relative to the ship's motion reference point, ship axes (x bow, y port, z up).
+    #[serde(default)]
+    pub hub_position_m: [f64; 3],
+    #[serde(default = "default_gravity")]
+    pub gravity_m_s2: f64,
+}
+
+impl Default for ShipSpec {
+    fn default() -> Self {
+        ShipSpec {
+            hub_position_m: [0.0; 3],
+            gravity_m_s2: default_gravity(),
+        }
+    }
+}
+
+fn default_gravity() -> f64 {
+    crate::physics::ship_motion::G_M_S2
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsSpec {
+    /// Fixed time step (the thesis's was adaptive).
+    pub dt_s: f64,
+    pub t_end_s: f64,
+    #[serde(default = "default_rho_inf")]
+    pub rho_inf: f64,
+    #[serde(default)]
+    pub averaging: Averaging,
+    #[serde(default = "default_tolerance")]
+    pub newton_tolerance: f64,
+    #[serde(default = "default_iterations")]
+    pub newton_max_iterations: usize,
+    #[serde(default = "default_true")]
+    pub newton_reuse_jacobian: bool,
+    /// Bisections of a step allowed where Newton fails.
+    #[serde(default = "default_halvings")]
+    pub max_halvings: usize,
+    #[serde(default)]
+    pub displacement_rule: DisplacementRule,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Tunnel-strike threshold on the downward tip deflection, %R. [U] The thesis draws the
+    /// H-46 marker without a value (`06` §1.10); 20 %R is an estimate.
+    #[serde(default = "default_strike")]
+    pub strike_threshold_pct_r: f64,
+    /// Keep every n-th step in the history.
+    #[serde(default = "default_every")]
+    pub history_every: usize,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            strike_threshold_pct_r: default_strike(),
+            history_every: default_every(),
+        }
+    }
+}
+
+fn default_rho_inf() -> f64 {
+    0.5
+}
+fn default_tolerance() -> f64 {
+    1e-8
+}
+fn default_iterations() -> usize {
+    20
+}
+fn default_true() -> bool {
+    true
+}
+fn default_halvings() -> usize {
+    6
+}
+fn default_strike() -> f64 {
+    20.0
+}
+fn default_every() -> usize {
+    10
+}
