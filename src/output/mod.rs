@@ -1,4 +1,5 @@
 //! Results: Parquet histories and tables, spectra, plots, reports.
 
 pub mod parquet;
+pub mod plots;
 pub mod spectrum;
