@@ -2,4 +2,5 @@
 
 pub mod parquet;
 pub mod plots;
+pub mod report;
 pub mod spectrum;

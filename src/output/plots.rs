@@ -83,7 +83,9 @@ pub struct Threshold {
 
 impl Threshold {
     pub fn is_unsafe(&self, value: f64) -> bool {
-        if self.unsafe_below {
+        if !value.is_finite() {
+            false
+        } else if self.unsafe_below {
             value < self.level
         } else {
             value > self.level
