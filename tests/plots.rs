@@ -78,7 +78,7 @@ fn grey_cells(svg: &str) -> usize {
 fn history(path: &Path, title: &str) -> bladesail::Result<()> {
     let t: Vec<f64> = (0..400).map(|k| k as f64 * 0.025).collect();
     let tip: Vec<f64> = t.iter().map(|t| -3.0 * (2.0 * t).sin()).collect();
-    let elastic: Vec<f64> = t.iter().map(|t| -1.0 * (3.0 * t).sin()).collect();
+    let elastic: Vec<f64> = t.iter().map(|t| -(3.0 * t).sin()).collect();
     let flap: Vec<f64> = t.iter().map(|t| 2.0 * (t - 5.0).tanh()).collect();
     history_plot(
         path,

@@ -439,10 +439,11 @@ fn polar_cells(
     }
     if let Some(p) = points
         .iter()
-        .find(|p| !p.wind_kn.is_finite() || !p.wod_deg.is_finite())
+        .find(|p| !(p.wind_kn >= 0.0 && p.wind_kn.is_finite() && p.wod_deg.is_finite()))
     {
         return Err(format!(
-            "grid point at wind {} kn, WOD {}° is not finite",
+            "grid point at wind {} kn, WOD {}°: the wind speed must be finite and ≥ 0 and the \
+             WOD finite",
             p.wind_kn, p.wod_deg
         ));
     }
