@@ -1,4 +1,6 @@
 //! Results: Parquet histories and tables, spectra, plots, reports.
 
 pub mod parquet;
+pub mod plots;
+pub mod report;
 pub mod spectrum;
