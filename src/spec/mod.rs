@@ -3,6 +3,7 @@
 pub mod airfoil;
 pub mod section;
 pub mod source;
+pub mod sweep;
 
 pub use source::{Check, SourceMap};
 pub mod beam;
