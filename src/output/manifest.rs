@@ -1,0 +1,153 @@
+//! The run manifest of a sweep, `results/<sweep>/manifest.json` (what ran, on what, how it
+//! went), and resuming an interrupted sweep from its output folder.
+
+use crate::error::{Error, Result};
+use crate::output::cases::{read_cases, CaseRow};
+use crate::spec::sweep::Sweep;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// The manifest's file name in a sweep's output folder.
+pub const MANIFEST_FILE: &str = "manifest.json";
+/// The cases table's file name in a sweep's output folder.
+pub const CASES_FILE: &str = "cases.parquet";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    pub sweep_file: PathBuf,
+    /// [`Sweep::hash`]: a resumed run must find the same.
+    pub sweep_hash: String,
+    pub bladesail_version: String,
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    /// The GPU adapter's name, when the backend is `gpu`.
+    pub adapter: Option<String>,
+    pub threads: usize,
+    pub cases_total: usize,
+    pub cases_ok: usize,
+    pub cases_failed: usize,
+    pub wall_time_s: f64,
+    /// RFC 3339, UTC (`2025-01-31T12:00:00Z`).
+    pub started_utc: String,
+    /// Absent while the sweep runs or after it was interrupted.
+    pub finished_utc: Option<String>,
+}
+
+impl Manifest {
+    /// The manifest of a sweep starting now, with no case done.
+    pub fn start(sweep: &Sweep, backend: &str, adapter: Option<String>, threads: usize) -> Self {
+        Manifest {
+            sweep_file: sweep.file.clone(),
+            sweep_hash: sweep.hash.clone(),
+            bladesail_version: env!("CARGO_PKG_VERSION").to_string(),
+            backend: backend.to_string(),
+            adapter,
+            threads,
+            cases_total: sweep.case_count(),
+            cases_ok: 0,
+            cases_failed: 0,
+            wall_time_s: 0.0,
+            started_utc: utc_now(),
+            finished_utc: None,
+        }
+    }
+}
+
+/// Writes the manifest as pretty JSON through a temporary file renamed into place.
+pub fn write_manifest(path: &Path, manifest: &Manifest) -> Result<()> {
+    let text = serde_json::to_string_pretty(manifest).map_err(|e| Error::output(path, e))?;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+    }
+    let tmp = path.with_extension("json.partial");
+    std::fs::write(&tmp, text + "\n")
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            Error::output(path, e)
+        })
+}
+
+pub fn read_manifest(path: &Path) -> Result<Manifest> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::output(path, e))?;
+    serde_json::from_str(&text).map_err(|e| Error::output(path, format!("not a manifest: {e}")))
+}
+
+/// The cases an earlier run of the same sweep left in `out_dir` (ok and failed alike), for
+/// `--resume` to skip. Nothing there gives no rows; a manifest of another sweep (different
+/// hash: the sweep or its base case changed) is an error, since mixing their rows would give a
+/// table that no sweep file describes.
+pub fn finished_cases(out_dir: &Path, sweep: &Sweep) -> Result<Vec<CaseRow>> {
+    let manifest_path = out_dir.join(MANIFEST_FILE);
+    if !manifest_path.exists() {
+        return Ok(Vec::new());
+    }
+    let manifest = read_manifest(&manifest_path)?;
+    if manifest.sweep_hash != sweep.hash {
+        return Err(Error::output(
+            &manifest_path,
+            format!(
+                "was written by another version of the sweep (hash {} there, {} for {} now): \
+                 delete {} or run without --resume",
+                manifest.sweep_hash,
+                sweep.hash,
+                sweep.file.display(),
+                out_dir.display()
+            ),
+        ));
+    }
+    let cases_path = out_dir.join(CASES_FILE);
+    if !cases_path.exists() {
+        return Ok(Vec::new());
+    }
+    read_cases(&cases_path)
+}
+
+/// The current time as RFC 3339 UTC, to the second.
+pub fn utc_now() -> String {
+    let secs = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    format_utc(secs)
+}
+
+fn format_utc(unix_s: u64) -> String {
+    let (days, rem) = (unix_s / 86_400, unix_s % 86_400);
+    let (year, month, day) = civil_from_days(days as i64);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+/// Proleptic Gregorian date of a day count from 1970-01-01 (H. Hinnant's `civil_from_days`).
+fn civil_from_days(days: i64) -> (i64, u32, u32) {
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    (year, month, day)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utc_formatting_matches_known_dates() {
+        assert_eq!(format_utc(0), "1970-01-01T00:00:00Z");
+        // 2000-02-29 (a leap day of a century leap year) 12:34:56 UTC
+        assert_eq!(format_utc(951_827_696), "2000-02-29T12:34:56Z");
+        // 2024-12-31 23:59:59 UTC
+        assert_eq!(format_utc(1_735_689_599), "2024-12-31T23:59:59Z");
+    }
+}
