@@ -8,8 +8,7 @@ use crate::output::parquet::write_batch;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt32Type, UInt64Type};
 use arrow_array::{
-    Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array,
-    UInt64Array,
+    Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array,
 };
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -92,7 +91,11 @@ pub fn write_cases(path: &Path, rows: &[CaseRow]) -> Result<()> {
     });
     for row in &rows {
         if row.axis_values.len() != keys.len()
-            || row.axis_values.iter().zip(&keys).any(|((k, _), key)| k != key)
+            || row
+                .axis_values
+                .iter()
+                .zip(&keys)
+                .any(|((k, _), key)| k != key)
         {
             return Err(Error::output(
                 path,
@@ -193,9 +196,7 @@ fn axis_column(path: &Path, key: &str, values: &[&Value]) -> Result<(Field, Arra
             let texts = values
                 .iter()
                 .map(|v| match v {
-                    Value::Table(t) => {
-                        serde_json::to_string(t).map_err(|e| Error::output(path, e))
-                    }
+                    Value::Table(t) => serde_json::to_string(t).map_err(|e| Error::output(path, e)),
                     _ => Err(mismatch(v)),
                 })
                 .collect::<Result<Vec<String>>>()?;
@@ -208,9 +209,8 @@ fn axis_column(path: &Path, key: &str, values: &[&Value]) -> Result<(Field, Arra
             ))
         }
     };
-    let field = Field::new(key, array.data_type().clone(), false).with_metadata(HashMap::from([
-        (AXIS_KIND.to_string(), kind.to_string()),
-    ]));
+    let field = Field::new(key, array.data_type().clone(), false)
+        .with_metadata(HashMap::from([(AXIS_KIND.to_string(), kind.to_string())]));
     Ok((field, array))
 }
 
@@ -263,7 +263,11 @@ fn read_batch(path: &Path, batch: &RecordBatch, rows: &mut Vec<CaseRow>) -> Resu
             .as_primitive_opt::<Float64Type>()
             .ok_or_else(|| wrong_type(name))
     };
-    let bool_column = |name: &str| column(name)?.as_boolean_opt().ok_or_else(|| wrong_type(name));
+    let bool_column = |name: &str| {
+        column(name)?
+            .as_boolean_opt()
+            .ok_or_else(|| wrong_type(name))
+    };
     let str_column = |name: &str| {
         column(name)?
             .as_string_opt::<i32>()
@@ -335,7 +339,12 @@ mod tests {
     #[test]
     fn metric_columns_cover_case_metrics() {
         let json = serde_json::to_value(CaseMetrics::default()).unwrap();
-        let mut fields: Vec<&str> = json.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        let mut fields: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
         let mut columns: Vec<&str> = METRICS.iter().map(|(n, _)| *n).collect();
         fields.sort_unstable();
         columns.sort_unstable();

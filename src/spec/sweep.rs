@@ -387,10 +387,9 @@ fn value_kind(value: &Value) -> &'static str {
 /// may also be a list). Numbers are finite: they go to Parquet and, inside tables, to JSON text.
 fn check_value(map: &SourceMap, at: &str, value: &Value, nested: bool) -> Result<()> {
     match value {
-        Value::Integer(i) if i.unsigned_abs() > MAX_EXACT_INT as u64 => Err(map.error(
-            at,
-            format!("integers must lie within ±2^53 (got {i})"),
-        )),
+        Value::Integer(i) if i.unsigned_abs() > MAX_EXACT_INT as u64 => {
+            Err(map.error(at, format!("integers must lie within ±2^53 (got {i})")))
+        }
         Value::Float(f) if !f.is_finite() => {
             Err(map.error(at, format!("must be a finite number (got {f})")))
         }
@@ -441,10 +440,7 @@ fn range_values(map: &SourceMap, at: &str, range: &Table) -> Result<Vec<Value>> 
     let (f, t, s) = (as_f64(from), as_f64(to), as_f64(step));
     for (name, v) in [("from", f), ("to", t)] {
         if !v.is_finite() {
-            return Err(map.error(
-                &format!("{at}.{name}"),
-                format!("must be finite (got {v})"),
-            ));
+            return Err(map.error(&format!("{at}.{name}"), format!("must be finite (got {v})")));
         }
     }
     map.positive(&format!("{at}.step"), s)?;
