@@ -62,7 +62,7 @@ fn rows_of(sweep: &Sweep) -> Vec<CaseRow> {
                 flap_angle_max_deg: f64::MAX / (i + 1.0),
                 flap_angle_min_deg: -f64::MIN_POSITIVE,
                 lag_angle_max_deg: 0.1 + 0.2,
-                flap_link_force_max_n: 12345.678_9 * i,
+                flap_link_force_max_n: 12_345.678_9 * i,
                 stop_impacts: case.index as u32 * 7,
                 stop_penetration_max_m: 2.0_f64.powi(-40) * i,
                 tunnel_strike: case.index % 3 == 0,

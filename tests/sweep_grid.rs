@@ -237,6 +237,11 @@ fn zip_keys_vary_together_as_the_last_axis() {
     assert_eq!(cases.last().unwrap().id, "c0575");
     assert_eq!(sweep.output.histories, ["c0003"]);
     assert_eq!(sweep.output.strike_threshold_pct_r, Some(25.0));
+    assert_eq!(
+        value_at(&cases[9], "output.strike_threshold_pct_r").as_float(),
+        Some(25.0),
+        "the sweep's threshold replaces the base's 20"
+    );
 }
 
 #[test]
@@ -438,6 +443,11 @@ fn bad_ranges_say_what_a_range_is() {
             "1000000",
         ),
         ("30", "axes.environment.wod_deg", "range"),
+        (
+            "{ from = 0, to = 9007199254740993, step = 1 }",
+            "axes.environment.wod_deg.to",
+            "2^53",
+        ),
     ];
     for (i, (range, want_key, hint)) in cases.iter().enumerate() {
         let text = format!("{head}\"environment.wod_deg\" = {range}\n");
@@ -446,6 +456,14 @@ fn bad_ranges_say_what_a_range_is() {
         assert_eq!(&key, want_key, "{range}");
         assert!(message.contains(hint), "{range}: {message}");
     }
+}
+
+#[test]
+fn an_unquoted_dotted_key_gets_a_hint() {
+    let text = "base = \"cases/iatr-engage.toml\"\n[axes]\nenvironment.wind_kn = [35]\n";
+    let (line, key, message) = bad("unquoted", text);
+    assert_eq!((line, key.as_str()), (Some(3), "axes.environment.wind_kn"));
+    assert!(message.contains("must be quoted"), "{message}");
 }
 
 #[test]

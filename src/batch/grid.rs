@@ -25,7 +25,8 @@ impl Sweep {
         (0..self.case_count()).map(|i| self.case(i)).collect()
     }
 
-    /// The case at `index` (`index < case_count()`).
+    /// The case at `index` (`index < case_count()`): the base, then the sweep's
+    /// `output.strike_threshold_pct_r` if it has one, then the axis values.
     pub fn case(&self, index: usize) -> CaseSpec {
         let mut points = vec![0; self.axes.len()];
         let mut rest = index;
@@ -34,6 +35,13 @@ impl Sweep {
             rest /= axis.len();
         }
         let mut table = self.base.clone();
+        if let Some(threshold) = self.output.strike_threshold_pct_r {
+            set_key(
+                &mut table,
+                "output.strike_threshold_pct_r",
+                Value::Float(threshold),
+            );
+        }
         let mut axis_values = Vec::new();
         for (axis, &point) in self.axes.iter().zip(&points) {
             for (key, value) in axis.keys.iter().zip(&axis.points[point]) {

@@ -18,7 +18,7 @@ use std::sync::Arc;
 use toml::{Table, Value};
 
 /// Field metadata key that marks an axis column and records the TOML kind of its values
-/// (`integer`, `float`, `string`, `boolean`, `table`), so that reading gives back the same values.
+/// (`integer`, `float`, `string`, `boolean`, `table`: [`Value::type_str`]), so that reading gives back the same values.
 pub const AXIS_KIND: &str = "bladesail.axis";
 
 /// One case's row.
@@ -156,13 +156,13 @@ pub fn write_cases(path: &Path, rows: &[CaseRow]) -> Result<()> {
 /// The column of one axis key: numbers as Float64 (integers promoted), strings as Utf8, booleans
 /// as Boolean, tables as Utf8 JSON text.
 fn axis_column(path: &Path, key: &str, values: &[&Value]) -> Result<(Field, ArrayRef)> {
-    let kind = values.first().map_or("float", |v| toml_kind(v));
+    let kind = values.first().map_or("float", |v| v.type_str());
     let mismatch = |v: &Value| {
         Error::output(
             path,
             format!(
                 "axis `{key}` mixes {kind} and {} values (got {v})",
-                toml_kind(v)
+                v.type_str()
             ),
         )
     };
@@ -212,18 +212,6 @@ fn axis_column(path: &Path, key: &str, values: &[&Value]) -> Result<(Field, Arra
     let field = Field::new(key, array.data_type().clone(), false)
         .with_metadata(HashMap::from([(AXIS_KIND.to_string(), kind.to_string())]));
     Ok((field, array))
-}
-
-fn toml_kind(value: &Value) -> &'static str {
-    match value {
-        Value::Integer(_) => "integer",
-        Value::Float(_) => "float",
-        Value::String(_) => "string",
-        Value::Boolean(_) => "boolean",
-        Value::Table(_) => "table",
-        Value::Array(_) => "list",
-        Value::Datetime(_) => "datetime",
-    }
 }
 
 /// Reads a table written by [`write_cases`] back into rows (in file order, which is index order).

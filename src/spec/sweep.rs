@@ -65,7 +65,7 @@ pub struct SweepOutput {
     /// Ids of the cases whose time histories are kept.
     #[serde(default)]
     pub histories: Vec<String>,
-    /// Overrides the base case's `output.strike_threshold_pct_r` for every case.
+    /// Sets `output.strike_threshold_pct_r` in every case (an axis on that key still wins).
     pub strike_threshold_pct_r: Option<f64>,
 }
 
@@ -86,7 +86,12 @@ impl Sweep {
     /// Reads and checks a sweep file. `allowed_sections` are the top-level keys of a case table;
     /// an axis key must start with one of them.
     pub fn load(path: &Path, allowed_sections: &[&str]) -> Result<Sweep> {
-        let (text, bytes) = read_text(path)?;
+        let (text, bytes) = read_text(path).map_err(|message| Error::Input {
+            file: path.to_path_buf(),
+            line: None,
+            key: String::new(),
+            message,
+        })?;
         let (raw, map): (SweepFile, SourceMap) = SourceMap::parse(path, &text)?;
         let mut hasher = Sha256::new();
         hasher.update(&bytes);
@@ -95,10 +100,7 @@ impl Sweep {
             Value::String(rel) => {
                 let base_path = map.resolve(Path::new(&rel));
                 let (base_text, base_bytes) = read_text(&base_path).map_err(|e| {
-                    map.error(
-                        "base",
-                        format!("cannot read the base case `{}`: {}", base_path.display(), e),
-                    )
+                    map.error("base", format!("base case `{}`: {e}", base_path.display()))
                 })?;
                 hasher.update(&base_bytes);
                 let (table, _): (Table, _) = SourceMap::parse(&base_path, &base_text)?;
@@ -214,16 +216,10 @@ fn folder_of(path: &Path) -> PathBuf {
     }
 }
 
-fn read_text(path: &Path) -> Result<(String, Vec<u8>)> {
-    let input_error = |message: String| Error::Input {
-        file: path.to_path_buf(),
-        line: None,
-        key: String::new(),
-        message,
-    };
-    let bytes = std::fs::read(path).map_err(|e| input_error(format!("cannot read file: {e}")))?;
-    let text = String::from_utf8(bytes.clone())
-        .map_err(|e| input_error(format!("not UTF-8 text: {e}")))?;
+/// The file's text and bytes, or why it cannot be read.
+fn read_text(path: &Path) -> std::result::Result<(String, Vec<u8>), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read file: {e}"))?;
+    let text = String::from_utf8(bytes.clone()).map_err(|e| format!("not UTF-8 text: {e}"))?;
     Ok((text, bytes))
 }
 
@@ -375,11 +371,7 @@ fn axis_values(map: &SourceMap, at: &str, value: &Value) -> Result<Vec<Value>> {
 fn value_kind(value: &Value) -> &'static str {
     match value {
         Value::Integer(_) | Value::Float(_) => "number",
-        Value::String(_) => "string",
-        Value::Boolean(_) => "boolean",
-        Value::Table(_) => "table",
-        Value::Array(_) => "list",
-        Value::Datetime(_) => "datetime",
+        other => other.type_str(),
     }
 }
 
@@ -415,7 +407,8 @@ fn range_values(map: &SourceMap, at: &str, range: &Table) -> Result<Vec<Value>> 
     if let Some(extra) = range.keys().find(|k| !allowed.contains(&k.as_str())) {
         return Err(map.error(
             &format!("{at}.{extra}"),
-            "a range has exactly the keys from, to and step",
+            "a range has exactly the keys from, to and step (a dotted key in [axes] must be \
+             quoted: \"environment.wind_kn\" = [...])",
         ));
     }
     let number = |name: &str| -> Result<&Value> {
@@ -438,10 +431,8 @@ fn range_values(map: &SourceMap, at: &str, range: &Table) -> Result<Vec<Value>> 
         _ => f64::NAN,
     };
     let (f, t, s) = (as_f64(from), as_f64(to), as_f64(step));
-    for (name, v) in [("from", f), ("to", t)] {
-        if !v.is_finite() {
-            return Err(map.error(&format!("{at}.{name}"), format!("must be finite (got {v})")));
-        }
+    for (name, v) in [("from", from), ("to", to)] {
+        check_value(map, &format!("{at}.{name}"), v, false)?;
     }
     map.positive(&format!("{at}.step"), s)?;
     let steps = (t - f) / s + 1e-9;
