@@ -401,7 +401,7 @@ fn check_value(map: &SourceMap, at: &str, value: &Value, nested: bool) -> Result
     }
 }
 
-/// Eq: `from + i·step` for `i = 0, 1, ...` while it stays within `to + 1e-9·step`.
+/// The values of a range: `from + i·step` for `i = 0, 1, ...` while within `to + 1e-9·step`.
 fn range_values(map: &SourceMap, at: &str, range: &Table) -> Result<Vec<Value>> {
     let allowed = ["from", "to", "step"];
     if let Some(extra) = range.keys().find(|k| !allowed.contains(&k.as_str())) {
