@@ -2,4 +2,5 @@
 
 pub mod gpu;
 pub mod case;
+pub mod grid;
 pub mod metrics;

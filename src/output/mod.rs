@@ -1,5 +1,7 @@
 //! Results: Parquet histories and tables, spectra, plots, reports.
 
+pub mod cases;
+pub mod manifest;
 pub mod parquet;
 pub mod plots;
 pub mod report;
