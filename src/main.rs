@@ -20,6 +20,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// One rotor engagement or disengagement (a case file: rotor, manoeuvre, environment,
+    /// numerics), every blade; history, plots and metrics. Input reference: docs/run.md.
+    Run {
+        file: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Folder for the history and plots (default: results/<name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run one beam problem (static, modal or transient) from a TOML file.
     Beam {
         file: PathBuf,
@@ -66,6 +77,9 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Beam { file, json, out } => {
             commands::beam::run(&file, out.as_deref()).map(|r| emit(r, json))
+        }
+        Command::Run { file, json, out } => {
+            commands::run::run(&file, out.as_deref()).map(|r| emit(r, json))
         }
         Command::Section { file, json } => commands::section::run(&file).map(|r| emit(r, json)),
         Command::Airfoil { file, json } => commands::airfoil::run(&file).map(|r| emit(r, json)),

@@ -114,7 +114,10 @@ impl Case {
         if n.t_end_s <= n.dt_s {
             return Err(src.error(
                 "numerics.t_end_s",
-                format!("must exceed numerics.dt_s = {} s (got {})", n.dt_s, n.t_end_s),
+                format!(
+                    "must exceed numerics.dt_s = {} s (got {})",
+                    n.dt_s, n.t_end_s
+                ),
             ));
         }
         src.within("numerics.rho_inf", n.rho_inf, 0.0, 1.0)?;
@@ -128,7 +131,10 @@ impl Case {
         src.within("numerics.max_halvings", n.max_halvings as f64, 0.0, 20.0)?;
         src.positive("ship.gravity_m_s2", file.ship.gravity_m_s2)
             .or_else(|_| src.non_negative("ship.gravity_m_s2", file.ship.gravity_m_s2))?;
-        src.positive("output.strike_threshold_pct_r", file.output.strike_threshold_pct_r)?;
+        src.positive(
+            "output.strike_threshold_pct_r",
+            file.output.strike_threshold_pct_r,
+        )?;
         src.within(
             "output.history_every",
             file.output.history_every as f64,

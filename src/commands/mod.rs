@@ -3,4 +3,5 @@
 
 pub mod airfoil;
 pub mod beam;
+pub mod run;
 pub mod section;

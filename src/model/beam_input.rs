@@ -118,10 +118,13 @@ pub fn section_constants(s: &SectionSpec, src: &SourceMap, key: &str) -> Result<
             "give either `stiffness_matrix` (6×6) or `classical_stiffness_matrix` (4×4), not both",
         ));
     }
-    let stiffness = match s.stiffness_matrix.map(|m| Stiffness::Matrix(Mat6::from_fn(|r, c| m[r][c]))).or(
-        s.classical_stiffness_matrix
-            .map(|m| Stiffness::Reduced(nalgebra::Matrix4::from_fn(|r, c| m[r][c]))),
-    ) {
+    let stiffness = match s
+        .stiffness_matrix
+        .map(|m| Stiffness::Matrix(Mat6::from_fn(|r, c| m[r][c])))
+        .or(s
+            .classical_stiffness_matrix
+            .map(|m| Stiffness::Reduced(nalgebra::Matrix4::from_fn(|r, c| m[r][c]))))
+    {
         Some(matrix) => {
             if let Some((name, _)) = classical
                 .iter()

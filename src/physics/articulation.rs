@@ -182,7 +182,8 @@ impl LinkKinematics {
             .copy_from(&self.flap_link_cm_velocity);
         x.fixed_rows_mut::<3>(6)
             .copy_from(&self.lag_link_angular_velocity);
-        x.fixed_rows_mut::<3>(9).copy_from(&self.lag_link_cm_velocity);
+        x.fixed_rows_mut::<3>(9)
+            .copy_from(&self.lag_link_cm_velocity);
         x
     }
 }

@@ -67,7 +67,10 @@ pub enum Retraction {
     Switch { above_fraction: f64 },
     /// A gradual retraction (the thesis's remark that a real one would be): fully engaged below
     /// `from_fraction`·Ω_max, fully retracted above `to_fraction`·Ω_max, linear in between.
-    Ramp { from_fraction: f64, to_fraction: f64 },
+    Ramp {
+        from_fraction: f64,
+        to_fraction: f64,
+    },
     /// Stops never retract.
     Never,
 }
@@ -122,13 +125,19 @@ mod tests {
         assert!((below.moment_nm - 0.1 * 1e7 * 1e-4).abs() < 1e-6);
         let above = stop_contact(&LAW, &PAIR, 0.0185, 0.0, 1.0);
         assert!(above.moment_nm < 0.0);
-        assert_eq!(stop_contact(&LAW, &PAIR, 0.0, 5.0, 1.0), StopContact::default());
+        assert_eq!(
+            stop_contact(&LAW, &PAIR, 0.0, 5.0, 1.0),
+            StopContact::default()
+        );
         // Leaving the stop fast with damping: the force would be negative, so it is clamped.
         let damped = StopLaw {
             damping_n_s_m: 1e6,
             ..LAW
         };
-        assert_eq!(stop_contact(&damped, &PAIR, -0.018, 10.0, 1.0).moment_nm, 0.0);
+        assert_eq!(
+            stop_contact(&damped, &PAIR, -0.018, 10.0, 1.0).moment_nm,
+            0.0
+        );
         assert_eq!(stop_contact(&LAW, &PAIR, -0.0185, 0.0, 0.0).moment_nm, 0.0);
     }
 

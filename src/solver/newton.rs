@@ -117,10 +117,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
     let n = y.len();
     let mut residual = vec![SVector::<f64, B>::zeros(); n];
     let mut jacobian = system.jacobian(n);
-    let rows: Vec<SVector<f64, B>> = scales
-        .iter()
-        .map(|s| s.equation.map(|e| 1.0 / e))
-        .collect();
+    let rows: Vec<SVector<f64, B>> = scales.iter().map(|s| s.equation.map(|e| 1.0 / e)).collect();
     let columns: Vec<SVector<f64, B>> = scales.iter().map(|s| s.unknown).collect();
     let row = |k: usize| rows[k.min(rows.len() - 1)];
     let mut outcome = NewtonOutcome {
@@ -161,8 +158,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
             }
             factored = true;
         }
-        let mut delta: Vec<SVector<f64, B>> =
-            residual
+        let mut delta: Vec<SVector<f64, B>> = residual
             .iter()
             .enumerate()
             .map(|(k, r)| -r.component_mul(&row(k)))

@@ -15,8 +15,8 @@ use crate::model::rotor::{Hinges, HubModel, RotorModel};
 use crate::physics::actuation::Actuation;
 use crate::physics::articulation::{flap_hinge_reaction, ShipFrame};
 use crate::physics::beam::{
-    ElementHistory, ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY,
-    MOMENT, NODE_DOF, VELOCITY,
+    ElementHistory, ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT,
+    NODE_DOF, VELOCITY,
 };
 use crate::physics::linalg::Vec3;
 use crate::physics::recovery::{recover_shape, DisplacementRule};
@@ -444,9 +444,8 @@ impl BladeLane<'_> {
         let to_ship = k.root_in_ship();
         let tip_undeformed = *blade.node_position_m.last().expect("a beam has nodes");
         let elastic = to_ship * shape.tip_displacement_m();
-        let total = k.root_position_in_ship(&self.rotor.hub.geometry)
-            + to_ship * tip_undeformed
-            + elastic;
+        let total =
+            k.root_position_in_ship(&self.rotor.hub.geometry) + to_ship * tip_undeformed + elastic;
         let (f0, m0) = state.root_load();
         let reaction = flap_hinge_reaction(
             k,
@@ -468,11 +467,7 @@ impl BladeLane<'_> {
             root_force_n: f0.into(),
             root_moment_nm: m0.into(),
             tip_twist_deg: shape.tip_twist_rad(blade).to_degrees(),
-            voltage_v: self
-                .case
-                .actuation
-                .at(state.time_s, &state.inputs.hub)
-                .v,
+            voltage_v: self.case.actuation.at(state.time_s, &state.inputs.hub).v,
             stop_penetration_m: state
                 .hub
                 .eval
@@ -549,7 +544,14 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
         let hub = &lane.rotor.hub;
         let outcome = {
             let mut system = lane.system(
-                hub, inputs, history, weights, &loads, &loads_eval, &histories, &y,
+                hub,
+                inputs,
+                history,
+                weights,
+                &loads,
+                &loads_eval,
+                &histories,
+                &y,
             );
             newton::solve(&mut system, &mut y, &lane.scales, &lane.case.newton)
         };

@@ -1,0 +1,188 @@
+//! `bladesail run CASE.toml`: one rotor manoeuvre, every blade, with its history (Parquet), the
+//! four standard history plots (as Fig. 9.14) and the case metrics under the sweep's names.
+
+use crate::batch::case::{BladeRun, Case};
+use crate::batch::metrics::CaseMetrics;
+use crate::error::Result;
+use crate::output::parquet;
+use crate::output::plots::{history_plot, Panel, Series};
+use crate::solver::beam_solver::StepStatistics;
+use crate::solver::rotor_solver::BladeSample;
+use serde::Serialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Serialize)]
+pub struct RunReport {
+    pub name: String,
+    pub rotor: String,
+    pub blades: usize,
+    pub dt_s: f64,
+    pub t_end_s: f64,
+    #[serde(flatten)]
+    pub metrics: CaseMetrics,
+    #[serde(flatten)]
+    pub statistics: StepStatistics,
+    pub wall_time_s: f64,
+    pub history_path: PathBuf,
+    pub plot_path: PathBuf,
+}
+
+impl fmt::Display for RunReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let m = &self.metrics;
+        writeln!(
+            f,
+            "{}: rotor {} ({} blades), Δt = {} s to {} s",
+            self.name, self.rotor, self.blades, self.dt_s, self.t_end_s
+        )?;
+        writeln!(
+            f,
+            "  tip_down_pct_r        {:9.3}  at {:.3} s (blade {})",
+            m.tip_down_pct_r, m.tip_down_time_s, m.worst_blade
+        )?;
+        writeln!(
+            f,
+            "  tip_up_pct_r          {:9.3}  at {:.3} s",
+            m.tip_up_pct_r, m.tip_up_time_s
+        )?;
+        writeln!(
+            f,
+            "  flap_angle_max_deg    {:9.3}   (min {:.3})",
+            m.flap_angle_max_deg, m.flap_angle_min_deg
+        )?;
+        writeln!(f, "  lag_angle_max_deg     {:9.3}", m.lag_angle_max_deg)?;
+        writeln!(f, "  flap_link_force_max_n {:9.3}", m.flap_link_force_max_n)?;
+        writeln!(
+            f,
+            "  stop_impacts          {:9}   (deepest {:.3e} m)",
+            m.stop_impacts, m.stop_penetration_max_m
+        )?;
+        writeln!(f, "  tunnel_strike         {:>9}", m.tunnel_strike)?;
+        writeln!(
+            f,
+            "  {} steps, {} Newton iterations, {} halvings, {:.2} s",
+            self.statistics.steps,
+            self.statistics.newton_iterations,
+            self.statistics.halvings,
+            self.wall_time_s
+        )?;
+        writeln!(f, "  history: {}", self.history_path.display())?;
+        write!(f, "  plots:   {}", self.plot_path.display())
+    }
+}
+
+/// The history columns, one row per blade and kept step.
+fn history_columns(blades: &[BladeRun]) -> Vec<(String, Vec<f64>)> {
+    type Field = (&'static str, fn(&BladeSample) -> f64);
+    let fields: [Field; 17] = [
+        ("time_s", |s| s.time_s),
+        ("hub_speed_rad_s", |s| s.hub_speed_rad_s),
+        ("azimuth_deg", |s| s.azimuth_rad.to_degrees()),
+        ("tip_total_pct_r", |s| s.tip_total_pct_r),
+        ("tip_elastic_pct_r", |s| s.tip_elastic_pct_r),
+        ("flap_angle_deg", |s| s.flap_angle_deg),
+        ("lag_angle_deg", |s| s.lag_angle_deg),
+        ("flap_link_force_n", |s| s.flap_link_force_n),
+        ("root_force_1_n", |s| s.root_force_n[0]),
+        ("root_force_2_n", |s| s.root_force_n[1]),
+        ("root_force_3_n", |s| s.root_force_n[2]),
+        ("root_moment_1_nm", |s| s.root_moment_nm[0]),
+        ("root_moment_2_nm", |s| s.root_moment_nm[1]),
+        ("root_moment_3_nm", |s| s.root_moment_nm[2]),
+        ("tip_twist_deg", |s| s.tip_twist_deg),
+        ("voltage_v", |s| s.voltage_v),
+        ("stop_penetration_m", |s| s.stop_penetration_m),
+    ];
+    let mut columns: Vec<(String, Vec<f64>)> = std::iter::once("blade")
+        .chain(fields.iter().map(|(name, _)| *name))
+        .map(|name| (name.to_string(), Vec::new()))
+        .collect();
+    for (b, blade) in blades.iter().enumerate() {
+        for s in &blade.samples {
+            columns[0].1.push(b as f64);
+            for (col, (_, get)) in columns[1..].iter_mut().zip(fields.iter()) {
+                col.1.push(get(s));
+            }
+        }
+    }
+    columns
+}
+
+/// Fig. 9.14's four histories, one line per blade.
+fn plot_histories(path: &Path, title: &str, blades: &[BladeRun]) -> Result<()> {
+    let times: Vec<Vec<f64>> = blades
+        .iter()
+        .map(|b| b.samples.iter().map(|s| s.time_s).collect())
+        .collect();
+    let quantity = |get: fn(&BladeSample) -> f64| -> Vec<Vec<f64>> {
+        blades
+            .iter()
+            .map(|b| b.samples.iter().map(get).collect())
+            .collect()
+    };
+    let panels_data = [
+        ("tip deflection [%R]", quantity(|s| s.tip_total_pct_r)),
+        ("flap hinge angle [deg]", quantity(|s| s.flap_angle_deg)),
+        ("lead-lag hinge angle [deg]", quantity(|s| s.lag_angle_deg)),
+        ("flap-link force [N]", quantity(|s| s.flap_link_force_n)),
+    ];
+    let labels: Vec<String> = (0..blades.len()).map(|b| format!("blade {b}")).collect();
+    let panels: Vec<Panel> = panels_data
+        .iter()
+        .map(|(y_label, values)| Panel {
+            y_label,
+            series: values
+                .iter()
+                .zip(times.iter())
+                .zip(labels.iter())
+                .map(|((v, t), label)| Series {
+                    label,
+                    time_s: t,
+                    values: v,
+                })
+                .collect(),
+        })
+        .collect();
+    history_plot(path, title, &panels)
+}
+
+pub fn run(file: &Path, out: Option<&Path>) -> Result<RunReport> {
+    let case = Case::load(file)?;
+    let dir = out.map_or_else(|| Path::new("results").join(&case.name), Path::to_path_buf);
+    let started = std::time::Instant::now();
+    let total = (case.steps() * case.rotor.blades) as u64;
+    let progress = indicatif::ProgressBar::new(total).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{bar:30}] {pos}/{len} blade-steps, ETA {eta}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    let run = case.run(&|| progress.inc(1))?;
+    progress.finish_and_clear();
+    let history_path = dir.join("history.parquet");
+    parquet::write_f64_table(&history_path, &history_columns(&run.blades))?;
+    let plot_path = dir.join("histories.png");
+    plot_histories(&plot_path, &case.name, &run.blades)?;
+    let statistics = run
+        .blades
+        .iter()
+        .fold(StepStatistics::default(), |a, b| StepStatistics {
+            steps: a.steps + b.statistics.steps,
+            newton_iterations: a.newton_iterations + b.statistics.newton_iterations,
+            halvings: a.halvings + b.statistics.halvings,
+        });
+    Ok(RunReport {
+        name: case.name.clone(),
+        rotor: case.rotor.name.clone(),
+        blades: case.rotor.blades,
+        dt_s: case.dt_s,
+        t_end_s: case.t_end_s,
+        metrics: run.metrics,
+        statistics,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        history_path,
+        plot_path,
+    })
+}
