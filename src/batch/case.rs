@@ -129,8 +129,7 @@ impl Case {
             1000.0,
         )?;
         src.within("numerics.max_halvings", n.max_halvings as f64, 0.0, 20.0)?;
-        src.positive("ship.gravity_m_s2", file.ship.gravity_m_s2)
-            .or_else(|_| src.non_negative("ship.gravity_m_s2", file.ship.gravity_m_s2))?;
+        src.within("ship.gravity_m_s2", file.ship.gravity_m_s2, 0.0, 100.0)?;
         src.positive(
             "output.strike_threshold_pct_r",
             file.output.strike_threshold_pct_r,
