@@ -6,17 +6,24 @@ use crate::error::{Error, Result};
 use crate::model::rotor::RotorModel;
 use crate::model::rotor_input::rotor_model;
 use crate::physics::actuation::{Actuation, ActuationContext};
+use crate::physics::aero::SectionGeometry;
 use crate::physics::linalg::Vec3;
 use crate::physics::ship_motion::ShipMotion;
 use crate::physics::speed_schedule::RotationSense;
 use crate::solver::beam_solver::StepStatistics;
 use crate::solver::newton::NewtonOptions;
-use crate::solver::rotor_solver::{BladeLane, BladeSample, RotorCase, RotorTransient};
+use crate::solver::rotor_solver::{AeroCase, BladeLane, BladeSample, RotorCase, RotorTransient};
+use crate::spec::airfoil::check_aero_config;
 use crate::spec::case::CaseFile;
 use crate::spec::rotor::RotorFile;
 use crate::spec::{Check, SourceMap};
 use rayon::prelude::*;
 use std::path::Path;
+
+/// ISA sea-level air; the case's `aero.density_factor` multiplies it (×1.28 in Ch. 9).
+pub const SEA_LEVEL_DENSITY_KG_M3: f64 = 1.225;
+/// The speed of sound when no temperature is given (`04-aerodynamics.md` §0.2).
+pub const SPEED_OF_SOUND_M_S: f64 = 340.0;
 
 /// A case ready to run.
 #[derive(Clone, Debug)]
@@ -74,7 +81,7 @@ impl Case {
         }
         let (rotor_file, rotor_src): (RotorFile, SourceMap) = SourceMap::load(&rotor_path)?;
         let rotor_name = rotor_file.name.clone().unwrap_or_else(|| "rotor".into());
-        let (rotor, _aero) = rotor_model(
+        let (rotor, blade_aero) = rotor_model(
             &rotor_file,
             &rotor_src,
             rotor_name,
@@ -108,6 +115,40 @@ impl Case {
                 },
             )?,
             None => Actuation::None,
+        };
+        let aero = match (&file.environment, blade_aero) {
+            (None, _) => {
+                if file.aero.is_some() {
+                    return Err(src.error(
+                        "aero",
+                        "an [aero] model needs an [environment] (without one the case is in vacuum)",
+                    ));
+                }
+                None
+            }
+            (Some(_), None) => {
+                return Err(src.error(
+                    "environment",
+                    format!(
+                        "the rotor file {} has no [aero] table (airfoil, chord), so it cannot fly in an airwake",
+                        rotor_path.display()
+                    ),
+                ))
+            }
+            (Some(environment), Some(blade)) => {
+                let config = file.aero.unwrap_or_default();
+                check_aero_config(&src, "aero", &config)?;
+                Some(AeroCase {
+                    airwake: environment.build(&src, "environment", rotor.radius_m)?,
+                    section: SectionGeometry::quarter_chord_reference(
+                        blade.chord_m,
+                        SEA_LEVEL_DENSITY_KG_M3,
+                        SPEED_OF_SOUND_M_S,
+                    ),
+                    blade,
+                    config,
+                })
+            }
         };
         let n = &file.numerics;
         src.positive("numerics.dt_s", n.dt_s)?;
@@ -158,6 +199,7 @@ impl Case {
                     reuse_jacobian: n.newton_reuse_jacobian,
                 },
                 displacement_rule: n.displacement_rule,
+                aero,
             },
             dt_s: n.dt_s,
             t_end_s: n.t_end_s,

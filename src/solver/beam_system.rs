@@ -13,7 +13,7 @@ use crate::physics::beam::{
     NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF, ROW_CURVATURE,
     ROW_FORCE, ROW_GRAVITY, ROW_MOMENT, ROW_STRAIN, VELOCITY,
 };
-use crate::physics::linalg::{cayley, skew, Mat3, Vec3};
+use crate::physics::linalg::{cayley, skew, Mat3, Mat6, Vec3, Vec6};
 
 /// Essential boundary values at the root, in the root section frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -51,6 +51,23 @@ pub struct ElementLevel {
     pub history: ElementHistory,
 }
 
+/// A distributed load linearized in the element's midpoint velocities,
+/// `[f; m] ≈ [f; m]_ref + slope·([V; Ω] − reference)`: the part of the element's load that
+/// follows the new level within the Newton iterations (the aerodynamic damping, implicit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadSlope {
+    pub reference: Vec6,
+    pub slope: Mat6,
+}
+
+impl LoadSlope {
+    /// The load increment at the midpoint values `mid`.
+    pub fn increment(&self, mid: &NodeValues) -> Vec6 {
+        let vw: Vec6 = mid.fixed_rows::<6>(VELOCITY).into_owned();
+        self.slope * (vw - self.reference)
+    }
+}
+
 /// One Newton problem: a beam at one time level.
 pub struct BeamSystem<'a> {
     pub model: &'a BeamModel,
@@ -64,6 +81,8 @@ pub struct BeamSystem<'a> {
     pub weights: StepWeights,
     /// Tip F, M in the tip frame as last assembled (updated each iteration for dead loads).
     pub tip_components: (Vec3, Vec3),
+    /// Per element, the velocity-dependent part of the distributed load (None: constant loads).
+    pub load_slopes: Option<&'a [Option<LoadSlope>]>,
 }
 
 /// The values of node k from the unknowns and the boundary conditions.
@@ -127,6 +146,7 @@ impl<'a> BeamSystem<'a> {
             histories,
             weights,
             tip_components: (tip.force, tip.moment),
+            load_slopes: None,
         };
         system.update_tip_components(y);
         system
@@ -196,9 +216,33 @@ impl BeamSystem<'_> {
                 (&self.loads[k], &self.loads_eval[k], &self.histories[k]);
             residual[k] =
                 element_residual(e, a, &left, &right, load, load_eval, &self.weights, history);
+            let slope = self.load_slopes.and_then(|s| s[k]);
+            // The load enters the force and moment rows as −Δ·w·[f; m] (Eq. 4.4's Z), with the
+            // weight of the new level.
+            let load_weight =
+                e.length_m * self.weights.spatial * (1.0 - self.weights.state_average);
+            if let Some(slope) = &slope {
+                let (mid, _) = element_midpoint(self.model, &left, &right, k);
+                let extra = slope.increment(&mid) * load_weight;
+                let mut rows = residual[k].fixed_rows_mut::<6>(FORCE);
+                rows -= extra;
+            }
             if let Some(jac) = jacobian.as_deref_mut() {
-                let (d_left, d_right) =
+                let (mut d_left, mut d_right) =
                     element_jacobian(e, a, &left, &right, load, load_eval, &self.weights, history);
+                if let Some(slope) = &slope {
+                    let half = slope.slope * (0.5 * load_weight);
+                    let mut l = d_left.fixed_view_mut::<6, 6>(FORCE, VELOCITY);
+                    l -= half;
+                    // The right node enters the midpoint through C^k.
+                    let mut rotated = half;
+                    for at in [0, 3] {
+                        let cols = half.fixed_columns::<3>(at) * e.frame_break;
+                        rotated.fixed_columns_mut::<3>(at).copy_from(&cols);
+                    }
+                    let mut r = d_right.fixed_view_mut::<6, 6>(FORCE, VELOCITY);
+                    r -= rotated;
+                }
                 let b = k + offset;
                 let diag = &mut jac.diagonal[b];
                 diag.fixed_columns_mut::<6>(FORCE)

@@ -3,7 +3,10 @@
 //! step halving on Newton failure (`02-solver.md` §1.7, §2.5).
 
 use super::beam_solver::StepStatistics;
-use super::beam_system::{spatial_residuals, BeamSystem, LoadScales, RootValues, TipLoad};
+use super::beam_system::{
+    element_midpoint, node_values, spatial_residuals, BeamSystem, LoadScales, LoadSlope,
+    RootValues, TipLoad,
+};
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
 use super::newton::{self, NewtonOptions, Scales};
 use super::rotor_system::{
@@ -12,13 +15,17 @@ use super::rotor_system::{
 };
 use crate::error::Result;
 use crate::model::rotor::{Hinges, HubModel, RotorModel};
+use crate::model::rotor_input::BladeAero;
 use crate::physics::actuation::Actuation;
+use crate::physics::aero::{section_loads, AeroConfig, AeroState, SectionGeometry};
+use crate::physics::airwake::Airwake;
 use crate::physics::articulation::{flap_hinge_reaction, ShipFrame};
+use crate::physics::beam::section_strains;
 use crate::physics::beam::{
     ElementHistory, ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT,
     NODE_DOF, VELOCITY,
 };
-use crate::physics::linalg::Vec3;
+use crate::physics::linalg::{cayley, skew, Mat6, Vec3, Vec6};
 use crate::physics::recovery::{recover_shape, DisplacementRule};
 use crate::physics::ship_motion::ShipMotion;
 use crate::physics::speed_schedule::SpeedSchedule;
@@ -37,6 +44,18 @@ pub struct RotorCase {
     pub averaging: Averaging,
     pub newton: NewtonOptions,
     pub displacement_rule: DisplacementRule,
+    /// Aerodynamic loads in an airwake; `None`: vacuum.
+    pub aero: Option<AeroCase>,
+}
+
+/// The aerodynamics of a case: the blade's sections in an airwake.
+#[derive(Clone, Debug)]
+pub struct AeroCase {
+    pub blade: BladeAero,
+    pub config: AeroConfig,
+    pub airwake: Airwake,
+    /// Sea-level air (the density factor of `config` multiplies it).
+    pub section: SectionGeometry,
 }
 
 /// What the hub keeps from a converged level.
@@ -57,6 +76,8 @@ pub struct RotorState {
     pub elements: Vec<ElementStep>,
     pub loads: Vec<ElementLoad>,
     pub hub: HubStep,
+    /// Per-element unsteady aerodynamic states (advanced once per accepted step).
+    pub aero: Vec<AeroState>,
 }
 
 impl RotorState {
@@ -99,6 +120,14 @@ pub struct BladeSample {
     pub voltage_v: f64,
     /// Penetration of whichever stop is in contact (0 if none).
     pub stop_penetration_m: f64,
+}
+
+/// The loads of one level and what the aerodynamics keeps.
+#[derive(Clone, Debug)]
+pub struct ElementLoads {
+    pub loads: Vec<ElementLoad>,
+    pub aero: Vec<AeroState>,
+    pub slopes: Vec<Option<LoadSlope>>,
 }
 
 /// One blade of a case.
@@ -178,11 +207,24 @@ impl BladeLane<'_> {
         }
     }
 
-    /// Element loads at time t: the actuation of the active plies at this blade's voltage
-    /// (`F_a = V·a`, linear in V, Eq. 9.3) and its rate.
-    pub fn element_loads(&self, inputs: &HubInputs) -> Vec<ElementLoad> {
+    /// Element loads at the new level `inputs`: the actuation of the active plies at this
+    /// blade's voltage (`F_a = V·a`, linear in V, Eq. 9.3) and its rate, and the aerodynamic
+    /// loads of a step `dt` from the converged level `prev`. The aerodynamic loads are taken
+    /// explicitly from `prev` (section velocities and the recovered orientation and position,
+    /// `00-design.md` §6: "aero from orientation recovered each step"), so they lag the structure
+    /// by one step, except for their dependence on the section's own velocities: that is
+    /// linearized ([`LoadSlope`], by central differences) and follows the new level inside the
+    /// Newton iterations, so the aerodynamic damping is implicit (explicit damping is unstable
+    /// at full speed with Δt = 1 ms). Returns the loads, the advanced aerodynamic states and the
+    /// slopes.
+    pub fn element_loads(
+        &self,
+        inputs: &HubInputs,
+        prev: Option<(&RotorState, f64)>,
+    ) -> ElementLoads {
         let voltage = self.case.actuation.at(inputs.time_s, &inputs.hub);
-        self.rotor
+        let mut loads: Vec<ElementLoad> = self
+            .rotor
             .actuation_per_volt
             .iter()
             .map(|a| ElementLoad {
@@ -190,7 +232,101 @@ impl BladeLane<'_> {
                 actuation_rate: voltage.v_dot_v_s * a,
                 ..Default::default()
             })
-            .collect()
+            .collect();
+        let n = loads.len();
+        let mut slopes = vec![None; n];
+        let (Some(aero), Some((prev, dt))) = (&self.case.aero, prev) else {
+            let states = prev.map_or_else(|| vec![AeroState::default(); n], |p| p.0.aero.clone());
+            return ElementLoads {
+                loads,
+                aero: states,
+                slopes,
+            };
+        };
+        let blade = &self.rotor.blade;
+        let mids: Vec<NodeValues> = prev.elements.iter().map(|e| e.midpoint).collect();
+        let shape = recover_shape(
+            blade,
+            &mids,
+            &prev.loads,
+            blade.root_section_frame(),
+            self.case.displacement_rule,
+        );
+        let k = &prev.hub.eval.kinematics;
+        let ship = self.case.ship.at(prev.time_s);
+        let c_si = ship.rotation_si();
+        let to_ship = k.root_in_ship();
+        let root_in_ship = k.root_position_in_ship(&self.rotor.hub.geometry);
+        // The air moves with the ship's translation plus the airwake (`airwake.rs`).
+        let ship_translation = c_si * ship.velocity_m_s;
+        let mut states = prev.aero.clone();
+        for e in 0..n {
+            if !aero.blade.loaded[e] {
+                continue;
+            }
+            let element = &blade.elements[e];
+            let mid = &mids[e];
+            let strain = section_strains(element, mid, &prev.loads[e]);
+            let big_k = element.curvature + strain.fixed_rows::<3>(3);
+            // B at the midpoint: half a Cayley step from the left node (Eq. C.3).
+            let frame_m = shape.node_frame[e]
+                * cayley(&(skew(&big_k) * (0.5 * element.length_m))).transpose();
+            let position_m = 0.5
+                * (blade.node_position_m[e]
+                    + shape.node_displacement_m[e]
+                    + blade.node_position_m[e + 1]
+                    + shape.node_displacement_m[e + 1]);
+            let point_s = root_in_ship + to_ship * position_m;
+            let air_s = aero.airwake.velocity(prev.time_s, &point_s, &ship) + ship_translation;
+            let to_b = (to_ship * frame_m).transpose();
+            let v_rel = mid.fixed_rows::<3>(VELOCITY).into_owned() - to_b * air_s;
+            let omega = mid.fixed_rows::<3>(ANGULAR_VELOCITY).into_owned();
+            let before = states[e];
+            let at = |v: Vec3, w: Vec3, state: &mut AeroState| -> Vec6 {
+                let l = section_loads(
+                    &aero.config,
+                    &aero.blade.airfoil,
+                    &aero.section,
+                    v,
+                    w,
+                    state,
+                    dt,
+                );
+                let mut fm = Vec6::zeros();
+                fm.fixed_rows_mut::<3>(0).copy_from(&l.force_per_length_n_m);
+                fm.fixed_rows_mut::<3>(3)
+                    .copy_from(&l.moment_per_length_nm_m);
+                fm
+            };
+            let base = at(v_rel, omega, &mut states[e]);
+            let mut slope = Mat6::zeros();
+            for c in 0..6 {
+                let (mut v, mut w) = (v_rel, omega);
+                let h = 1e-6 * (1.0 + if c < 3 { v_rel.norm() } else { omega.norm() });
+                let (mut vp, mut wp) = (v, w);
+                if c < 3 {
+                    vp[c] += h;
+                    v[c] -= h;
+                } else {
+                    wp[c - 3] += h;
+                    w[c - 3] -= h;
+                }
+                let column =
+                    (at(vp, wp, &mut before.clone()) - at(v, w, &mut before.clone())) / (2.0 * h);
+                slope.set_column(c, &column);
+            }
+            loads[e].force_per_length = base.fixed_rows::<3>(0).into_owned();
+            loads[e].moment_per_length = base.fixed_rows::<3>(3).into_owned();
+            slopes[e] = Some(LoadSlope {
+                reference: mid.fixed_rows::<6>(VELOCITY).into_owned(),
+                slope,
+            });
+        }
+        ElementLoads {
+            loads,
+            aero: states,
+            slopes,
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -232,6 +368,7 @@ impl BladeLane<'_> {
         unknowns: Vec<NodeValues>,
         inputs: HubInputs,
         loads: Vec<ElementLoad>,
+        aero: Vec<AeroState>,
         history: &HubHistory,
         weights: &StepWeights,
         previous: Option<(&GenAlpha, f64, &RotorState)>,
@@ -288,6 +425,7 @@ impl BladeLane<'_> {
                 angle_rate: [angle_rate[0], angle_rate[1]],
                 eval,
             },
+            aero,
         }
     }
 
@@ -373,7 +511,8 @@ impl BladeLane<'_> {
             _ => 0.0,
         };
         let mut y = self.rigid_guess(&inputs, start_flap);
-        let loads = self.element_loads(&inputs);
+        // In vacuum (Ch. 9: "brought to static equilibrium under gravity in vacuum").
+        let ElementLoads { loads, aero, .. } = self.element_loads(&inputs, None);
         let histories = vec![ElementHistory::zero(); loads.len()];
         let history = HubHistory::default();
         let weights = StepWeights::STEADY;
@@ -390,7 +529,7 @@ impl BladeLane<'_> {
         if !outcome.converged {
             return Err(outcome.failure(t, "rotor equilibrium".into()));
         }
-        Ok(self.converged(&hub, y, inputs, loads, &history, &weights, None))
+        Ok(self.converged(&hub, y, inputs, loads, aero, &history, &weights, None))
     }
 
     /// The blade's and links' weight moment about the flap hinge (positive: droops the blade).
@@ -519,7 +658,11 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
         let lane = self.lane;
         let t = self.state.time_s + dt;
         let inputs = lane.inputs(t);
-        let loads = lane.element_loads(&inputs);
+        let ElementLoads {
+            mut loads,
+            aero,
+            slopes,
+        } = lane.element_loads(&inputs, Some((&self.state, dt)));
         let loads_eval: Vec<ElementLoad> = match self.scheme.averaging {
             Averaging::ZAveraged => loads.clone(),
             Averaging::StateAveraged => self
@@ -553,17 +696,32 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
                 &histories,
                 &y,
             );
+            system.beam.load_slopes = Some(&slopes);
             newton::solve(&mut system, &mut y, &lane.scales, &lane.case.newton)
         };
         self.statistics.newton_iterations += outcome.iterations;
         if !outcome.converged {
             return Err(outcome.failure(t, format!("rotor step Δt = {dt:.3e} s")));
         }
+        // The converged level keeps the loads at its own velocities.
+        let root = root_values(&y[0]);
+        let zero = Vec3::zeros();
+        for (k, slope) in slopes.iter().enumerate() {
+            if let Some(slope) = slope {
+                let left = node_values(&y[1..], &root, &zero, &zero, k);
+                let right = node_values(&y[1..], &root, &zero, &zero, k + 1);
+                let (mid, _) = element_midpoint(blade, &left, &right, k);
+                let extra = slope.increment(&mid);
+                loads[k].force_per_length += extra.fixed_rows::<3>(0);
+                loads[k].moment_per_length += extra.fixed_rows::<3>(3);
+            }
+        }
         let state = lane.converged(
             hub,
             y,
             inputs,
             loads,
+            aero,
             &history,
             &weights,
             Some((&self.scheme, dt, &self.state)),
