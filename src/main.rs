@@ -31,6 +31,30 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// A sweep (SHOL grid × manoeuvres × strategies …) on all cores: cases.parquet, plots,
+    /// summary.md and manifest.json in results/<sweep>/. Input reference: docs/sweeps.md.
+    Sweep {
+        file: PathBuf,
+        /// Output folder (default: results/<sweep name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Skip the cases an interrupted run of the same sweep file already finished.
+        #[arg(long)]
+        resume: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print the outcome as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Regenerate a sweep's plots and summary.md from its cases.parquet.
+    Report {
+        /// The sweep's output folder, e.g. results/iatr-shol-quick.
+        dir: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
     /// Run one beam problem (static, modal or transient) from a TOML file.
     Beam {
         file: PathBuf,
@@ -81,6 +105,14 @@ fn main() -> ExitCode {
         Command::Run { file, json, out } => {
             commands::run::run(&file, out.as_deref()).map(|r| emit(r, json))
         }
+        Command::Sweep {
+            file,
+            out,
+            resume,
+            threads,
+            json,
+        } => commands::sweep::run(&file, out.as_deref(), resume, threads).map(|r| emit(r, json)),
+        Command::Report { dir, json } => commands::sweep::report(&dir).map(|r| emit(r, json)),
         Command::Section { file, json } => commands::section::run(&file).map(|r| emit(r, json)),
         Command::Airfoil { file, json } => commands::airfoil::run(&file).map(|r| emit(r, json)),
     };

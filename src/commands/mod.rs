@@ -5,3 +5,4 @@ pub mod airfoil;
 pub mod beam;
 pub mod run;
 pub mod section;
+pub mod sweep;

@@ -4,7 +4,7 @@
 use crate::batch::case::{BladeRun, Case};
 use crate::batch::metrics::CaseMetrics;
 use crate::error::Result;
-use crate::output::parquet;
+use crate::output::history::{write_histories, BladeHistory};
 use crate::output::plots::{history_plot, Panel, Series};
 use crate::solver::beam_solver::StepStatistics;
 use crate::solver::rotor_solver::BladeSample;
@@ -72,45 +72,8 @@ impl fmt::Display for RunReport {
     }
 }
 
-/// The history columns, one row per blade and kept step.
-fn history_columns(blades: &[BladeRun]) -> Vec<(String, Vec<f64>)> {
-    type Field = (&'static str, fn(&BladeSample) -> f64);
-    let fields: [Field; 17] = [
-        ("time_s", |s| s.time_s),
-        ("hub_speed_rad_s", |s| s.hub_speed_rad_s),
-        ("azimuth_deg", |s| s.azimuth_rad.to_degrees()),
-        ("tip_total_pct_r", |s| s.tip_total_pct_r),
-        ("tip_elastic_pct_r", |s| s.tip_elastic_pct_r),
-        ("flap_angle_deg", |s| s.flap_angle_deg),
-        ("lag_angle_deg", |s| s.lag_angle_deg),
-        ("flap_link_force_n", |s| s.flap_link_force_n),
-        ("root_force_1_n", |s| s.root_force_n[0]),
-        ("root_force_2_n", |s| s.root_force_n[1]),
-        ("root_force_3_n", |s| s.root_force_n[2]),
-        ("root_moment_1_nm", |s| s.root_moment_nm[0]),
-        ("root_moment_2_nm", |s| s.root_moment_nm[1]),
-        ("root_moment_3_nm", |s| s.root_moment_nm[2]),
-        ("tip_twist_deg", |s| s.tip_twist_deg),
-        ("voltage_v", |s| s.voltage_v),
-        ("stop_penetration_m", |s| s.stop_penetration_m),
-    ];
-    let mut columns: Vec<(String, Vec<f64>)> = std::iter::once("blade")
-        .chain(fields.iter().map(|(name, _)| *name))
-        .map(|name| (name.to_string(), Vec::new()))
-        .collect();
-    for (b, blade) in blades.iter().enumerate() {
-        for s in &blade.samples {
-            columns[0].1.push(b as f64);
-            for (col, (_, get)) in columns[1..].iter_mut().zip(fields.iter()) {
-                col.1.push(get(s));
-            }
-        }
-    }
-    columns
-}
-
 /// Fig. 9.14's four histories, one line per blade.
-fn plot_histories(path: &Path, title: &str, blades: &[BladeRun]) -> Result<()> {
+pub fn plot_histories(path: &Path, title: &str, blades: &[BladeRun]) -> Result<()> {
     let times: Vec<Vec<f64>> = blades
         .iter()
         .map(|b| b.samples.iter().map(|s| s.time_s).collect())
@@ -162,7 +125,17 @@ pub fn run(file: &Path, out: Option<&Path>) -> Result<RunReport> {
     let run = case.run(&|| progress.inc(1))?;
     progress.finish_and_clear();
     let history_path = dir.join("history.parquet");
-    parquet::write_f64_table(&history_path, &history_columns(&run.blades))?;
+    let histories: Vec<BladeHistory> = run
+        .blades
+        .iter()
+        .enumerate()
+        .map(|(blade, b)| BladeHistory {
+            case_index: 0,
+            blade,
+            samples: &b.samples,
+        })
+        .collect();
+    write_histories(&history_path, &histories)?;
     let plot_path = dir.join("histories.png");
     plot_histories(&plot_path, &case.name, &run.blades)?;
     let statistics = run

@@ -1,6 +1,7 @@
 //! Results: Parquet histories and tables, spectra, plots, reports.
 
 pub mod cases;
+pub mod history;
 pub mod manifest;
 pub mod parquet;
 pub mod plots;

@@ -131,8 +131,11 @@ fn default_true() -> bool {
 fn default_halvings() -> usize {
     6
 }
+/// [U] The thesis draws the H-46 tunnel-strike marker without a value (`06` §1.10).
+pub const DEFAULT_STRIKE_THRESHOLD_PCT_R: f64 = 20.0;
+
 fn default_strike() -> f64 {
-    20.0
+    DEFAULT_STRIKE_THRESHOLD_PCT_R
 }
 fn default_every() -> usize {
     10

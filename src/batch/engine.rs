@@ -1,0 +1,426 @@
+//! The sweep engine (`00-design.md` §2): a sweep file expanded into cases, every case built and
+//! checked before any work, its blades run as lanes on all cores (rayon), results written after
+//! each batch so an interrupted sweep resumes where it stopped, and the report at the end.
+//!
+//! The CPU backend runs each lane's generalized-α march on its own (its own Newton iterations
+//! and step halving): lanes share nothing once built, so this is the lockstep engine's result
+//! lane by lane, with no per-step synchronisation to pay for on the CPU. A lane that fails marks
+//! its case failed, with the reason, and the batch goes on.
+
+use super::case::{BladeRun, Case};
+use super::grid::CaseSpec;
+use super::metrics::{CaseMetrics, CaseStatus, MetricAccumulator};
+use crate::error::{Error, Result};
+use crate::output::cases::{read_cases, write_cases, CaseRow};
+use crate::output::history::{write_histories, BladeHistory};
+use crate::output::manifest::{
+    finished_cases, utc_now, write_manifest, Manifest, CASES_FILE, MANIFEST_FILE,
+};
+use crate::output::report::{write_report, ReportOptions, ReportRow, ReportSummary};
+use crate::spec::case::CASE_SECTIONS;
+use crate::spec::sweep::Sweep;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use toml::Value;
+
+/// Columns every cases table carries besides the axes, for the report.
+pub const WIND_COLUMN: &str = "wind_kn";
+pub const WOD_COLUMN: &str = "wod_deg";
+pub const MANOEUVRE_COLUMN: &str = "manoeuvre";
+pub const STRATEGY_COLUMN: &str = "strategy";
+pub const THRESHOLD_COLUMN: &str = "strike_threshold_pct_r";
+/// The strategy the comparison is made against.
+pub const BASELINE_STRATEGY: &str = "none";
+
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    pub out_dir: Option<PathBuf>,
+    pub resume: bool,
+    /// Worker threads; default all cores.
+    pub threads: Option<usize>,
+    pub show_progress: bool,
+}
+
+#[derive(Debug, Serialize)]
+pub struct SweepOutcome {
+    pub name: String,
+    pub out_dir: PathBuf,
+    pub cases_total: usize,
+    /// Cases found finished by `--resume`.
+    pub cases_resumed: usize,
+    pub cases_failed: usize,
+    pub lanes_run: usize,
+    pub threads: usize,
+    pub wall_time_s: f64,
+    pub cases_path: PathBuf,
+    pub histories_path: Option<PathBuf>,
+    pub report: ReportSummary,
+}
+
+impl std::fmt::Display for SweepOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{}: {} cases ({} resumed, {} failed), {} lanes on {} threads in {:.1} s",
+            self.name,
+            self.cases_total,
+            self.cases_resumed,
+            self.cases_failed,
+            self.lanes_run,
+            self.threads,
+            self.wall_time_s
+        )?;
+        writeln!(f, "cases:  {}", self.cases_path.display())?;
+        if let Some(h) = &self.histories_path {
+            writeln!(f, "histories: {}", h.display())?;
+        }
+        write!(f, "{}", self.report)
+    }
+}
+
+/// A case of the sweep, built from its table; relative paths resolve against the base's folder.
+pub fn build_case(sweep: &Sweep, spec: &CaseSpec) -> Result<Case> {
+    let text = toml::to_string(&spec.table).map_err(|e| Error::Input {
+        file: sweep.file.clone(),
+        line: None,
+        key: String::new(),
+        message: format!("case {} cannot be written as TOML: {e}", spec.id),
+    })?;
+    let mut case = Case::parse(&sweep.base_dir.join(format!("{}.toml", spec.id)), &text)?;
+    case.name = format!("{}/{}", sweep.name, spec.id);
+    Ok(case)
+}
+
+fn table_value<'a>(table: &'a toml::Table, key: &str) -> Option<&'a Value> {
+    let mut parts = key.split('.');
+    let mut value = table.get(parts.next()?)?;
+    for p in parts {
+        value = value.as_table()?.get(p)?;
+    }
+    Some(value)
+}
+
+fn number(v: Option<&Value>) -> Option<f64> {
+    v.and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+}
+
+/// The actuation strategy of a case in a few words: `none`, `dc-afc`, `dc-mfc-1000v`,
+/// `dynamic-afc-x1.25`, `table-afc`.
+pub fn strategy_label(table: &toml::Table) -> String {
+    let strategy = table_value(table, "actuation.strategy")
+        .and_then(Value::as_str)
+        .unwrap_or("none");
+    if strategy == "none" {
+        return "none".into();
+    }
+    let actuator = table
+        .get("actuator")
+        .and_then(Value::as_str)
+        .unwrap_or("default");
+    match strategy {
+        "dc" => match number(table_value(table, "actuation.voltage_v")) {
+            Some(v) if v != 2000.0 => format!("dc-{actuator}-{v}v"),
+            _ => format!("dc-{actuator}"),
+        },
+        "dynamic" => {
+            let m = number(table_value(table, "actuation.switch_multiplier")).unwrap_or(1.0);
+            format!("dynamic-{actuator}-x{m}")
+        }
+        other => format!("{other}-{actuator}"),
+    }
+}
+
+/// The report's columns of a case, from its table.
+fn derived_columns(spec: &CaseSpec, case: &Case) -> Vec<(String, Value)> {
+    let t = &spec.table;
+    vec![
+        (
+            WIND_COLUMN.into(),
+            Value::Float(number(table_value(t, "environment.wind_kn")).unwrap_or(0.0)),
+        ),
+        (
+            WOD_COLUMN.into(),
+            Value::Float(number(table_value(t, "environment.wod_deg")).unwrap_or(0.0)),
+        ),
+        (
+            MANOEUVRE_COLUMN.into(),
+            Value::String(
+                table_value(t, "manoeuvre.profile")
+                    .and_then(Value::as_str)
+                    .unwrap_or("unknown")
+                    .into(),
+            ),
+        ),
+        (STRATEGY_COLUMN.into(), Value::String(strategy_label(t))),
+        (
+            THRESHOLD_COLUMN.into(),
+            Value::Float(case.strike_threshold_pct_r),
+        ),
+    ]
+}
+
+/// Metrics of a failed case: nothing to report.
+fn failed_metrics() -> CaseMetrics {
+    CaseMetrics {
+        tip_down_pct_r: f64::NAN,
+        tip_down_time_s: f64::NAN,
+        tip_up_pct_r: f64::NAN,
+        tip_up_time_s: f64::NAN,
+        flap_angle_max_deg: f64::NAN,
+        flap_angle_min_deg: f64::NAN,
+        lag_angle_max_deg: f64::NAN,
+        flap_link_force_max_n: f64::NAN,
+        stop_penetration_max_m: f64::NAN,
+        ..Default::default()
+    }
+}
+
+/// The row of a case from its blades' runs (in blade order).
+fn case_row(
+    spec: &CaseSpec,
+    case: &Case,
+    blades: Vec<Result<BladeRun>>,
+) -> (CaseRow, Vec<BladeRun>) {
+    let lanes = blades.len() as u32;
+    let mut axis_values = spec.axis_values.clone();
+    axis_values.extend(derived_columns(spec, case));
+    let failure = blades
+        .iter()
+        .enumerate()
+        .find_map(|(b, r)| r.as_ref().err().map(|e| format!("blade {b}: {e}")));
+    let (metrics, status, runs) = match failure {
+        Some(reason) => (failed_metrics(), CaseStatus::Failed(reason), Vec::new()),
+        None => {
+            let runs: Vec<BladeRun> = blades.into_iter().map(|r| r.expect("checked")).collect();
+            let metrics = MetricAccumulator::worst(
+                runs.iter().map(|b| &b.accumulator),
+                case.strike_threshold_pct_r,
+            );
+            (metrics, CaseStatus::Ok, runs)
+        }
+    };
+    (
+        CaseRow {
+            index: spec.index,
+            id: spec.id.clone(),
+            axis_values,
+            metrics,
+            status,
+            lanes,
+        },
+        runs,
+    )
+}
+
+/// The report's view of the cases table.
+pub fn report_rows(rows: &[CaseRow]) -> Vec<ReportRow> {
+    rows.iter()
+        .map(|r| {
+            let get = |name: &str| {
+                r.axis_values
+                    .iter()
+                    .find(|(k, _)| k == name)
+                    .map(|(_, v)| v)
+            };
+            ReportRow {
+                case_id: r.id.clone(),
+                wind_kn: number(get(WIND_COLUMN)).unwrap_or(f64::NAN),
+                wod_deg: number(get(WOD_COLUMN)).unwrap_or(f64::NAN),
+                manoeuvre: get(MANOEUVRE_COLUMN)
+                    .and_then(Value::as_str)
+                    .unwrap_or("unknown")
+                    .into(),
+                strategy: get(STRATEGY_COLUMN)
+                    .and_then(Value::as_str)
+                    .unwrap_or(BASELINE_STRATEGY)
+                    .into(),
+                metrics: r.metrics,
+                failed: match &r.status {
+                    CaseStatus::Ok => None,
+                    CaseStatus::Failed(reason) => Some(reason.clone()),
+                },
+            }
+        })
+        .collect()
+}
+
+/// Regenerates the plots and the summary of a sweep folder from its cases table.
+pub fn report_folder(dir: &Path) -> Result<ReportSummary> {
+    let rows = read_cases(&dir.join(CASES_FILE))?;
+    let threshold = rows
+        .iter()
+        .find_map(|r| {
+            r.axis_values
+                .iter()
+                .find(|(k, _)| k == THRESHOLD_COLUMN)
+                .and_then(|(_, v)| number(Some(v)))
+        })
+        .unwrap_or(crate::spec::case::DEFAULT_STRIKE_THRESHOLD_PCT_R);
+    let title = dir
+        .file_name()
+        .map_or("sweep".into(), |n| n.to_string_lossy().into_owned());
+    write_report(
+        dir,
+        &title,
+        &report_rows(&rows),
+        &ReportOptions {
+            strike_threshold_pct_r: threshold,
+            baseline_strategy: BASELINE_STRATEGY.into(),
+        },
+    )
+}
+
+/// Runs a sweep file.
+pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
+    let started = std::time::Instant::now();
+    let sweep = Sweep::load(path, &CASE_SECTIONS)?;
+    sweep.validate(|spec| build_case(&sweep, spec).map(|_| ()))?;
+    let specs = sweep.cases();
+    let cases: Vec<Case> = specs
+        .par_iter()
+        .map(|s| build_case(&sweep, s))
+        .collect::<Result<_>>()?;
+    let out_dir = options
+        .out_dir
+        .clone()
+        .unwrap_or_else(|| Path::new("results").join(&sweep.name));
+    let mut rows: BTreeMap<usize, CaseRow> = if options.resume {
+        finished_cases(&out_dir, &sweep)?
+            .into_iter()
+            .map(|r| (r.index, r))
+            .collect()
+    } else {
+        BTreeMap::new()
+    };
+    let resumed = rows.len();
+    let threads = options
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::output(&out_dir, format!("cannot start {threads} threads: {e}")))?;
+    let mut manifest = Manifest::start(&sweep, "cpu", None, threads);
+    let manifest_path = out_dir.join(MANIFEST_FILE);
+    let cases_path = out_dir.join(CASES_FILE);
+    write_manifest(&manifest_path, &manifest)?;
+
+    let todo: Vec<usize> = (0..specs.len()).filter(|i| !rows.contains_key(i)).collect();
+    let lanes_total: usize = todo.iter().map(|&i| cases[i].rotor.blades).sum();
+    let steps_total: u64 = todo
+        .iter()
+        .map(|&i| (cases[i].steps() * cases[i].rotor.blades) as u64)
+        .sum();
+    let progress = if options.show_progress {
+        indicatif::ProgressBar::new(steps_total)
+    } else {
+        indicatif::ProgressBar::hidden()
+    }
+    .with_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{bar:30}] {percent:>3}% {msg}, ETA {eta}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    let keep: std::collections::HashSet<&str> =
+        sweep.output.histories.iter().map(String::as_str).collect();
+    let mut histories: Vec<(usize, Vec<BladeRun>)> = Vec::new();
+    let mut failed = rows
+        .values()
+        .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
+        .count();
+    let mut done = resumed;
+    // Batches of cases with at least two lanes per thread; results are written after each.
+    let batch = (2 * threads).max(1);
+    for chunk in todo.chunks(batch) {
+        let lanes: Vec<(usize, usize)> = chunk
+            .iter()
+            .flat_map(|&i| (0..cases[i].rotor.blades).map(move |b| (i, b)))
+            .collect();
+        let results: Vec<Result<BladeRun>> = pool.install(|| {
+            lanes
+                .par_iter()
+                .map(|&(i, b)| cases[i].run_blade(b, &|| progress.inc(1)))
+                .collect()
+        });
+        let mut results = results.into_iter();
+        for &i in chunk {
+            let blades: Vec<Result<BladeRun>> =
+                results.by_ref().take(cases[i].rotor.blades).collect();
+            let (row, runs) = case_row(&specs[i], &cases[i], blades);
+            if matches!(row.status, CaseStatus::Failed(_)) {
+                failed += 1;
+            }
+            if keep.contains(row.id.as_str()) && !runs.is_empty() {
+                histories.push((i, runs));
+            }
+            rows.insert(i, row);
+            done += 1;
+        }
+        progress.set_message(format!("{done}/{} cases, {failed} failed", specs.len()));
+        let table: Vec<CaseRow> = rows.values().cloned().collect();
+        write_cases(&cases_path, &table)?;
+        manifest.cases_ok = done - failed;
+        manifest.cases_failed = failed;
+        manifest.wall_time_s = started.elapsed().as_secs_f64();
+        write_manifest(&manifest_path, &manifest)?;
+    }
+    progress.finish_and_clear();
+    let table: Vec<CaseRow> = rows.values().cloned().collect();
+    if todo.is_empty() {
+        write_cases(&cases_path, &table)?;
+    }
+    let histories_path = if histories.is_empty() {
+        None
+    } else {
+        let path = out_dir.join("histories.parquet");
+        let list: Vec<BladeHistory> = histories
+            .iter()
+            .flat_map(|(i, runs)| {
+                runs.iter().enumerate().map(move |(blade, r)| BladeHistory {
+                    case_index: *i,
+                    blade,
+                    samples: &r.samples,
+                })
+            })
+            .collect();
+        write_histories(&path, &list)?;
+        Some(path)
+    };
+    let threshold = cases
+        .first()
+        .map_or(crate::spec::case::DEFAULT_STRIKE_THRESHOLD_PCT_R, |c| {
+            c.strike_threshold_pct_r
+        });
+    let report = write_report(
+        &out_dir,
+        &sweep.name,
+        &report_rows(&table),
+        &ReportOptions {
+            strike_threshold_pct_r: threshold,
+            baseline_strategy: BASELINE_STRATEGY.into(),
+        },
+    )?;
+    manifest.cases_ok = table.len() - failed;
+    manifest.cases_failed = failed;
+    manifest.wall_time_s = started.elapsed().as_secs_f64();
+    manifest.finished_utc = Some(utc_now());
+    write_manifest(&manifest_path, &manifest)?;
+    Ok(SweepOutcome {
+        name: sweep.name.clone(),
+        out_dir,
+        cases_total: specs.len(),
+        cases_resumed: resumed,
+        cases_failed: failed,
+        lanes_run: lanes_total,
+        threads,
+        wall_time_s: manifest.wall_time_s,
+        cases_path,
+        histories_path,
+        report,
+    })
+}
