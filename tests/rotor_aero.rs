@@ -11,7 +11,11 @@ fn rotor_with(blades: usize) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("bladesail-rotor-aero-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("iatr-{blades}.toml"));
-    std::fs::write(&path, text.replace("blades = 3 ", &format!("blades = {blades} "))).unwrap();
+    std::fs::write(
+        &path,
+        text.replace("blades = 3 ", &format!("blades = {blades} ")),
+    )
+    .unwrap();
     path
 }
 
@@ -63,7 +67,10 @@ fn quasi_steady_sails_slightly_more_than_unsteady() {
     let quasi = engagement(45.0, "quasi-steady", 3);
     for kind in ["unsteady", "leishman-beddoes"] {
         let unsteady = engagement(45.0, kind, 3);
-        assert!(quasi < unsteady, "quasi-steady {quasi} vs {kind} {unsteady}");
+        assert!(
+            quasi < unsteady,
+            "quasi-steady {quasi} vs {kind} {unsteady}"
+        );
         assert!(
             (quasi - unsteady).abs() < 0.2 * quasi.abs(),
             "slightly: {quasi} vs {kind} {unsteady}"

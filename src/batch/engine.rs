@@ -214,7 +214,49 @@ fn case_row(
     )
 }
 
-/// The report's view of the cases table.
+/// Whether an axis is one of the report's own dimensions (wind, WOD, manoeuvre, strategy) or a
+/// derived column.
+fn is_report_dimension(key: &str) -> bool {
+    matches!(
+        key,
+        WIND_COLUMN
+            | WOD_COLUMN
+            | MANOEUVRE_COLUMN
+            | STRATEGY_COLUMN
+            | THRESHOLD_COLUMN
+            | "environment.wind_kn"
+            | "environment.wod_deg"
+            | "manoeuvre.profile"
+            | "actuator"
+            | "actuation"
+    ) || key.starts_with("actuation.")
+}
+
+/// A short text for an axis value in a plot group's name.
+fn value_label(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Table(t) => t
+            .get("file")
+            .and_then(Value::as_str)
+            .map(|f| {
+                Path::new(f)
+                    .file_stem()
+                    .map_or(f.to_string(), |s| s.to_string_lossy().into_owned())
+            })
+            .unwrap_or_else(|| {
+                t.iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect::<Vec<_>>()
+                    .join(",")
+            }),
+        other => other.to_string(),
+    }
+}
+
+/// The report's view of the cases table. Axes other than wind, WOD, manoeuvre and strategy
+/// (sea record, airwake model, deck roll, Δt …) split the manoeuvre into groups of their own,
+/// so each SHOL plot holds one value of each.
 pub fn report_rows(rows: &[CaseRow]) -> Vec<ReportRow> {
     rows.iter()
         .map(|r| {
@@ -224,14 +266,21 @@ pub fn report_rows(rows: &[CaseRow]) -> Vec<ReportRow> {
                     .find(|(k, _)| k == name)
                     .map(|(_, v)| v)
             };
+            let mut manoeuvre: String = get(MANOEUVRE_COLUMN)
+                .and_then(Value::as_str)
+                .unwrap_or("unknown")
+                .into();
+            for (key, value) in &r.axis_values {
+                if !is_report_dimension(key) {
+                    let short = key.rsplit('.').next().unwrap_or(key);
+                    manoeuvre.push_str(&format!(" {short}={}", value_label(value)));
+                }
+            }
             ReportRow {
                 case_id: r.id.clone(),
                 wind_kn: number(get(WIND_COLUMN)).unwrap_or(f64::NAN),
                 wod_deg: number(get(WOD_COLUMN)).unwrap_or(f64::NAN),
-                manoeuvre: get(MANOEUVRE_COLUMN)
-                    .and_then(Value::as_str)
-                    .unwrap_or("unknown")
-                    .into(),
+                manoeuvre,
                 strategy: get(STRATEGY_COLUMN)
                     .and_then(Value::as_str)
                     .unwrap_or(BASELINE_STRATEGY)

@@ -1,0 +1,211 @@
+//! The sweep engine: per-case results identical to `bladesail run`, independent of the thread
+//! count and of failing neighbours, resumable after a kill, readable by a plain Parquet reader.
+
+use bladesail::batch::case::Case;
+use bladesail::batch::engine::{run_sweep, SweepOptions};
+use bladesail::batch::metrics::CaseStatus;
+use bladesail::output::cases::{read_cases, CaseRow};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A folder with a one-blade IATR, a short engagement base case and a sweep over it.
+fn setup(tag: &str, extra_axes: &str) -> PathBuf {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let dir = std::env::temp_dir().join(format!("bladesail-engine-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
+    std::fs::write(
+        dir.join("rotor.toml"),
+        rotor.replace("blades = 3 ", "blades = 1 "),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("base.toml"),
+        r#"
+rotor = "rotor.toml"
+[manoeuvre]
+profile = "engage"
+start_s = 0.5
+duration_s = 1.0
+[environment]
+model = "linear"
+wind_kn = 45.0
+wod_deg = 90.0
+[aero]
+density_factor = 1.28
+[numerics]
+dt_s = 2.0e-3
+t_end_s = 1.6
+"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("sweep.toml"),
+        format!(
+            r#"
+name = "engine-test"
+base = "base.toml"
+[axes]
+"environment.wind_kn" = [35, 60]
+"environment.wod_deg" = [0, 90, 270]
+{extra_axes}
+[output]
+histories = ["c0001"]
+"#
+        ),
+    )
+    .unwrap();
+    dir
+}
+
+fn sweep(dir: &Path, out: &str, threads: usize, resume: bool) -> Vec<CaseRow> {
+    let outcome = run_sweep(
+        &dir.join("sweep.toml"),
+        &SweepOptions {
+            out_dir: Some(dir.join(out)),
+            resume,
+            threads: Some(threads),
+            show_progress: false,
+        },
+    )
+    .unwrap();
+    assert!(outcome.report.summary_md.is_file());
+    read_cases(&dir.join(out).join("cases.parquet")).unwrap()
+}
+
+#[test]
+fn sweep_cases_equal_single_runs_and_do_not_depend_on_threads() {
+    let dir = setup("threads", "");
+    let one = sweep(&dir, "one", 1, false);
+    let two = sweep(&dir, "two", 2, false);
+    assert_eq!(one.len(), 6);
+    assert_eq!(one, two, "1 and 2 threads give the same table");
+    // Case by case as `bladesail run` would: identical in f64.
+    for (row, (wind, wod)) in
+        one.iter()
+            .zip([(35, 0), (35, 90), (35, 270), (60, 0), (60, 90), (60, 270)])
+    {
+        let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
+        let text = base
+            .replace("wind_kn = 45.0", &format!("wind_kn = {wind}"))
+            .replace("wod_deg = 90.0", &format!("wod_deg = {wod}"));
+        let case = Case::parse(&dir.join("single.toml"), &text).unwrap();
+        let single = case.run(&|| {}).unwrap().metrics;
+        assert_eq!(row.status, CaseStatus::Ok);
+        assert_eq!(row.metrics, single, "case {} ({wind} kn, {wod}°)", row.id);
+    }
+    // The same input gives identical values run after run.
+    assert_eq!(sweep(&dir, "one", 1, false), one);
+    let histories = dir.join("one").join("histories.parquet");
+    assert!(histories.is_file(), "the requested history is kept");
+}
+
+#[test]
+fn a_failing_lane_is_reported_and_leaves_the_others_unchanged() {
+    let dir = setup("fail", "");
+    let reference = sweep(&dir, "ok", 2, false);
+    // One case made to fail: a huge step with one Newton iteration and no halving.
+    let dir_bad = setup(
+        "fail-bad",
+        r#"[[zip]]
+"numerics.dt_s" = [2.0e-3, 0.4]
+"numerics.newton_max_iterations" = [20, 1]
+"numerics.max_halvings" = [6, 0]"#,
+    );
+    let with_bad = sweep(&dir_bad, "out", 2, false);
+    assert_eq!(with_bad.len(), 12);
+    for row in &with_bad {
+        let bad = row
+            .axis_values
+            .iter()
+            .any(|(k, v)| k == "numerics.dt_s" && v.as_float() == Some(0.4));
+        match (&row.status, bad) {
+            (CaseStatus::Failed(reason), true) => {
+                assert!(
+                    reason.contains("blade 0") && reason.contains("t = "),
+                    "{reason}"
+                );
+                assert!(row.metrics.tip_down_pct_r.is_nan());
+            }
+            (CaseStatus::Ok, false) => {
+                let wind = &row.axis_values[0].1;
+                let wod = &row.axis_values[1].1;
+                let same = reference
+                    .iter()
+                    .find(|r| &r.axis_values[0].1 == wind && &r.axis_values[1].1 == wod)
+                    .unwrap();
+                assert_eq!(row.metrics, same.metrics, "{}", row.id);
+            }
+            (status, bad) => panic!("{}: {status:?} with bad = {bad}", row.id),
+        }
+    }
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_table() {
+    let dir = setup("resume", r#""manoeuvre.profile" = ["engage", "disengage"]"#);
+    let uninterrupted = sweep(&dir, "full", 1, false);
+    let out = dir.join("killed");
+    let bin = env!("CARGO_BIN_EXE_bladesail");
+    let mut child = Command::new(bin)
+        .args(["sweep", "--threads", "1", "--out"])
+        .arg(&out)
+        .arg(dir.join("sweep.toml"))
+        .spawn()
+        .unwrap();
+    let cases = out.join("cases.parquet");
+    let started = std::time::Instant::now();
+    while !cases.is_file() && started.elapsed().as_secs() < 300 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let partial = read_cases(&cases).unwrap();
+    assert!(
+        !partial.is_empty() && partial.len() < uninterrupted.len(),
+        "killed after {} of {} cases",
+        partial.len(),
+        uninterrupted.len()
+    );
+    let resumed = sweep(&dir, "killed", 1, true);
+    assert_eq!(resumed, uninterrupted);
+}
+
+#[test]
+fn the_cases_table_opens_in_a_plain_parquet_reader() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let dir = setup("reader", "");
+    sweep(&dir, "out", 2, false);
+    let file = std::fs::File::open(dir.join("out").join("cases.parquet")).unwrap();
+    let reader = SerializedFileReader::new(file).unwrap();
+    let meta = reader.metadata();
+    assert_eq!(meta.file_metadata().num_rows(), 6);
+    let names: Vec<String> = meta
+        .file_metadata()
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    for expected in [
+        "case_id",
+        "environment.wind_kn",
+        "environment.wod_deg",
+        "wind_kn",
+        "strategy",
+        "tip_down_pct_r",
+        "tip_up_pct_r",
+        "flap_angle_max_deg",
+        "lag_angle_max_deg",
+        "flap_link_force_max_n",
+        "stop_impacts",
+        "tunnel_strike",
+        "status",
+    ] {
+        assert!(
+            names.iter().any(|n| n == expected),
+            "{expected} in {names:?}"
+        );
+    }
+}
