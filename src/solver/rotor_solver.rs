@@ -573,3 +573,116 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
         Ok(())
     }
 }
+
+// Verification helpers (issue #3's "Must show" checks).
+
+impl BladeLane<'_> {
+    /// The equilibrium at time t with the flap hinge held at `flap_angle_rad` (the lag hinge
+    /// locked at zero): the drop test's "static configuration at 9.7°" (`02-solver.md` §1.7,
+    /// route a). The hold is a stiff two-sided stop centred on the angle, replacing the hub's
+    /// stops for the solve; the state returned is evaluated with the real hub, so a transient
+    /// started from it is the release.
+    pub fn held_equilibrium(&self, t: f64, flap_angle_rad: f64) -> Result<RotorState> {
+        use crate::model::rotor::HubStops;
+        use crate::physics::stops::{Retraction, StopLaw, StopPair};
+        let mut inputs = self.inputs(t);
+        let real = &self.rotor.hub;
+        let arm = real.geometry.flap_link_length_m.max(1e-3);
+        let mut held = real.clone();
+        if held.hinges == Hinges::FlapLag {
+            held.hinges = Hinges::Flap;
+        }
+        // A rotational stiffness k·r² of 1e9 N·m/rad: 1e-9 rad per N·m of hinge moment.
+        let stiffness = 1e9 / (arm * arm);
+        held.stops = Some(HubStops {
+            law: StopLaw {
+                stiffness_n_m: stiffness,
+                damping_n_s_m: 0.0,
+                contact_arm_m: arm,
+            },
+            flap: StopPair {
+                lower_rad: flap_angle_rad,
+                upper_rad: flap_angle_rad,
+            },
+            lag: StopPair {
+                lower_rad: 0.0,
+                upper_rad: 0.0,
+            },
+            retraction: Retraction::Never,
+        });
+        let real_engaged = inputs.stops_engaged;
+        inputs.stops_engaged = 1.0;
+        let mut y = self.rigid_guess(&inputs, flap_angle_rad);
+        let loads = self.element_loads(&inputs);
+        let histories = vec![ElementHistory::zero(); loads.len()];
+        let history = HubHistory::default();
+        let weights = StepWeights::STEADY;
+        let options = NewtonOptions {
+            max_iterations: self.case.newton.max_iterations.max(50),
+            ..self.case.newton
+        };
+        let outcome = {
+            let mut system = self.system(
+                &held, inputs, history, weights, &loads, &loads, &histories, &y,
+            );
+            newton::solve(&mut system, &mut y, &self.scales, &options)
+        };
+        if !outcome.converged {
+            return Err(outcome.failure(t, "rotor equilibrium with the flap hinge held".into()));
+        }
+        inputs.stops_engaged = real_engaged;
+        Ok(self.converged(real, y, inputs, loads, &history, &weights, None))
+    }
+
+    /// The largest scaled residual of the steady (`Ẋ = 0`) equations at `state` (each row over
+    /// its equation scale, as Newton measures it): small when the state is a steady solution.
+    pub fn steady_residual(&self, state: &RotorState) -> f64 {
+        use super::newton::BlockSystem;
+        let histories = vec![ElementHistory::zero(); state.loads.len()];
+        let mut system = self.system(
+            &self.rotor.hub,
+            state.inputs,
+            HubHistory::default(),
+            StepWeights::STEADY,
+            &state.loads,
+            &state.loads,
+            &histories,
+            &state.unknowns,
+        );
+        let mut residual = vec![NodeValues::zeros(); state.unknowns.len()];
+        system.assemble(&state.unknowns, &mut residual, None);
+        residual
+            .iter()
+            .enumerate()
+            .flat_map(|(k, r)| {
+                let scale = &self.scales[k.min(1)].equation;
+                r.iter()
+                    .zip(scale.iter())
+                    .map(|(x, s)| (x / s).abs())
+                    .collect::<Vec<_>>()
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The mechanical energy of one blade and its links (inertial frame): the beam's kinetic and
+/// strain energy `Σ Δ·½(XᵀA X)` at the element midpoints (`crate::physics::beam::
+/// element_energy_density`) plus the links' `½ΩᵀIΩ + ½m|V|²`. Gravity's potential is not in it.
+pub fn energy(rotor: &RotorModel, state: &RotorState) -> f64 {
+    let beam: f64 = rotor
+        .blade
+        .elements
+        .iter()
+        .zip(state.elements.iter())
+        .zip(state.loads.iter())
+        .map(|((e, step), load)| {
+            e.length_m * crate::physics::beam::element_energy_density(e, &step.midpoint, load)
+        })
+        .sum();
+    let x = &state.hub.eval.link_state;
+    let part = |at: usize| -> Vec3 { x.fixed_rows::<3>(at).into_owned() };
+    let link = |l: &crate::physics::articulation::RigidLink, w: Vec3, v: Vec3| {
+        0.5 * w.dot(&(l.inertia() * w)) + 0.5 * l.mass_kg * v.norm_squared()
+    };
+    beam + link(&rotor.hub.flap_link, part(0), part(3)) + link(&rotor.hub.lag_link, part(6), part(9))
+}
