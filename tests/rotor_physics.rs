@@ -219,3 +219,127 @@ fn at_rest_the_blade_sits_on_the_droop_stop_by_its_weight() {
         assert_eq!(state.lag_angle_rad(), 0.0, "lag held at zero at rest");
     }
 }
+
+/// Marches `lane` from `state` by `dt` to `t_end`, calling `each` after every step.
+fn march<'l, 'a>(
+    lane: &'l BladeLane<'a>,
+    state: RotorState,
+    dt: f64,
+    t_end: f64,
+    mut each: impl FnMut(&RotorTransient<'l, 'a>),
+) -> RotorState {
+    let mut transient = RotorTransient::new(lane, state);
+    let steps = ((t_end - transient.state.time_s) / dt).round() as usize;
+    for _ in 0..steps {
+        transient
+            .advance(dt)
+            .unwrap_or_else(|e| panic!("at t = {}: {e}", transient.state.time_s));
+        each(&transient);
+    }
+    transient.state
+}
+
+#[test]
+fn a_spin_up_from_rest_ends_in_the_steady_solution() {
+    let dir = scratch("spinup");
+    let rotor = TestRotor {
+        flap_damper_nms: 20.0,
+        lag_damper_nms: 20.0,
+        damping: 1e-3,
+        stops: Some(
+            "droop_deg = -1.0\nflap_deg = 1.0\nlag_deg = -12.0\nlead_deg = 12.0\nstiffness_n_m = 1e7\n",
+        ),
+        ..Default::default()
+    };
+    let c = case(
+        &dir,
+        &rotor.toml(),
+        "[manoeuvre]\nprofile = \"engage\"\nomega_max_rad_s = 60.0\nstart_s = 0.5\nduration_s = 2.0\n\
+         [numerics]\ndt_s = 1e-3\nt_end_s = 6.0\nrho_inf = 0.0\n",
+    );
+    let lane = BladeLane::new(&c.rotor, &c.inputs, 0);
+    let start = lane.equilibrium(0.0).unwrap();
+    assert!(lane.steady_residual(&start) < 1e-6);
+    let end = march(&lane, start, 1e-3, 6.0, |_| {});
+    let steady = lane.equilibrium(end.time_s).unwrap();
+    let residual = lane.steady_residual(&end);
+    let (f_end, m_end) = end.root_load();
+    let (f_steady, m_steady) = steady.root_load();
+    eprintln!(
+        "spin-up: steady residual {residual:.2e}; β {:.6}° vs {:.6}°, ζ {:.2e}° vs {:.2e}°; \
+         |ΔF0| {:.2e} N of {:.1} N, |ΔM0| {:.2e} N·m",
+        end.flap_angle_rad().to_degrees(),
+        steady.flap_angle_rad().to_degrees(),
+        end.lag_angle_rad().to_degrees(),
+        steady.lag_angle_rad().to_degrees(),
+        (f_end - f_steady).norm(),
+        f_steady.norm(),
+        (m_end - m_steady).norm(),
+    );
+    assert!(residual < 1e-5, "steady residual at the end {residual:.2e}");
+    assert!((end.flap_angle_rad() - steady.flap_angle_rad()).abs() < 1e-6);
+    assert!((end.lag_angle_rad() - steady.lag_angle_rad()).abs() < 1e-6);
+    assert!((f_end - f_steady).norm() < 1e-5 * f_steady.norm());
+    assert!((m_end - m_steady).norm() < 1e-4);
+    // The state at rest is far from the steady one: the check is not trivially met.
+    let rest = lane.equilibrium(0.0).unwrap();
+    assert!(lane.steady_residual(&RotorState { inputs: end.inputs, ..rest }) > 1e-2);
+}
+
+#[test]
+fn a_free_articulated_blade_conserves_energy_with_the_energy_conserving_scheme() {
+    let dir = scratch("energy");
+    let rotor = TestRotor {
+        collective_deg: 10.0,
+        offset_m: 0.3,
+        ..Default::default()
+    };
+    // A short hub kick (0 → 20 rad/s → 0 over 0.1 s) sets the blade turning about its hinges
+    // and vibrating; afterwards the hub is at rest and no load acts: no gravity, no dampers, no
+    // stops, no structural damping.
+    let rest = "[manoeuvre]\nprofile = \"table\"\ntime_s = [0.0, 0.05, 0.1, 10.0]\n\
+                omega_rad_s = [0.0, 20.0, 0.0, 0.0]\n[ship]\ngravity_m_s2 = 0.0\n";
+    let mut drift = Vec::new();
+    for (dt, rho) in [(1e-3, 1.0), (5e-4, 1.0), (1e-3, 0.5)] {
+        let c = case(
+            &dir,
+            &rotor.toml(),
+            &format!(
+                "{rest}[numerics]\ndt_s = {dt}\nt_end_s = 1.0\nrho_inf = {rho}\naveraging = \"state-averaged\"\n"
+            ),
+        );
+        let lane = BladeLane::new(&c.rotor, &c.inputs, 0);
+        let start = lane.held_equilibrium(0.0, 0.0).unwrap();
+        let kicked = march(&lane, start, dt, 0.1, |_| {});
+        let e0 = energy(&c.rotor, &kicked);
+        let lag0 = kicked.lag_angle_rad();
+        let mut worst: f64 = 0.0;
+        let end = march(&lane, kicked, dt, 1.0, |t| {
+            worst = worst.max((energy(&c.rotor, &t.state) - e0).abs() / e0);
+        });
+        let e_end = energy(&c.rotor, &end);
+        eprintln!(
+            "Δt = {dt}, ρ∞ = {rho}: E(0.1 s) = {e0:.5e} J, max |ΔE|/E = {worst:.2e}, \
+             E(1 s)/E(0.1 s) − 1 = {:.2e}; ζ {:.1}° → {:.1}°, β(1 s) = {:.2}°",
+            e_end / e0 - 1.0,
+            lag0.to_degrees(),
+            end.lag_angle_rad().to_degrees(),
+            end.flap_angle_rad().to_degrees(),
+        );
+        // The blade swings about the lag hinge by ~120° and flaps: a nonlinear check.
+        assert!((end.lag_angle_rad() - lag0).abs() > 1.0 && end.flap_angle_rad().abs() > 1e-3);
+        drift.push((worst, e_end / e0 - 1.0));
+    }
+    // The beam rows of the state-averaged scheme at ρ∞ = 1 are the implicit midpoint rule
+    // (energy conserving to round-off for the beam alone); the hub rows are trapezoidal
+    // (Z-averaged form), whose energy error is O(Δt²): 1.6e-4 at Δt = 1e-3, 3.6e-5 at 5e-4.
+    assert!(drift[0].0 < 3e-4, "Δt = 1e-3: max drift {:.2e}", drift[0].0);
+    assert!(
+        drift[0].0 / drift[1].0 > 3.0,
+        "second order: {:.2e} → {:.2e}",
+        drift[0].0,
+        drift[1].0
+    );
+    // ρ∞ < 1 dissipates.
+    assert!(drift[2].1 < -10.0 * drift[0].0, "ρ∞ = 0.5 dissipates: {:.2e}", drift[2].1);
+}
