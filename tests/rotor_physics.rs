@@ -343,3 +343,197 @@ fn a_free_articulated_blade_conserves_energy_with_the_energy_conserving_scheme()
     // ρ∞ < 1 dissipates.
     assert!(drift[2].1 < -10.0 * drift[0].0, "ρ∞ = 0.5 dissipates: {:.2e}", drift[2].1);
 }
+
+/// The IATR (`sweeps/rotors/iatr.toml`) engaging from rest on its droop stops; `extra` adds
+/// case tables.
+fn iatr_case(dir: &Path, extra: &str, gravity: f64) -> Case {
+    let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
+    let text = format!(
+        "rotor = {:?}\n[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.3\n[ship]\ngravity_m_s2 = {gravity}\n\
+         [numerics]\ndt_s = 1e-3\nt_end_s = 2.0\n{extra}",
+        rotor.display().to_string()
+    );
+    Case::parse(&dir.join("case.toml"), &text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn a_constant_upward_ship_acceleration_acts_as_more_gravity() {
+    let dir = scratch("heave");
+    let a = 0.5 * G;
+    // heave = a·t²/2 with its rate a·t: the record's cubic Hermite pieces are exact for it.
+    let mut csv = String::from(
+        "t,surge,sway,heave,roll,pitch,yaw,surge_rate,sway_rate,heave_rate,roll_rate,pitch_rate,yaw_rate\n",
+    );
+    for i in 0..=40 {
+        let t = 0.1 * i as f64;
+        csv += &format!("{t},0,0,{},0,0,0,0,0,{},0,0,0\n", 0.5 * a * t * t, a * t);
+    }
+    std::fs::write(dir.join("heave.csv"), csv).unwrap();
+    let heaving = iatr_case(
+        &dir,
+        "[ship_motion]\nsource = \"record\"\nfile = \"heave.csv\"\n",
+        G,
+    );
+    let heavier = iatr_case(&dir, "", G + a);
+    let lane_a = BladeLane::new(&heaving.rotor, &heaving.inputs, 0);
+    let lane_b = BladeLane::new(&heavier.rotor, &heavier.inputs, 0);
+    // Both start from rest on the stops under g and feel g + a from t = 0+ (the ship starts
+    // accelerating; the other's gravity steps up).
+    let start = lane_a.equilibrium(0.0).unwrap();
+    let history = |lane: &BladeLane| {
+        let mut out = Vec::new();
+        march(lane, start.clone(), 1e-3, 2.0, |t| out.push(lane.sample(&t.state)));
+        out
+    };
+    let (ha, hb) = (history(&lane_a), history(&lane_b));
+    // Largest differences before the blade starts rattling on its stops (t < 1.1 s) and over
+    // the whole run. The two start-ups differ by O(a·Δt): the scheme's rates start at zero, so
+    // the record's growing inertial velocity enters through them while the gravity step does
+    // not. That excites an undamped elastic flap vibration of ~0.07 mm at the tip (the IATR
+    // has no structural damping), and the stop contacts after 1.1 s amplify the difference.
+    let worst = |until: f64, get: fn(&bladesail::solver::rotor_solver::BladeSample) -> f64| {
+        ha.iter()
+            .zip(hb.iter())
+            .filter(|(x, _)| x.time_s < until)
+            .fold((0.0f64, 0.0f64), |(d, r), (x, y)| {
+                (d.max((get(x) - get(y)).abs()), r.max(get(y).abs()))
+            })
+    };
+    let (flap_early, flap_range) = worst(1.1, |s| s.flap_angle_deg);
+    let (tip_early, tip_range) = worst(1.1, |s| s.tip_total_pct_r);
+    let (flap_all, _) = worst(f64::INFINITY, |s| s.flap_angle_deg);
+    let (tip_all, _) = worst(f64::INFINITY, |s| s.tip_total_pct_r);
+    eprintln!(
+        "heave a = {a:.3} m/s² vs gravity g + a: max |Δβ| {flap_early:.2e}° before 1.1 s, \
+         {flap_all:.2e}° to 2 s (of {flap_range:.3}°); max |Δtip| {tip_early:.2e} / {tip_all:.2e} %R \
+         (of {tip_range:.3} %R)"
+    );
+    assert!(flap_early < 2e-4 * flap_range && tip_early < 3e-3 * tip_range);
+    assert!(flap_all < 1e-2 * flap_range && tip_all < 1e-2 * tip_range);
+    // The extra weight is visible: the tip hangs lower than under g alone.
+    let still = iatr_case(&dir, "", G);
+    let lane_g = BladeLane::new(&still.rotor, &still.inputs, 0);
+    let g_tip = lane_g.sample(&lane_g.equilibrium(0.0).unwrap()).tip_total_pct_r;
+    assert!(hb[200].tip_total_pct_r < g_tip - 0.1, "{} vs {g_tip}", hb[200].tip_total_pct_r);
+}
+
+#[test]
+fn a_rolled_deck_tilts_the_rest_state_as_the_geometry_predicts() {
+    // At rest on the droop stops the stop carries the weight moment about the flap hinge,
+    // S·(−g_S·n) with n the flap link's normal: rolling the deck by φ turns g_S = C^{SI}(0,0,−g)
+    // = (0, −g·sin φ, −g·cos φ), so for a blade at azimuth ψ and flap angle β,
+    // −g_S·n = g·(cos φ·cos β − sin φ·sin β·sin ψ).
+    let dir = scratch("roll");
+    let roll = 10f64.to_radians();
+    let level = iatr_case(&dir, "", G);
+    let rolled = iatr_case(&dir, "[ship_motion]\nsource = \"constant\"\nroll_deg = 10.0\n", G);
+    let droop = level.rotor.hub.stops.unwrap().flap.lower_rad;
+    let lane = BladeLane::new(&level.rotor, &level.inputs, 0);
+    let beta_level = lane.equilibrium(0.0).unwrap().flap_angle_rad();
+    let pen_level = droop - beta_level;
+    let mut pens = Vec::new();
+    for blade in 0..rolled.rotor.blades {
+        let lane = BladeLane::new(&rolled.rotor, &rolled.inputs, blade);
+        let state = lane.equilibrium(0.0).unwrap();
+        let (beta, psi) = (state.flap_angle_rad(), state.inputs.hub.psi_rad);
+        let predicted = pen_level * (roll.cos() * beta.cos() - roll.sin() * beta.sin() * psi.sin())
+            / beta_level.cos();
+        let pen = droop - beta;
+        eprintln!(
+            "roll 10°, ψ = {:.0}°: droop − β = {pen:.6e} rad, predicted {predicted:.6e} (level {pen_level:.6e})",
+            psi.to_degrees()
+        );
+        assert!(((pen - predicted) / (pen_level - predicted)).abs() < 0.05);
+        pens.push((psi, pen));
+    }
+    // The azimuth term (sin β·sin φ ≈ 3e-3 of the moment) is resolved: blade 1 (ψ = 120°) and
+    // blade 2 (ψ = 240°) differ by the predicted amount.
+    let diff = pens[1].1 - pens[2].1;
+    let predicted = -pen_level * roll.sin() * droop.sin() * (pens[1].0.sin() - pens[2].0.sin());
+    assert!(((diff - predicted) / predicted).abs() < 0.1, "{diff:.3e} vs {predicted:.3e}");
+}
+
+/// The drop-test rotor of Ch. 4 §4.6: the Table C.2 aluminium blade (1 m, 10 elements) on a
+/// flap hinge. The thesis gives no hinge offset, link or stop data: a 2 cm flap link at the
+/// shaft (a 10 g cylinder; the lag link is locked), droop stop at 0°, a stiff stop
+/// (1e7 N/m at 2 cm: k·r² = 4000 N·m/rad) without damping, as the thesis's "arbitrarily high"
+/// stiffness and c = 0.
+const DROP_ROTOR: &str = r#"name = "drop-test"
+radius_m = 1.04
+blades = 1
+omega_max_rad_s = 10.0
+
+[hub]
+hinges = "flap"
+flap_link = { length_m = 0.02, radius_m = 0.005, mass_kg = 0.01 }
+lag_link = { length_m = 0.02, radius_m = 0.005, mass_kg = 0.01 }
+
+[stops]
+droop_deg = 0.0
+flap_deg = 30.0
+lag_deg = -10.0
+lead_deg = 10.0
+stiffness_n_m = 1.0e7
+retraction = { kind = "never" }
+
+[[segment]]
+length_m = 1.0
+elements = 10
+[segment.section]
+ea_n = 6.359e6
+gj_nm2 = 11.096
+ei_flap_nm2 = 7.379
+ei_lag_nm2 = 1.206e5
+mass_per_length_kg_m = 0.25
+i_flap_kg_m = 6.601e-8
+i_lag_kg_m = 1.079e-3
+"#;
+
+#[test]
+fn the_drop_test_falls_onto_the_droop_stop_and_rebounds() {
+    let dir = scratch("drop");
+    // λ∞ = −0.3 (ρ∞ = 0.7), Δt = 1e-4 s (02-solver.md §3.6).
+    let c = case(
+        &dir,
+        DROP_ROTOR,
+        "[manoeuvre]\nprofile = \"constant\"\nomega_rad_s = 0.0\n\
+         [numerics]\ndt_s = 1e-4\nt_end_s = 0.6\nrho_inf = 0.7\n",
+    );
+    let lane = BladeLane::new(&c.rotor, &c.inputs, 0);
+    let start_angle = 9.7f64.to_radians();
+    let start = lane.held_equilibrium(0.0, start_angle).unwrap();
+    assert!((start.flap_angle_rad() - start_angle).abs() < 1e-8);
+    let start_tip = lane.sample(&start).tip_elastic_pct_r;
+    // A rigid blade released at 9.7° reaches 0° after t with J·β̈ = −g·S·cos β.
+    let (s, j) = hinge_moments(&c.rotor);
+    let (mut beta, mut rate, mut t_rigid) = (start_angle, 0.0, 0.0);
+    while beta > 0.0 {
+        rate -= 1e-6 * G * s * beta.cos() / j;
+        beta += 1e-6 * rate;
+        t_rigid += 1e-6;
+    }
+    let mut contact: Option<f64> = None;
+    let mut rebound = f64::NEG_INFINITY;
+    let mut deepest: f64 = 0.0;
+    march(&lane, start, 1e-4, 0.6, |t| {
+        let sample = lane.sample(&t.state);
+        if sample.stop_penetration_m > 0.0 && contact.is_none() {
+            contact = Some(sample.time_s);
+        }
+        if contact.is_some() {
+            rebound = rebound.max(sample.flap_angle_deg);
+            deepest = deepest.max(sample.stop_penetration_m);
+        }
+    });
+    let contact = contact.expect("the blade reaches the droop stop");
+    eprintln!(
+        "drop test: tip sag held {start_tip:.2} %R; first contact at {contact:.4} s (rigid blade \
+         {t_rigid:.4} s); deepest penetration {deepest:.2e} m; highest flap angle after contact \
+         {rebound:.3}°"
+    );
+    // The elastic blade reaches the stop earlier than a rigid one (0.124 s against 0.155 s):
+    // released, its held sag springs back and speeds the hinge down. Within 30 %.
+    assert!(contact > 0.7 * t_rigid && contact < 1.3 * t_rigid);
+    assert!(rebound > 0.5, "the hinge comes back up off the stop: {rebound:.3}°");
+    assert!(rebound < 9.7, "no energy is created: {rebound:.3}°");
+}
