@@ -6,8 +6,12 @@ use bladesail::batch::case::Case;
 use std::path::Path;
 
 fn load(name: &str) -> Case {
-    Case::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases").join(name))
-        .unwrap_or_else(|e| panic!("{e}"))
+    Case::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("sweeps/cases")
+            .join(name),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Blade 0's worst downward tip deflection at the case's Δt and at half of it.
@@ -18,8 +22,14 @@ fn tip_down_at_two_steps(name: &str) -> (f64, f64) {
     case.dt_s *= 0.5;
     let fine = case.run_blade(0, &|| {}).unwrap();
     // Each halving of a failed step adds one step.
-    assert_eq!(fine.statistics.steps, 2 * requested + fine.statistics.halvings);
-    assert_eq!(coarse.statistics.steps, requested + coarse.statistics.halvings);
+    assert_eq!(
+        fine.statistics.steps,
+        2 * requested + fine.statistics.halvings
+    );
+    assert_eq!(
+        coarse.statistics.steps,
+        requested + coarse.statistics.halvings
+    );
     (
         coarse.accumulator.tip_down_pct_r,
         fine.accumulator.tip_down_pct_r,
@@ -29,9 +39,16 @@ fn tip_down_at_two_steps(name: &str) -> (f64, f64) {
 fn check_halving(name: &str) {
     let (coarse, fine) = tip_down_at_two_steps(name);
     let change = ((coarse - fine) / fine).abs();
-    eprintln!("{name}: tip_down_pct_r {coarse:.4} (Δt = 1e-3 s), {fine:.4} (5e-4 s): {:.3} %", 100.0 * change);
+    eprintln!(
+        "{name}: tip_down_pct_r {coarse:.4} (Δt = 1e-3 s), {fine:.4} (5e-4 s): {:.3} %",
+        100.0 * change
+    );
     assert!(coarse < -1.0, "the blade droops: {coarse}");
-    assert!(change < 0.01, "{name}: halving Δt changes tip_down_pct_r by {:.2} %", 100.0 * change);
+    assert!(
+        change < 0.01,
+        "{name}: halving Δt changes tip_down_pct_r by {:.2} %",
+        100.0 * change
+    );
 }
 
 #[test]
@@ -50,7 +67,10 @@ fn iatr_disengagement_converges_in_the_time_step() {
 fn the_froude_rig_engages_in_vacuum() {
     let case = load("froude12-engage-vacuum.toml");
     assert_eq!(case.rotor.blades, 2, "App. E rig: two blades");
-    assert!((case.rotor.radius_m - 0.82).abs() < 1e-12, "Table 6.2: R = 0.82 m");
+    assert!(
+        (case.rotor.radius_m - 0.82).abs() < 1e-12,
+        "Table 6.2: R = 0.82 m"
+    );
     let run = case.run(&|| {}).unwrap();
     let m = &run.metrics;
     eprintln!(
@@ -59,9 +79,16 @@ fn the_froude_rig_engages_in_vacuum() {
     );
     // At rest on the 8° droop stop (Table 6.2) and lifted off it at the 22 rad/s hold.
     let first = &run.blades[0].samples[0];
-    assert!((first.flap_angle_deg + 8.0).abs() < 2.0, "{}", first.flap_angle_deg);
+    assert!(
+        (first.flap_angle_deg + 8.0).abs() < 2.0,
+        "{}",
+        first.flap_angle_deg
+    );
     let last = run.blades[0].samples.last().unwrap();
-    assert!((last.hub_speed_rad_s - 22.0).abs() < 1e-9, "Table 7.1: hold at 22 rad/s");
+    assert!(
+        (last.hub_speed_rad_s - 22.0).abs() < 1e-9,
+        "Table 7.1: hold at 22 rad/s"
+    );
     assert!(last.flap_angle_deg > -8.0 && last.flap_angle_deg < 6.3);
 }
 
@@ -82,6 +109,11 @@ fn flap_hinged_blade_stays_steady_at_full_speed() {
     let run = case.run_blade(0, &|| {}).unwrap();
     let first = run.samples[0].flap_angle_deg;
     for s in &run.samples {
-        assert!((s.flap_angle_deg - first).abs() < 1e-3, "t = {}: β = {}° (steady {first}°)", s.time_s, s.flap_angle_deg);
+        assert!(
+            (s.flap_angle_deg - first).abs() < 1e-3,
+            "t = {}: β = {}° (steady {first}°)",
+            s.time_s,
+            s.flap_angle_deg
+        );
     }
 }

@@ -12,7 +12,8 @@ fn root() -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bladesail-rotorcli-{name}-{}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("bladesail-rotorcli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -25,7 +26,8 @@ fn iatr_with(from: &str, to: &str) -> String {
     text.replacen(from, to, 1)
 }
 
-const CASE_REST: &str = "[manoeuvre]\nprofile = \"engage\"\n[numerics]\ndt_s = 1e-3\nt_end_s = 1.0\n";
+const CASE_REST: &str =
+    "[manoeuvre]\nprofile = \"engage\"\n[numerics]\ndt_s = 1e-3\nt_end_s = 1.0\n";
 
 /// The error of loading a case around `rotor` (text) with `case_rest`.
 fn error_of(name: &str, rotor: &str, case_rest: &str) -> (Error, PathBuf, PathBuf) {
@@ -52,7 +54,10 @@ fn assert_names(err: &Error, file: &Path, key: &str, words: &[&str]) {
         } => {
             assert_eq!(f, file, "{text}");
             assert!(line.is_some(), "a line: {text}");
-            assert!(k.contains(key) || message.contains(key), "key {key}: {text}");
+            assert!(
+                k.contains(key) || message.contains(key),
+                "key {key}: {text}"
+            );
             for w in words {
                 assert!(text.contains(w), "{w:?} in {text}");
             }
@@ -71,11 +76,29 @@ fn bad_rotor_files_name_file_line_key_and_range() {
             "negative-link",
             &["-0.1155"],
         ),
-        ("droop_deg = -1.0", "droop_deg = 2.0", "stops.droop_deg", "stop-order", &["stops.flap_deg"]),
-        ("radius_m = 1.53972", "radius_m = 1.2", "radius_m", "geometry", &["inconsistent geometry", "1.2"]),
+        (
+            "droop_deg = -1.0",
+            "droop_deg = 2.0",
+            "stops.droop_deg",
+            "stop-order",
+            &["stops.flap_deg"],
+        ),
+        (
+            "radius_m = 1.53972",
+            "radius_m = 1.2",
+            "radius_m",
+            "geometry",
+            &["inconsistent geometry", "1.2"],
+        ),
         ("blades = 3", "blades = 0", "blades", "blades", &["[1, 12]"]),
         // A serde error: it names the file and the line (the key's), not the key.
-        ("hinges = \"flap-lag\"", "hinges = \"gimbal\"", "", "hinge-kind", &["gimbal", "flap-lag", "none"]),
+        (
+            "hinges = \"flap-lag\"",
+            "hinges = \"gimbal\"",
+            "",
+            "hinge-kind",
+            &["gimbal", "flap-lag", "none"],
+        ),
     ];
     for (from, to, key, name, words) in cases {
         let (err, rotor, _) = error_of(name, &iatr_with(from, to), CASE_REST);
@@ -115,7 +138,12 @@ fn a_newton_failure_ends_with_an_error_and_leaves_no_files() {
     .unwrap();
     let out = dir.join("out");
     let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
-        .args(["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr);
@@ -132,14 +160,21 @@ fn run_writes_history_plots_and_metrics() {
     let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
         .args([
             "run",
-            root().join("sweeps/cases/iatr-engage-vacuum.toml").to_str().unwrap(),
+            root()
+                .join("sweeps/cases/iatr-engage-vacuum.toml")
+                .to_str()
+                .unwrap(),
             "--json",
             "--out",
             out.to_str().unwrap(),
         ])
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     for key in [
         "tip_down_pct_r",
@@ -148,9 +183,15 @@ fn run_writes_history_plots_and_metrics() {
         "lag_angle_max_deg",
         "flap_link_force_max_n",
     ] {
-        assert!(json[key].as_f64().is_some_and(f64::is_finite), "{key} in {json}");
+        assert!(
+            json[key].as_f64().is_some_and(f64::is_finite),
+            "{key} in {json}"
+        );
     }
-    assert!(json["stop_impacts"].as_u64().is_some_and(|n| n > 0), "{json}");
+    assert!(
+        json["stop_impacts"].as_u64().is_some_and(|n| n > 0),
+        "{json}"
+    );
     // Resting on the droop stop at −1° (Table 9.4) at the start: the lowest flap angle.
     assert!((json["flap_angle_min_deg"].as_f64().unwrap() + 1.0).abs() < 0.05);
     let reader =

@@ -126,14 +126,20 @@ fn hinge_moments(rotor: &RotorModel) -> (f64, f64) {
     let (l1, l2) = (h.flap_link.length_m, h.lag_link.length_m);
     let cylinder = |m: f64, r: f64, l: f64, from: f64| {
         let c = from + 0.5 * l;
-        (m * c, m * (3.0 * r * r + l * l) / 12.0 + m * c * c - 0.5 * m * r * r)
+        (
+            m * c,
+            m * (3.0 * r * r + l * l) / 12.0 + m * c * c - 0.5 * m * r * r,
+        )
     };
     let (s1, j1) = cylinder(h.flap_link.mass_kg, h.flap_link.radius_m, l1, 0.0);
     let (s2, j2) = cylinder(h.lag_link.mass_kg, h.lag_link.radius_m, l2, l1);
     let blade = &rotor.blade;
     let (mut sb, mut jb) = (0.0, 0.0);
     for k in 0..blade.element_count() {
-        let (a, b) = (l1 + l2 + blade.node_arc_m[k], l1 + l2 + blade.node_arc_m[k + 1]);
+        let (a, b) = (
+            l1 + l2 + blade.node_arc_m[k],
+            l1 + l2 + blade.node_arc_m[k + 1],
+        );
         let mu = blade.mass_per_length[k];
         // The section's own I_zz − I_xx per length is −i_flap (the 3×3 inertia's 1-1 entry is
         // i_flap + i_lag, its 3-3 entry i_lag): read i_flap from the inertia matrix.
@@ -283,7 +289,12 @@ fn a_spin_up_from_rest_ends_in_the_steady_solution() {
     assert!((m_end - m_steady).norm() < 1e-4);
     // The state at rest is far from the steady one: the check is not trivially met.
     let rest = lane.equilibrium(0.0).unwrap();
-    assert!(lane.steady_residual(&RotorState { inputs: end.inputs, ..rest }) > 1e-2);
+    assert!(
+        lane.steady_residual(&RotorState {
+            inputs: end.inputs,
+            ..rest
+        }) > 1e-2
+    );
 }
 
 #[test]
@@ -341,7 +352,11 @@ fn a_free_articulated_blade_conserves_energy_with_the_energy_conserving_scheme()
         drift[1].0
     );
     // ρ∞ < 1 dissipates.
-    assert!(drift[2].1 < -10.0 * drift[0].0, "ρ∞ = 0.5 dissipates: {:.2e}", drift[2].1);
+    assert!(
+        drift[2].1 < -10.0 * drift[0].0,
+        "ρ∞ = 0.5 dissipates: {:.2e}",
+        drift[2].1
+    );
 }
 
 /// The IATR (`sweeps/rotors/iatr.toml`) engaging from rest on its droop stops; `extra` adds
@@ -382,7 +397,9 @@ fn a_constant_upward_ship_acceleration_acts_as_more_gravity() {
     let start = lane_a.equilibrium(0.0).unwrap();
     let history = |lane: &BladeLane| {
         let mut out = Vec::new();
-        march(lane, start.clone(), 1e-3, 2.0, |t| out.push(lane.sample(&t.state)));
+        march(lane, start.clone(), 1e-3, 2.0, |t| {
+            out.push(lane.sample(&t.state))
+        });
         out
     };
     let (ha, hb) = (history(&lane_a), history(&lane_b));
@@ -413,8 +430,14 @@ fn a_constant_upward_ship_acceleration_acts_as_more_gravity() {
     // The extra weight is visible: the tip hangs lower than under g alone.
     let still = iatr_case(&dir, "", G);
     let lane_g = BladeLane::new(&still.rotor, &still.inputs, 0);
-    let g_tip = lane_g.sample(&lane_g.equilibrium(0.0).unwrap()).tip_total_pct_r;
-    assert!(hb[200].tip_total_pct_r < g_tip - 0.1, "{} vs {g_tip}", hb[200].tip_total_pct_r);
+    let g_tip = lane_g
+        .sample(&lane_g.equilibrium(0.0).unwrap())
+        .tip_total_pct_r;
+    assert!(
+        hb[200].tip_total_pct_r < g_tip - 0.1,
+        "{} vs {g_tip}",
+        hb[200].tip_total_pct_r
+    );
 }
 
 #[test]
@@ -426,7 +449,11 @@ fn a_rolled_deck_tilts_the_rest_state_as_the_geometry_predicts() {
     let dir = scratch("roll");
     let roll = 10f64.to_radians();
     let level = iatr_case(&dir, "", G);
-    let rolled = iatr_case(&dir, "[ship_motion]\nsource = \"constant\"\nroll_deg = 10.0\n", G);
+    let rolled = iatr_case(
+        &dir,
+        "[ship_motion]\nsource = \"constant\"\nroll_deg = 10.0\n",
+        G,
+    );
     let droop = level.rotor.hub.stops.unwrap().flap.lower_rad;
     let lane = BladeLane::new(&level.rotor, &level.inputs, 0);
     let beta_level = lane.equilibrium(0.0).unwrap().flap_angle_rad();
@@ -450,7 +477,10 @@ fn a_rolled_deck_tilts_the_rest_state_as_the_geometry_predicts() {
     // blade 2 (ψ = 240°) differ by the predicted amount.
     let diff = pens[1].1 - pens[2].1;
     let predicted = -pen_level * roll.sin() * droop.sin() * (pens[1].0.sin() - pens[2].0.sin());
-    assert!(((diff - predicted) / predicted).abs() < 0.1, "{diff:.3e} vs {predicted:.3e}");
+    assert!(
+        ((diff - predicted) / predicted).abs() < 0.1,
+        "{diff:.3e} vs {predicted:.3e}"
+    );
 }
 
 /// The drop-test rotor of Ch. 4 §4.6: the Table C.2 aluminium blade (1 m, 10 elements) on a
@@ -534,6 +564,9 @@ fn the_drop_test_falls_onto_the_droop_stop_and_rebounds() {
     // The elastic blade reaches the stop earlier than a rigid one (0.124 s against 0.155 s):
     // released, its held sag springs back and speeds the hinge down. Within 30 %.
     assert!(contact > 0.7 * t_rigid && contact < 1.3 * t_rigid);
-    assert!(rebound > 0.5, "the hinge comes back up off the stop: {rebound:.3}°");
+    assert!(
+        rebound > 0.5,
+        "the hinge comes back up off the stop: {rebound:.3}°"
+    );
     assert!(rebound < 9.7, "no energy is created: {rebound:.3}°");
 }

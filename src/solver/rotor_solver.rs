@@ -213,7 +213,7 @@ impl BladeLane<'_> {
     /// explicitly from `prev` (section velocities and the recovered orientation and position,
     /// `00-design.md` §6: "aero from orientation recovered each step"), so they lag the structure
     /// by one step, except for their dependence on the section's own velocities: that is
-    /// linearized ([`LoadSlope`], by central differences) and follows the new level inside the
+    /// linearized ([`LoadSlope`], by forward differences) and follows the new level inside the
     /// Newton iterations, so the aerodynamic damping is implicit (explicit damping is unstable
     /// at full speed with Δt = 1 ms). Returns the loads, the advanced aerodynamic states and the
     /// slopes.
@@ -300,19 +300,17 @@ impl BladeLane<'_> {
             };
             let base = at(v_rel, omega, &mut states[e]);
             let mut slope = Mat6::zeros();
+            // Forward differences: the slope only steers Newton and makes the damping
+            // implicit; its O(h) error is the Jacobian's, not the solution's.
             for c in 0..6 {
-                let (mut v, mut w) = (v_rel, omega);
                 let h = 1e-6 * (1.0 + if c < 3 { v_rel.norm() } else { omega.norm() });
-                let (mut vp, mut wp) = (v, w);
+                let (mut v, mut w) = (v_rel, omega);
                 if c < 3 {
-                    vp[c] += h;
-                    v[c] -= h;
+                    v[c] += h;
                 } else {
-                    wp[c - 3] += h;
-                    w[c - 3] -= h;
+                    w[c - 3] += h;
                 }
-                let column =
-                    (at(vp, wp, &mut before.clone()) - at(v, w, &mut before.clone())) / (2.0 * h);
+                let column = (at(v, w, &mut before.clone()) - base) / h;
                 slope.set_column(c, &column);
             }
             loads[e].force_per_length = base.fixed_rows::<3>(0).into_owned();
@@ -771,7 +769,7 @@ impl BladeLane<'_> {
         let real_engaged = inputs.stops_engaged;
         inputs.stops_engaged = 1.0;
         let mut y = self.rigid_guess(&inputs, flap_angle_rad);
-        let loads = self.element_loads(&inputs);
+        let ElementLoads { loads, aero, .. } = self.element_loads(&inputs, None);
         let histories = vec![ElementHistory::zero(); loads.len()];
         let history = HubHistory::default();
         let weights = StepWeights::STEADY;
@@ -789,7 +787,7 @@ impl BladeLane<'_> {
             return Err(outcome.failure(t, "rotor equilibrium with the flap hinge held".into()));
         }
         inputs.stops_engaged = real_engaged;
-        Ok(self.converged(real, y, inputs, loads, &history, &weights, None))
+        Ok(self.converged(real, y, inputs, loads, aero, &history, &weights, None))
     }
 
     /// The largest scaled residual of the steady (`Ẋ = 0`) equations at `state` (each row over
@@ -842,5 +840,6 @@ pub fn energy(rotor: &RotorModel, state: &RotorState) -> f64 {
     let link = |l: &crate::physics::articulation::RigidLink, w: Vec3, v: Vec3| {
         0.5 * w.dot(&(l.inertia() * w)) + 0.5 * l.mass_kg * v.norm_squared()
     };
-    beam + link(&rotor.hub.flap_link, part(0), part(3)) + link(&rotor.hub.lag_link, part(6), part(9))
+    beam + link(&rotor.hub.flap_link, part(0), part(3))
+        + link(&rotor.hub.lag_link, part(6), part(9))
 }
