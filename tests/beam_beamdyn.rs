@@ -17,7 +17,7 @@ fn a_segment_section_table_takes_the_nrel_5mw_root_station() {
     let text = format!("[[segment]]\nlength_m = 61.5\nelements = 1000\nsection_table = \"{blade}\"\n[analysis]\nkind = \"static\"\n");
     let path = dir.join("nrel.toml");
     let (file, src): (BeamFile, SourceMap) = SourceMap::parse(&path, &text).unwrap();
-    let elements = beam_input::elements(&file, &src).unwrap();
+    let elements = beam_input::elements(&file.segment, file.beamdyn.as_ref(), &src).unwrap();
     assert_eq!(elements.len(), 1000);
     // The first midpoint (η = 0.0005) lies before the second station (η = 0.00325), which
     // repeats the root's values.
@@ -48,7 +48,7 @@ fn the_nrel_5mw_case_file_reads_key_points_twist_and_tables() {
         "/sweeps/beams/nrel5mw-spin.toml"
     ));
     let (file, src): (BeamFile, SourceMap) = SourceMap::load(path).unwrap();
-    let elements = beam_input::elements(&file, &src).unwrap();
+    let elements = beam_input::elements(&file.segment, file.beamdyn.as_ref(), &src).unwrap();
     let length: f64 = elements.iter().map(|e| e.length_m).sum();
     assert!(
         (length - 61.5).abs() < 1e-9,
