@@ -57,8 +57,6 @@ fn iatr_engagement_converges_in_the_time_step() {
 }
 
 #[test]
-#[ignore = "fails: 3.6 % (−2.406 → −2.323 %R); at Δt ≤ 2.5e-4 s the flap-hinged blade goes \
-            unstable at constant full speed (see flap_hinged_blade_stays_steady_at_full_speed)"]
 fn iatr_disengagement_converges_in_the_time_step() {
     check_halving("iatr-disengage-vacuum.toml");
 }
@@ -93,11 +91,11 @@ fn the_froude_rig_engages_in_vacuum() {
 }
 
 /// The steady solution at full speed is a fixed point of the time march (02-solver.md §4
-/// item 13) at any Δt. Fails today: with a flap hinge (flap-lag or flap-only, not hingeless),
-/// ρ∞ = 0.5 and Δt ≤ 2.5e-4 s, a high-frequency flap oscillation grows from round-off
-/// (~1.3 s) to ±5° by 3 s, for either averaging; ρ∞ = 0 or Δt = 1e-3 s damps it.
+/// item 13) at a small Δt with little algorithmic damping. With 11 elements on the elastic blade
+/// a flap–torsion mode grew here (the coarse discretization of the Eq. 9.6 mass-centre offset);
+/// the built-in rotor's 22 elements keep it steady (docs/rotor.md).
 #[test]
-#[ignore = "open bug: instability of the flap-hinged blade at small Δt"]
+
 fn flap_hinged_blade_stays_steady_at_full_speed() {
     let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
     let text = format!(
