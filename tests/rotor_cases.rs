@@ -95,7 +95,6 @@ fn the_froude_rig_engages_in_vacuum() {
 /// a flap–torsion mode grew here (the coarse discretization of the Eq. 9.6 mass-centre offset);
 /// the built-in rotor's 22 elements keep it steady (docs/rotor.md).
 #[test]
-
 fn flap_hinged_blade_stays_steady_at_full_speed() {
     let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
     let text = format!(
