@@ -153,6 +153,7 @@ pub fn rotor_model(
                     stiffness_n_m: s.stiffness_n_m,
                     damping_n_s_m: s.damping_n_s_m,
                     contact_arm_m: arm,
+                    no_pull: s.no_pull,
                 },
                 flap: StopPair {
                     lower_rad: s.droop_deg.to_radians(),

@@ -22,6 +22,10 @@ pub struct StopLaw {
     pub damping_n_s_m: f64,
     /// Hinge to contact point. [U] The thesis gives no value.
     pub contact_arm_m: f64,
+    /// Clamp the contact force at zero so that a stop cannot pull while the hinge leaves it
+    /// fast. [U] Off by default: Eq. 3.110 as the thesis writes it, `k·a + c·ȧ` while in
+    /// contact; the clamp puts a kink in the residual that Newton can stall on.
+    pub no_pull: bool,
 }
 
 /// One stop's contribution at an instant.
@@ -35,7 +39,7 @@ pub struct StopContact {
 
 /// Eq. 3.110 with the small-angle penetration `a = r·(φ_stop − φ)` (or `r·(φ − φ_stop)` at the
 /// upper stop) and `ȧ` from the hinge rate: the contact force `k·a + c·ȧ` is applied only in
-/// contact and clamped at zero so a stop cannot pull. `engaged` ∈ [0, 1] scales it (retraction).
+/// contact (clamped at zero with `no_pull`). `engaged` ∈ [0, 1] scales it (retraction).
 pub fn stop_contact(
     law: &StopLaw,
     stops: &StopPair,
@@ -51,7 +55,10 @@ pub fn stop_contact(
     } else {
         return StopContact::default();
     };
-    let force = (law.stiffness_n_m * penetration + law.damping_n_s_m * rate).max(0.0);
+    let mut force = law.stiffness_n_m * penetration + law.damping_n_s_m * rate;
+    if law.no_pull {
+        force = force.max(0.0);
+    }
     StopContact {
         moment_nm: sign * engaged * r * force,
         penetration_m: if engaged > 0.0 { penetration } else { 0.0 },
@@ -112,6 +119,7 @@ mod tests {
         stiffness_n_m: 1e7,
         damping_n_s_m: 0.0,
         contact_arm_m: 0.1,
+        no_pull: false,
     };
     const PAIR: StopPair = StopPair {
         lower_rad: -0.0175,

@@ -755,6 +755,7 @@ impl BladeLane<'_> {
                 stiffness_n_m: stiffness,
                 damping_n_s_m: 0.0,
                 contact_arm_m: arm,
+                no_pull: false,
             },
             flap: StopPair {
                 lower_rad: flap_angle_rad,

@@ -67,6 +67,9 @@ pub struct StopsSpec {
     pub contact_arm_m: Option<f64>,
     #[serde(default)]
     pub retraction: Retraction,
+    /// Clamp the contact force at zero (a stop cannot pull). [U] Default off (Eq. 3.110).
+    #[serde(default)]
+    pub no_pull: bool,
 }
 
 #[derive(Clone, Debug, Deserialize)]
