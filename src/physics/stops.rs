@@ -127,7 +127,7 @@ mod tests {
     };
 
     #[test]
-    fn stops_push_back_into_the_gap_and_never_pull() {
+    fn stops_push_back_into_the_gap_and_pull_only_unclamped() {
         let below = stop_contact(&LAW, &PAIR, -0.0185, 0.0, 1.0);
         assert!((below.penetration_m - 1e-4).abs() < 1e-12);
         assert!((below.moment_nm - 0.1 * 1e7 * 1e-4).abs() < 1e-6);
@@ -137,13 +137,18 @@ mod tests {
             stop_contact(&LAW, &PAIR, 0.0, 5.0, 1.0),
             StopContact::default()
         );
-        // Leaving the stop fast with damping: the force would be negative, so it is clamped.
+        // Leaving the stop fast with damping: the force is negative (Eq. 3.110), unless clamped.
         let damped = StopLaw {
             damping_n_s_m: 1e6,
             ..LAW
         };
+        assert!(stop_contact(&damped, &PAIR, -0.018, 10.0, 1.0).moment_nm < 0.0);
+        let clamped = StopLaw {
+            no_pull: true,
+            ..damped
+        };
         assert_eq!(
-            stop_contact(&damped, &PAIR, -0.018, 10.0, 1.0).moment_nm,
+            stop_contact(&clamped, &PAIR, -0.018, 10.0, 1.0).moment_nm,
             0.0
         );
         assert_eq!(stop_contact(&LAW, &PAIR, -0.0185, 0.0, 0.0).moment_nm, 0.0);
