@@ -407,22 +407,15 @@ impl BladeLane<'_> {
             &f0,
             &m0,
         );
-        let angle_rate = [FLAP_ANGLE, LAG_ANGLE]
-            .map(|at| weights.rate_gain * unknowns[0][at])
-            .iter()
-            .zip(history.angle_rate_offset)
-            .map(|(a, b)| a + b)
-            .collect::<Vec<_>>();
+        let angle_rate = [(FLAP_ANGLE, 0), (LAG_ANGLE, 1)]
+            .map(|(at, j)| weights.rate_gain * unknowns[0][at] + history.angle_rate_offset[j]);
         RotorState {
             time_s: inputs.time_s,
             unknowns,
             inputs,
             elements,
             loads,
-            hub: HubStep {
-                angle_rate: [angle_rate[0], angle_rate[1]],
-                eval,
-            },
+            hub: HubStep { angle_rate, eval },
             aero,
         }
     }
