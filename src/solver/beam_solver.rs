@@ -274,6 +274,25 @@ pub struct StepStatistics {
     pub halvings: usize,
 }
 
+/// Takes a step of `dt` by `step`; where it fails, two steps of `dt/2` in its place, and so on
+/// down to `dt/2^max_halvings` (`02-solver.md` §2.5). Returns the number of halvings; the error
+/// is the last failure's.
+pub fn advance_halving(
+    dt: f64,
+    max_halvings: usize,
+    step: &mut dyn FnMut(f64) -> Result<()>,
+) -> Result<usize> {
+    match step(dt) {
+        Ok(()) => Ok(0),
+        Err(_) if max_halvings > 0 => {
+            let first = advance_halving(0.5 * dt, max_halvings - 1, step)?;
+            let second = advance_halving(0.5 * dt, max_halvings - 1, step)?;
+            Ok(1 + first + second)
+        }
+        Err(e) => Err(e),
+    }
+}
+
 /// Time marching of one beam by the first-order generalized-α scheme, with step halving on
 /// Newton failure (`02-solver.md` §2.5).
 pub struct Transient<'p> {
@@ -314,18 +333,10 @@ impl<'p> Transient<'p> {
 
     /// Advances by `dt`, halving the step where Newton fails.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
-        self.advance_halving(dt, 0)
-    }
-
-    fn advance_halving(&mut self, dt: f64, depth: usize) -> Result<()> {
-        match self.try_step(dt) {
-            Err(_) if depth < self.max_halvings => {
-                self.statistics.halvings += 1;
-                self.advance_halving(0.5 * dt, depth + 1)?;
-                self.advance_halving(0.5 * dt, depth + 1)
-            }
-            outcome => outcome,
-        }
+        let max = self.max_halvings;
+        let halvings = advance_halving(dt, max, &mut |h| self.try_step(h))?;
+        self.statistics.halvings += halvings;
+        Ok(())
     }
 
     fn try_step(&mut self, dt: f64) -> Result<()> {

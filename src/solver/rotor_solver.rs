@@ -2,7 +2,7 @@
 //! steady at speed), then generalized-α time marching of the hub and the beam together, with
 //! step halving on Newton failure (`02-solver.md` §1.7, §2.5).
 
-use super::beam_solver::StepStatistics;
+use super::beam_solver::{advance_halving, StepStatistics};
 use super::beam_system::{
     element_midpoint, node_values, spatial_residuals, BeamSystem, LoadScales, LoadSlope,
     RootValues, TipLoad,
@@ -501,26 +501,54 @@ impl BladeLane<'_> {
             }
             _ => 0.0,
         };
-        let mut y = self.rigid_guess(&inputs, start_flap);
-        // In vacuum (Ch. 9: "brought to static equilibrium under gravity in vacuum").
-        let ElementLoads { loads, aero, .. } = self.element_loads(&inputs, None);
-        let histories = vec![ElementHistory::zero(); loads.len()];
-        let history = HubHistory::default();
+        let (y, loads, aero) = self.solve_steady(&hub, &inputs, start_flap, "rotor equilibrium")?;
         let weights = StepWeights::STEADY;
+        Ok(self.converged(
+            &hub,
+            y,
+            inputs,
+            loads,
+            aero,
+            &HubHistory::default(),
+            &weights,
+            None,
+        ))
+    }
+
+    /// Newton on the steady equations of `hub` at `inputs`, from the rigid guess with the flap
+    /// hinge at `start_flap`, in vacuum (Ch. 9: "brought to static equilibrium under gravity in
+    /// vacuum"): the unknowns, loads and aerodynamic states.
+    fn solve_steady(
+        &self,
+        hub: &HubModel,
+        inputs: &HubInputs,
+        start_flap: f64,
+        context: &str,
+    ) -> Result<(Vec<NodeValues>, Vec<ElementLoad>, Vec<AeroState>)> {
+        let mut y = self.rigid_guess(inputs, start_flap);
+        let ElementLoads { loads, aero, .. } = self.element_loads(inputs, None);
+        let histories = vec![ElementHistory::zero(); loads.len()];
         let options = NewtonOptions {
             max_iterations: self.case.newton.max_iterations.max(50),
             ..self.case.newton
         };
         let outcome = {
             let mut system = self.system(
-                &hub, inputs, history, weights, &loads, &loads, &histories, &y,
+                hub,
+                *inputs,
+                HubHistory::default(),
+                StepWeights::STEADY,
+                &loads,
+                &loads,
+                &histories,
+                &y,
             );
             newton::solve(&mut system, &mut y, &self.scales, &options)
         };
         if !outcome.converged {
-            return Err(outcome.failure(t, "rotor equilibrium".into()));
+            return Err(outcome.failure(inputs.time_s, context.into()));
         }
-        Ok(self.converged(&hub, y, inputs, loads, aero, &history, &weights, None))
+        Ok((y, loads, aero))
     }
 
     /// The blade's and links' weight moment about the flap hinge (positive: droops the blade).
@@ -631,18 +659,10 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
 
     /// Advances by `dt`, halving the step where Newton fails.
     pub fn advance(&mut self, dt: f64) -> Result<()> {
-        self.advance_halving(dt, 0)
-    }
-
-    fn advance_halving(&mut self, dt: f64, depth: usize) -> Result<()> {
-        match self.try_step(dt) {
-            Err(_) if depth < self.max_halvings => {
-                self.statistics.halvings += 1;
-                self.advance_halving(0.5 * dt, depth + 1)?;
-                self.advance_halving(0.5 * dt, depth + 1)
-            }
-            outcome => outcome,
-        }
+        let max = self.max_halvings;
+        let halvings = advance_halving(dt, max, &mut |h| self.try_step(h))?;
+        self.statistics.halvings += halvings;
+        Ok(())
     }
 
     fn try_step(&mut self, dt: f64) -> Result<()> {
@@ -762,26 +782,24 @@ impl BladeLane<'_> {
         });
         let real_engaged = inputs.stops_engaged;
         inputs.stops_engaged = 1.0;
-        let mut y = self.rigid_guess(&inputs, flap_angle_rad);
-        let ElementLoads { loads, aero, .. } = self.element_loads(&inputs, None);
-        let histories = vec![ElementHistory::zero(); loads.len()];
-        let history = HubHistory::default();
-        let weights = StepWeights::STEADY;
-        let options = NewtonOptions {
-            max_iterations: self.case.newton.max_iterations.max(50),
-            ..self.case.newton
-        };
-        let outcome = {
-            let mut system = self.system(
-                &held, inputs, history, weights, &loads, &loads, &histories, &y,
-            );
-            newton::solve(&mut system, &mut y, &self.scales, &options)
-        };
-        if !outcome.converged {
-            return Err(outcome.failure(t, "rotor equilibrium with the flap hinge held".into()));
-        }
+        let (y, loads, aero) = self.solve_steady(
+            &held,
+            &inputs,
+            flap_angle_rad,
+            "rotor equilibrium with the flap hinge held",
+        )?;
         inputs.stops_engaged = real_engaged;
-        Ok(self.converged(real, y, inputs, loads, aero, &history, &weights, None))
+        let weights = StepWeights::STEADY;
+        Ok(self.converged(
+            real,
+            y,
+            inputs,
+            loads,
+            aero,
+            &HubHistory::default(),
+            &weights,
+            None,
+        ))
     }
 
     /// The largest scaled residual of the steady (`Ẋ = 0`) equations at `state` (each row over
