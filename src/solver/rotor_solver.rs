@@ -106,9 +106,9 @@ pub struct BladeLane<'a> {
     pub rotor: &'a RotorModel,
     pub case: &'a RotorCase,
     pub azimuth_offset_rad: f64,
-    scales: [Scales<NODE_DOF>; 2],
-    root_load_scale: (f64, f64),
-    hub_unknown_scale: NodeValues,
+    pub scales: [Scales<NODE_DOF>; 2],
+    pub root_load_scale: (f64, f64),
+    pub hub_unknown_scale: NodeValues,
 }
 
 impl<'a> BladeLane<'a> {

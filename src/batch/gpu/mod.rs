@@ -7,6 +7,7 @@
 
 pub mod beam;
 mod context;
+pub mod rotor;
 
 pub use context::{GpuContext, REQUIRE_GPU_ENV, WORKGROUP_SIZE};
 

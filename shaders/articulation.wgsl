@@ -1,0 +1,232 @@
+// Twins of src/physics/articulation.rs (Ch. 3 §3.5, Eq. 3.94–3.105): the hub's link chain, the
+// hinge generalized forces and the flap hinge reaction. Needs linalg.wgsl before it.
+//
+// `sin_cos` is this file's own f64 sine and cosine (lavapipe's f64 `sin`/`cos` return garbage):
+// Cody–Waite reduction by π/2 and Taylor series to the 21st/20th power on |r| ≤ π/4, which agrees
+// with Rust's `f64::sin_cos` to a few ulp for |x| ≲ 1e5 (tests/gpu_rotor_twins.rs).
+
+struct HubGeometry {
+    flap_hinge_offset_m: f64,
+    flap_link_length_m: f64,
+    lag_link_length_m: f64,
+    pitch_rad: f64,
+}
+
+struct ShipFrame {
+    orientation: Mat3,
+    angular_velocity: Vec3,
+    hub_velocity: Vec3,
+}
+
+struct HingeState {
+    hub_azimuth_rad: f64,
+    hub_speed_rad_s: f64,
+    flap_hinge_angle_rad: f64,
+    flap_hinge_rate_rad_s: f64,
+    lag_hinge_angle_rad: f64,
+    lag_hinge_rate_rad_s: f64,
+}
+
+struct LinkKinematics {
+    hub_frame: Mat3,
+    flap_frame: Mat3,
+    lag_frame: Mat3,
+    root_frame: Mat3,
+    flap_link_angular_velocity: Vec3,
+    flap_link_cm_velocity: Vec3,
+    lag_link_angular_velocity: Vec3,
+    lag_link_cm_velocity: Vec3,
+    root_velocity: Vec3,
+    root_angular_velocity: Vec3,
+}
+
+struct RigidLink {
+    mass_kg: f64,
+    length_m: f64,
+    radius_m: f64,
+}
+
+alias LinkState = array<f64, 12>;
+
+struct LinkLoads {
+    root_force: Vec3,
+    root_moment: Vec3,
+    gravity_flap_link: Vec3,
+    gravity_lag_link: Vec3,
+}
+
+// (sin x, cos x) from + − × and floor.
+fn sin_cos(x: f64) -> vec2<f64> {
+    // π/2 in three parts (Cody–Waite, fdlibm's pio2_1, pio2_2, pio2_2t): the first two products
+    // are exact for |k| < 2^20.
+    let k = floor(x * 0.63661977236758134308lf + 0.5lf);
+    let r = ((x - k * 1.57079632673412561417lf) - k * 6.07710050630396597660e-11lf)
+        - k * 2.02226624879595063154e-21lf;
+    let r2 = r * r;
+    // Horner: sin r = r(1 − r²/3!(1 − r²/(4·5)(1 − …))), cos r = 1 − r²/2(1 − r²/(3·4)(…)).
+    var s = 1.0lf;
+    var c = 1.0lf;
+    for (var n = 10u; n >= 1u; n--) {
+        let a = f64(2u * n);
+        s = 1.0lf - s * r2 / (a * (a + 1.0lf));
+        c = 1.0lf - c * r2 / ((a - 1.0lf) * a);
+    }
+    s = s * r;
+    let q = u32(i32(k - 4.0lf * floor(k * 0.25lf)));
+    switch q {
+        case 0u: { return vec2<f64>(s, c); }
+        case 1u: { return vec2<f64>(c, -s); }
+        case 2u: { return vec2<f64>(-s, -c); }
+        default: { return vec2<f64>(-c, s); }
+    }
+}
+
+// Rotation about e3 by `a` (child → parent components).
+fn about_e3(a: f64) -> Mat3 {
+    let sc = sin_cos(a);
+    return Mat3(Vec3(sc.y, sc.x, 0.0lf), Vec3(-sc.x, sc.y, 0.0lf), Vec3(0.0lf, 0.0lf, 1.0lf));
+}
+
+// The flap link frame for flap angle β: a rotation by −β about e2.
+fn flap_rotation(beta: f64) -> Mat3 {
+    let sc = sin_cos(beta);
+    return Mat3(Vec3(sc.y, 0.0lf, sc.x), Vec3(0.0lf, 1.0lf, 0.0lf), Vec3(-sc.x, 0.0lf, sc.y));
+}
+
+// Twin of model::beam::twist_frame: rotation by the twist about e1.
+fn twist_frame(twist_rad: f64) -> Mat3 {
+    let sc = sin_cos(twist_rad);
+    return Mat3(Vec3(1.0lf, 0.0lf, 0.0lf), Vec3(0.0lf, sc.y, sc.x), Vec3(0.0lf, -sc.x, sc.y));
+}
+
+// LinkKinematics::new, Eq. 3.97–3.104.
+fn link_kinematics(geometry: ptr<function, HubGeometry>, ship: ptr<function, ShipFrame>, q: ptr<function, HingeState>) -> LinkKinematics {
+    let e1 = Vec3(1.0lf, 0.0lf, 0.0lf);
+    let hub_frame = about_e3((*q).hub_azimuth_rad);
+    let flap_frame = flap_rotation((*q).flap_hinge_angle_rad);
+    let lag_frame = about_e3((*q).lag_hinge_angle_rad);
+    let root_frame = twist_frame((*geometry).pitch_rad);
+
+    let w0 = transpose(hub_frame) * (*ship).angular_velocity + Vec3(0.0lf, 0.0lf, (*q).hub_speed_rad_s);
+    let v_flap_hinge = transpose(hub_frame) * (*ship).hub_velocity + cross(w0, (*geometry).flap_hinge_offset_m * e1);
+    let w1 = transpose(flap_frame) * w0 - Vec3(0.0lf, (*q).flap_hinge_rate_rad_s, 0.0lf);
+    let v1_hinge = transpose(flap_frame) * v_flap_hinge;
+    let r1 = (*geometry).flap_link_length_m * e1;
+    let v_cm1 = v1_hinge + cross(w1, 0.5lf * r1);
+    let v_lag_hinge = v1_hinge + cross(w1, r1);
+    let w2 = transpose(lag_frame) * w1 + Vec3(0.0lf, 0.0lf, (*q).lag_hinge_rate_rad_s);
+    let v2_hinge = transpose(lag_frame) * v_lag_hinge;
+    let r2 = (*geometry).lag_link_length_m * e1;
+    let v_cm2 = v2_hinge + cross(w2, 0.5lf * r2);
+    let v_attach = v2_hinge + cross(w2, r2);
+    return LinkKinematics(hub_frame, flap_frame, lag_frame, root_frame, w1, v_cm1, w2, v_cm2,
+        transpose(root_frame) * v_attach, transpose(root_frame) * w2);
+}
+
+// M components → S components.
+fn root_in_ship(k: ptr<function, LinkKinematics>) -> Mat3 {
+    return (*k).hub_frame * (*k).flap_frame * (*k).lag_frame * (*k).root_frame;
+}
+
+// Gravity (inertial components) in the blade root frame M.
+fn root_gravity(k: ptr<function, LinkKinematics>, ship: ptr<function, ShipFrame>, gravity: Vec3) -> Vec3 {
+    return transpose((*ship).orientation * root_in_ship(k)) * gravity;
+}
+
+// Position of the blade root relative to the hub centre, S components.
+fn root_position_in_ship(k: ptr<function, LinkKinematics>, geometry: ptr<function, HubGeometry>) -> Vec3 {
+    let e1 = Vec3(1.0lf, 0.0lf, 0.0lf);
+    return (*k).hub_frame * ((*geometry).flap_hinge_offset_m * e1
+        + (*k).flap_frame * ((*geometry).flap_link_length_m * e1
+            + (*k).lag_frame * ((*geometry).lag_link_length_m * e1)));
+}
+
+fn link_state_part(x: ptr<function, LinkState>, at: u32) -> Vec3 {
+    return Vec3((*x)[at], (*x)[at + 1u], (*x)[at + 2u]);
+}
+
+// X = [Ω1; V1; Ω2; V2] of Eq. 3.94 from the chain.
+fn link_state(k: ptr<function, LinkKinematics>, out: ptr<function, LinkState>) {
+    var parts = array<Vec3, 4>((*k).flap_link_angular_velocity, (*k).flap_link_cm_velocity,
+        (*k).lag_link_angular_velocity, (*k).lag_link_cm_velocity);
+    for (var p = 0u; p < 4u; p++) {
+        (*out)[3u * p] = parts[p].x;
+        (*out)[3u * p + 1u] = parts[p].y;
+        (*out)[3u * p + 2u] = parts[p].z;
+    }
+}
+
+fn link_inertia(link: RigidLink) -> Vec3 {
+    let m = link.mass_kg;
+    let l = link.length_m;
+    let r = link.radius_m;
+    return Vec3(0.5lf * m * r * r, m * (3.0lf * r * r + l * l) / 12.0lf, m * (3.0lf * r * r + l * l) / 12.0lf);
+}
+
+fn link_mass_centre(link: RigidLink) -> Vec3 {
+    return Vec3(0.5lf * link.length_m, 0.0lf, 0.0lf);
+}
+
+// Σ ∂·C·Ẋ and the rest of the flap and lag hinge equations (Kane's form of Eq. 3.94), written
+// through `rate` and `rest`; the inertial wrench and the partial velocities inline.
+fn hinge_generalized_forces(
+    k: ptr<function, LinkKinematics>,
+    flap_link: RigidLink,
+    lag_link: RigidLink,
+    x_dot: ptr<function, LinkState>,
+    loads: ptr<function, LinkLoads>,
+    rate: ptr<function, vec2<f64>>,
+    rest: ptr<function, vec2<f64>>,
+) {
+    // inertial_wrench of both links: (I·Ω̇, m·V̇) and (Ω×IΩ, m·Ω×V).
+    let i1 = link_inertia(flap_link);
+    let w1 = (*k).flap_link_angular_velocity;
+    let rate1_m = i1 * link_state_part(x_dot, 0u);
+    let rate1_f = flap_link.mass_kg * link_state_part(x_dot, 3u);
+    let gyro1_m = cross(w1, i1 * w1);
+    let gyro1_f = flap_link.mass_kg * cross(w1, (*k).flap_link_cm_velocity);
+    let i2 = link_inertia(lag_link);
+    let w2 = (*k).lag_link_angular_velocity;
+    let rate2_m = i2 * link_state_part(x_dot, 6u);
+    let rate2_f = lag_link.mass_kg * link_state_part(x_dot, 9u);
+    let gyro2_m = cross(w2, i2 * w2);
+    let gyro2_f = lag_link.mass_kg * cross(w2, (*k).lag_link_cm_velocity);
+
+    let applied1_f = flap_link.mass_kg * (*loads).gravity_flap_link;
+    let arm = Vec3(lag_link.length_m, 0.0lf, 0.0lf) - link_mass_centre(lag_link);
+    let applied2_m = (*loads).root_moment + cross(arm, (*loads).root_force);
+    let applied2_f = lag_link.mass_kg * (*loads).gravity_lag_link + (*loads).root_force;
+
+    // partial_velocities.
+    let to_lag = transpose((*k).lag_frame);
+    let flap_axis = Vec3(0.0lf, -1.0lf, 0.0lf);
+    let flap_in_lag = to_lag * flap_axis;
+    let lag_hinge_in_r1 = Vec3(flap_link.length_m, 0.0lf, 0.0lf);
+    let e3 = Vec3(0.0lf, 0.0lf, 1.0lf);
+    let zero = Vec3(0.0lf, 0.0lf, 0.0lf);
+    var p: array<array<Vec3, 4>, 2>;
+    p[0] = array<Vec3, 4>(flap_axis, cross(flap_axis, link_mass_centre(flap_link)), flap_in_lag,
+        to_lag * cross(flap_axis, lag_hinge_in_r1) + cross(flap_in_lag, link_mass_centre(lag_link)));
+    p[1] = array<Vec3, 4>(zero, zero, e3, cross(e3, link_mass_centre(lag_link)));
+    for (var q = 0u; q < 2u; q++) {
+        (*rate)[q] = dot(p[q][0], rate1_m) + dot(p[q][1], rate1_f) + dot(p[q][2], rate2_m) + dot(p[q][3], rate2_f);
+        (*rest)[q] = dot(p[q][0], gyro1_m - zero) + dot(p[q][1], gyro1_f - applied1_f)
+            + dot(p[q][2], gyro2_m - applied2_m) + dot(p[q][3], gyro2_f - applied2_f);
+    }
+}
+
+// The hub's reaction on the flap link at the flap hinge (R1 components), Eq. 3.105.
+fn flap_hinge_reaction(
+    k: ptr<function, LinkKinematics>,
+    flap_link: RigidLink,
+    lag_link: RigidLink,
+    x_dot: ptr<function, LinkState>,
+    loads: ptr<function, LinkLoads>,
+) -> Vec3 {
+    let momentum1 = flap_link.mass_kg * (link_state_part(x_dot, 3u)
+        + cross((*k).flap_link_angular_velocity, (*k).flap_link_cm_velocity));
+    let momentum2 = lag_link.mass_kg * (link_state_part(x_dot, 9u)
+        + cross((*k).lag_link_angular_velocity, (*k).lag_link_cm_velocity));
+    let lag_hinge = momentum2 - lag_link.mass_kg * (*loads).gravity_lag_link - (*loads).root_force;
+    return momentum1 - flap_link.mass_kg * (*loads).gravity_flap_link + (*k).lag_frame * lag_hinge;
+}

@@ -1,0 +1,869 @@
+// One blade on its articulated hub stepped through a manoeuvre: the twins of
+// src/solver/rotor_system.rs (`evaluate_hub`, `hub_residual`, the assembly of `RotorSystem`),
+// src/solver/newton.rs (`solve`, modified Newton with per-block scales), src/solver/gen_alpha.rs
+// (`history`, `rate`), src/physics/recovery.rs (`recover_shape`, `cayley`) and
+// src/solver/rotor_solver.rs (`hub_history`, `try_step`, `converged`, the sample quantities).
+// Needs linalg.wgsl, beam.wgsl, articulation.wgsl, stops.wgsl and block_tridiagonal.wgsl before it.
+//
+// One invocation is one lane (one blade of one case). It works through the lane's step requests
+// of this dispatch in order — each a step of its own Δt, the host having turned the CPU's
+// recursive halving into the same sequence of requests — and stops at the first one Newton
+// fails (the host then halves it or fails the lane). Every buffer but `model` is structure of
+// arrays with the lane fastest: component c of lane l at `c·lanes + l` (requests and outputs:
+// component c of request j at `(j·COMPONENTS + c)·lanes + l`). The layouts are fixed by
+// src/batch/gpu/rotor.rs, which packs and unpacks them.
+
+@group(0) @binding(0) var<uniform> params: vec4<u32>; // x: lanes, y: beam elements N, z: requests per lane
+@group(0) @binding(1) var<storage, read> model: array<f64>;
+@group(0) @binding(2) var<storage, read> lane_consts: array<f64>;
+@group(0) @binding(3) var<storage, read> requests: array<f64>;
+@group(0) @binding(4) var<storage, read_write> state: array<f64>;
+@group(0) @binding(5) var<storage, read_write> work: array<f64>;
+@group(0) @binding(6) var<storage, read_write> outputs: array<f64>;
+
+var<private> lane: u32;
+
+const F64_MAX: f64 = 1.7976931348623157e308lf;
+// Stands for +∞ (WGSL has no infinity literal); the host reads values ≥ BIG back as ∞.
+const BIG: f64 = 1.0e300lf;
+
+// Model (shared by all lanes): the hub, then frames, then the elements.
+const MODEL_ROOT_SECTION: u32 = 24u;
+const MODEL_TIP_FRAME: u32 = 33u;
+const MODEL_TIP_POSITION: u32 = 42u;
+const MODEL_ELEMENTS: u32 = 45u;
+const ELEMENT_STRIDE: u32 = 355u;
+const ELEMENT_RATE_MATRIX: u32 = 121u;
+const ELEMENT_ACTUATION: u32 = 346u;
+const ELEMENT_STEP: u32 = 352u;
+
+// Lane constants.
+const LANE_UNKNOWN: u32 = 0u; // hub block, then beam blocks (15 each)
+const LANE_EQUATION: u32 = 30u;
+const LANE_ROWS: u32 = 60u; // 1/equation
+const LANE_ROOT_LOAD_SCALE: u32 = 90u;
+const LANE_TOLERANCE: u32 = 92u;
+const LANE_RESIDUAL_TOLERANCE: u32 = 93u;
+const LANE_MAX_ITERATIONS: u32 = 94u;
+const LANE_REUSE_JACOBIAN: u32 = 95u;
+const LANE_ALPHA_M: u32 = 96u;
+const LANE_ALPHA_F: u32 = 97u;
+const LANE_GAMMA: u32 = 98u;
+const LANE_STATE_AVERAGED: u32 = 99u;
+const LANE_END_NODE_RULE: u32 = 100u;
+
+// Requests.
+const REQUEST_COMPONENTS: u32 = 31u;
+const REQUEST_ACTIVE: u32 = 0u;
+const REQUEST_DT: u32 = 1u;
+const REQUEST_TIME: u32 = 2u;
+const REQUEST_ORIENTATION: u32 = 3u; // row-major
+const REQUEST_SHIP_RATE: u32 = 12u;
+const REQUEST_HUB_VELOCITY: u32 = 15u;
+const REQUEST_GRAVITY: u32 = 18u;
+const REQUEST_OMEGA: u32 = 21u;
+const REQUEST_OMEGA_DOT: u32 = 22u;
+const REQUEST_PSI: u32 = 23u;
+const REQUEST_STOPS_ENGAGED: u32 = 24u;
+const REQUEST_VOLTAGE: u32 = 25u;
+const REQUEST_WEIGHTS: u32 = 27u;
+
+// Outputs.
+const OUTPUT_COMPONENTS: u32 = 18u;
+const OUTPUT_SAMPLE: u32 = 4u;
+
+const REFRESH_RATIO: f64 = 0.1lf;
+
+fn lanes() -> u32 {
+    return params.x;
+}
+
+fn elements() -> u32 {
+    return params.y;
+}
+
+fn blocks_count() -> u32 {
+    return params.y + 1u;
+}
+
+fn work_get(c: u32) -> f64 {
+    return work[c * params.x + lane];
+}
+
+fn work_set(c: u32, v: f64) {
+    work[c * params.x + lane] = v;
+}
+
+fn state_get(c: u32) -> f64 {
+    return state[c * params.x + lane];
+}
+
+fn state_set(c: u32, v: f64) {
+    state[c * params.x + lane] = v;
+}
+
+fn lane_const(c: u32) -> f64 {
+    return lane_consts[c * params.x + lane];
+}
+
+fn request(j: u32, c: u32) -> f64 {
+    return requests[(j * REQUEST_COMPONENTS + c) * params.x + lane];
+}
+
+fn output_set(j: u32, c: u32, v: f64) {
+    outputs[(j * OUTPUT_COMPONENTS + c) * params.x + lane] = v;
+}
+
+// Work layout (rotor.rs `WorkLayout`): y, residual, increment, element histories, the three
+// Jacobian bands, pivots.
+fn work_residual() -> u32 {
+    return blocks_count() * NODE_DOF;
+}
+fn work_delta() -> u32 {
+    return 2u * blocks_count() * NODE_DOF;
+}
+fn work_history() -> u32 {
+    return 3u * blocks_count() * NODE_DOF;
+}
+fn work_lower() -> u32 {
+    return work_history() + 30u * elements();
+}
+fn work_diagonal() -> u32 {
+    return work_lower() + blocks_count() * BLOCK_ENTRIES;
+}
+fn work_upper() -> u32 {
+    return work_diagonal() + blocks_count() * BLOCK_ENTRIES;
+}
+fn work_pivots() -> u32 {
+    return work_upper() + blocks_count() * BLOCK_ENTRIES;
+}
+
+// State layout: unknowns, per element [midpoint, difference, rate, spatial], the hub step
+// [angle rates 2, link state 12, link rate 12, inertia part 2, rest 2], voltage and its rate.
+fn state_elements() -> u32 {
+    return blocks_count() * NODE_DOF;
+}
+fn state_hub() -> u32 {
+    return state_elements() + 60u * elements();
+}
+fn state_voltage() -> u32 {
+    return state_hub() + 30u;
+}
+
+fn model_mat3(at: u32) -> Mat3 {
+    var m: Mat3;
+    for (var r = 0u; r < 3u; r++) {
+        for (var c = 0u; c < 3u; c++) {
+            m[c][r] = model[at + 3u * r + c];
+        }
+    }
+    return m;
+}
+
+fn model_vec3(at: u32) -> Vec3 {
+    return Vec3(model[at], model[at + 1u], model[at + 2u]);
+}
+
+fn element_base(k: u32) -> u32 {
+    return MODEL_ELEMENTS + k * ELEMENT_STRIDE;
+}
+
+fn load_element(k: u32, e: ptr<function, ElementConstants>) {
+    let b = element_base(k);
+    (*e).length_m = model[b];
+    for (var i = 0u; i < 36u; i++) {
+        (*e).compliance[i] = model[b + 1u + i];
+        (*e).inertia[i] = model[b + 37u + i];
+        (*e).damping[i] = model[b + 73u + i];
+    }
+    (*e).curvature = model_vec3(b + 109u);
+    (*e).frame_break = model_mat3(b + 112u);
+}
+
+fn load_rate_matrix(k: u32, a: ptr<function, ElementMatrix>) {
+    let b = element_base(k) + ELEMENT_RATE_MATRIX;
+    for (var i = 0u; i < NODE_DOF * NODE_DOF; i++) {
+        (*a)[i] = model[b + i];
+    }
+}
+
+// The actuation loads of element k at voltage v and rate v̇ (F_a = V·a, Eq. 9.3).
+fn element_load(k: u32, v: f64, v_dot: f64) -> ElementLoad {
+    let b = element_base(k) + ELEMENT_ACTUATION;
+    var load: ElementLoad;
+    for (var i = 0u; i < 6u; i++) {
+        load.actuation[i] = v * model[b + i];
+        load.actuation_rate[i] = v_dot * model[b + i];
+    }
+    return load;
+}
+
+struct HubModel {
+    geometry: HubGeometry,
+    flap_link: RigidLink,
+    lag_link: RigidLink,
+    flap_damper_nms: f64,
+    lag_damper_nms: f64,
+    flap_free: bool,
+    lag_free: bool,
+    has_stops: bool,
+    stop_law: StopLaw,
+    flap_stops: StopPair,
+    lag_stops: StopPair,
+}
+
+fn load_hub_model() -> HubModel {
+    return HubModel(
+        HubGeometry(model[0], model[1], model[2], model[3]),
+        RigidLink(model[4], model[5], model[6]),
+        RigidLink(model[7], model[8], model[9]),
+        model[10], model[11],
+        model[12] != 0.0lf, model[13] != 0.0lf, model[14] != 0.0lf,
+        StopLaw(model[15], model[16], model[17]),
+        StopPair(model[18], model[19]),
+        StopPair(model[20], model[21]),
+    );
+}
+
+struct HubState {
+    omega_rad_s: f64,
+    omega_dot_rad_s2: f64,
+    psi_rad: f64,
+}
+
+struct HubInputs {
+    time_s: f64,
+    ship: ShipFrame,
+    gravity: Vec3,
+    hub: HubState,
+    stops_engaged: f64,
+}
+
+struct HubHistory {
+    angle_rate_offset: vec2<f64>,
+    link_rate_offset: LinkState,
+    kinematic_offset: vec2<f64>,
+    dynamic_offset: vec2<f64>,
+}
+
+struct RootValues {
+    velocity: Vec3,
+    angular_velocity: Vec3,
+    gravity: Vec3,
+}
+
+struct HubEvaluation {
+    kinematics: LinkKinematics,
+    link_state: LinkState,
+    link_rate: LinkState,
+    loads: LinkLoads,
+    inertia_part: vec2<f64>,
+    rest: vec2<f64>,
+    flap_stop: StopContact,
+    lag_stop: StopContact,
+    root: RootValues,
+}
+
+// Hub block entries.
+const FLAP_ANGLE: u32 = 0u;
+const LAG_ANGLE: u32 = 1u;
+const FLAP_RATE: u32 = 2u;
+const LAG_RATE: u32 = 3u;
+
+fn hinge_state(block: ptr<function, NodeValues>, hub: HubState) -> HingeState {
+    return HingeState(hub.psi_rad, hub.omega_rad_s, (*block)[FLAP_ANGLE], (*block)[FLAP_RATE],
+        (*block)[LAG_ANGLE], (*block)[LAG_RATE]);
+}
+
+// evaluate_hub; the Rust's `blade` enters only through its root section frame `section`.
+fn evaluate_hub(
+    hub: ptr<function, HubModel>,
+    section: Mat3,
+    inputs: ptr<function, HubInputs>,
+    history: ptr<function, HubHistory>,
+    rate_gain: f64,
+    block: ptr<function, NodeValues>,
+    root_force: Vec3,
+    root_moment: Vec3,
+    out: ptr<function, HubEvaluation>,
+) {
+    var q = hinge_state(block, (*inputs).hub);
+    var geometry = (*hub).geometry;
+    var ship = (*inputs).ship;
+    var k = link_kinematics(&geometry, &ship, &q);
+    var x: LinkState;
+    link_state(&k, &x);
+    var rate: LinkState;
+    for (var i = 0u; i < 12u; i++) {
+        rate[i] = rate_gain * x[i] + (*history).link_rate_offset[i];
+    }
+    let to_lag_link = k.root_frame * section;
+    let to_flap_link = transpose(ship.orientation * k.hub_frame * k.flap_frame);
+    let gravity_flap_link = to_flap_link * (*inputs).gravity;
+    var loads = LinkLoads(to_lag_link * root_force, to_lag_link * root_moment, gravity_flap_link,
+        transpose(k.lag_frame) * gravity_flap_link);
+    var inertia_part: vec2<f64>;
+    var rest: vec2<f64>;
+    hinge_generalized_forces(&k, (*hub).flap_link, (*hub).lag_link, &rate, &loads, &inertia_part, &rest);
+    var flap_stop = StopContact(0.0lf, 0.0lf);
+    var lag_stop = StopContact(0.0lf, 0.0lf);
+    if (*hub).has_stops {
+        flap_stop = stop_contact((*hub).stop_law, (*hub).flap_stops, q.flap_hinge_angle_rad,
+            q.flap_hinge_rate_rad_s, (*inputs).stops_engaged);
+        lag_stop = stop_contact((*hub).stop_law, (*hub).lag_stops, q.lag_hinge_angle_rad,
+            q.lag_hinge_rate_rad_s, (*inputs).stops_engaged);
+    }
+    rest[0] += (*hub).flap_damper_nms * q.flap_hinge_rate_rad_s - flap_stop.moment_nm;
+    rest[1] += (*hub).lag_damper_nms * q.lag_hinge_rate_rad_s - lag_stop.moment_nm;
+    let to_section = transpose(section);
+    let root = RootValues(to_section * k.root_velocity, to_section * k.root_angular_velocity,
+        to_section * root_gravity(&k, &ship, (*inputs).gravity));
+    *out = HubEvaluation(k, x, rate, loads, inertia_part, rest, flap_stop, lag_stop, root);
+}
+
+// The 15 hub rows; a locked hinge's rows hold its angle and rate at zero.
+fn hub_residual(
+    hub: ptr<function, HubModel>,
+    weights: ptr<function, StepWeights>,
+    history: ptr<function, HubHistory>,
+    block: ptr<function, NodeValues>,
+    eval: ptr<function, HubEvaluation>,
+    out: ptr<function, NodeValues>,
+) {
+    let spatial = (*weights).spatial - (*weights).state_average;
+    let free = vec2<bool>((*hub).flap_free, (*hub).lag_free);
+    for (var j = 0u; j < 2u; j++) {
+        let angle = j;
+        let rate = j + 2u;
+        if free[j] {
+            let angle_rate = (*weights).rate_gain * (*block)[angle] + (*history).angle_rate_offset[j];
+            (*out)[angle] = (*weights).rate * angle_rate + (*history).kinematic_offset[j] - spatial * (*block)[rate];
+            (*out)[rate] = (*weights).rate * (*eval).inertia_part[j] + spatial * (*eval).rest[j]
+                + (*history).dynamic_offset[j];
+        } else {
+            (*out)[angle] = (*block)[angle];
+            (*out)[rate] = (*block)[rate];
+        }
+    }
+    (*out)[4] = (*block)[4];
+    (*out)[5] = (*block)[5];
+    set_part(out, VELOCITY, part(block, VELOCITY) - (*eval).root.velocity);
+    set_part(out, ANGULAR_VELOCITY, part(block, ANGULAR_VELOCITY) - (*eval).root.angular_velocity);
+    set_part(out, GRAVITY, part(block, GRAVITY) - (*eval).root.gravity);
+}
+
+// Everything one time level of one lane holds fixed over its Newton iterations.
+struct RotorLevel {
+    hub: HubModel,
+    section: Mat3,
+    inputs: HubInputs,
+    history: HubHistory,
+    weights: StepWeights,
+    voltage: f64,
+    voltage_rate: f64,
+    // The loads where the spatial operator is evaluated: (1 − w)·old + w·new (w = 1 for the
+    // Z-averaged scheme).
+    voltage_prev: f64,
+    voltage_rate_prev: f64,
+    blend: f64,
+    state_averaged: bool,
+}
+
+// RotorSystem::hub_rows: the hub rows at `block` with the blade root load of `root`.
+fn hub_rows(level: ptr<function, RotorLevel>, block: ptr<function, NodeValues>, root: ptr<function, NodeValues>, out: ptr<function, NodeValues>) {
+    var hub = (*level).hub;
+    var inputs = (*level).inputs;
+    var history = (*level).history;
+    var weights = (*level).weights;
+    var eval: HubEvaluation;
+    evaluate_hub(&hub, (*level).section, &inputs, &history, weights.rate_gain, block,
+        part(root, FORCE), part(root, MOMENT), &eval);
+    hub_residual(&hub, &weights, &history, block, &eval, out);
+}
+
+fn load_work_node(at: u32, out: ptr<function, NodeValues>) {
+    for (var i = 0u; i < NODE_DOF; i++) {
+        (*out)[i] = work_get(at + i);
+    }
+}
+
+// node_values of the beam (node k) in the hub-bordered numbering: F, M from block k + 1 (zero
+// at the tip), V, Ω, g from block k (block 0 is the hub's, holding the root values).
+fn node_values(k: u32, out: ptr<function, NodeValues>) {
+    for (var i = 0u; i < VELOCITY; i++) {
+        (*out)[i] = select(0.0lf, work_get((k + 1u) * NODE_DOF + i), k < elements());
+    }
+    for (var i = VELOCITY; i < NODE_DOF; i++) {
+        (*out)[i] = work_get(k * NODE_DOF + i);
+    }
+}
+
+fn blended_load(level: ptr<function, RotorLevel>, k: u32) -> ElementLoad {
+    let new_load = element_load(k, (*level).voltage, (*level).voltage_rate);
+    if !(*level).state_averaged {
+        return new_load;
+    }
+    let old = element_load(k, (*level).voltage_prev, (*level).voltage_rate_prev);
+    let w = (*level).blend;
+    var out: ElementLoad;
+    for (var i = 0u; i < 6u; i++) {
+        out.actuation[i] = old.actuation[i] * (1.0lf - w) + new_load.actuation[i] * w;
+        out.actuation_rate[i] = old.actuation_rate[i] * (1.0lf - w) + new_load.actuation_rate[i] * w;
+    }
+    return out;
+}
+
+fn load_history(k: u32, out: ptr<function, ElementHistory>) {
+    let h = work_history() + 30u * k;
+    let s = state_elements() + 60u * k;
+    for (var i = 0u; i < NODE_DOF; i++) {
+        (*out).rate_offset[i] = work_get(h + i);
+        (*out).residual_offset[i] = work_get(h + NODE_DOF + i);
+        (*out).midpoint_prev[i] = state_get(s + i);
+        (*out).difference_prev[i] = state_get(s + NODE_DOF + i);
+    }
+}
+
+fn jacobian_set(band: u32, block: u32, row: u32, col: u32, v: f64) {
+    work_set(band + block * BLOCK_ENTRIES + col * BLOCK + row, v);
+}
+
+// RotorSystem::assemble: the residual into work_residual(), and with `jacobian` the three bands.
+fn assemble(level: ptr<function, RotorLevel>, jacobian: bool) {
+    let n = elements();
+    var weights = (*level).weights;
+    var left: NodeValues;
+    node_values(0u, &left);
+    for (var k = 0u; k < n; k++) {
+        var right: NodeValues;
+        node_values(k + 1u, &right);
+        var e: ElementConstants;
+        load_element(k, &e);
+        var a: ElementMatrix;
+        load_rate_matrix(k, &a);
+        var load = element_load(k, (*level).voltage, (*level).voltage_rate);
+        var load_eval = blended_load(level, k);
+        var history: ElementHistory;
+        load_history(k, &history);
+        var r: NodeValues;
+        element_residual(&e, &a, &left, &right, &load, &load_eval, &weights, &history, &r);
+        let b = k + 1u;
+        for (var i = 0u; i < NODE_DOF; i++) {
+            work_set(work_residual() + b * NODE_DOF + i, r[i]);
+        }
+        if jacobian {
+            var d_left: ElementMatrix;
+            var d_right: ElementMatrix;
+            element_jacobian(&e, &a, &left, &right, &load, &load_eval, &weights, &history, &d_left, &d_right);
+            for (var row = 0u; row < NODE_DOF; row++) {
+                for (var col = 0u; col < NODE_DOF; col++) {
+                    let dl = d_left[NODE_DOF * row + col];
+                    let dr = d_right[NODE_DOF * row + col];
+                    if col < VELOCITY {
+                        jacobian_set(work_diagonal(), b, row, col, dl);
+                        if k + 1u < n {
+                            jacobian_set(work_upper(), b, row, col, dr);
+                        }
+                    } else {
+                        jacobian_set(work_diagonal(), b, row, col, dr);
+                        jacobian_set(work_lower(), b, row, col, dl);
+                    }
+                }
+            }
+        }
+        left = right;
+    }
+    var y0: NodeValues;
+    load_work_node(0u, &y0);
+    var y1: NodeValues;
+    load_work_node(NODE_DOF, &y1);
+    var r0: NodeValues;
+    hub_rows(level, &y0, &y1, &r0);
+    for (var i = 0u; i < NODE_DOF; i++) {
+        work_set(work_residual() + i, r0[i]);
+    }
+    if !jacobian {
+        return;
+    }
+    // The hub rows by central differences over the hinge columns and the root load; the
+    // constraint and padding rows are the identity on their own unknowns.
+    for (var c = 0u; c < NODE_DOF; c++) {
+        for (var row = 0u; row < NODE_DOF; row++) {
+            jacobian_set(work_diagonal(), 0u, row, c, 0.0lf);
+            jacobian_set(work_upper(), 0u, row, c, 0.0lf);
+        }
+    }
+    for (var c = FLAP_ANGLE; c <= LAG_RATE; c++) {
+        let h = 1e-6lf * (abs(y0[c]) + lane_const(LANE_UNKNOWN + c));
+        var plus = y0;
+        var minus = y0;
+        plus[c] += h;
+        minus[c] -= h;
+        var r_plus: NodeValues;
+        var r_minus: NodeValues;
+        hub_rows(level, &plus, &y1, &r_plus);
+        hub_rows(level, &minus, &y1, &r_minus);
+        for (var row = 0u; row < NODE_DOF; row++) {
+            jacobian_set(work_diagonal(), 0u, row, c, (r_plus[row] - r_minus[row]) / (2.0lf * h));
+        }
+    }
+    for (var c = 4u; c < NODE_DOF; c++) {
+        jacobian_set(work_diagonal(), 0u, c, c, 1.0lf);
+    }
+    for (var c = FORCE; c < VELOCITY; c++) {
+        let scale = select(lane_const(LANE_ROOT_LOAD_SCALE + 1u), lane_const(LANE_ROOT_LOAD_SCALE), c < MOMENT);
+        let h = 1e-6lf * (abs(y1[c]) + scale);
+        var plus = y1;
+        var minus = y1;
+        plus[c] += h;
+        minus[c] -= h;
+        var r_plus: NodeValues;
+        var r_minus: NodeValues;
+        hub_rows(level, &y0, &plus, &r_plus);
+        hub_rows(level, &y0, &minus, &r_minus);
+        for (var row = 0u; row < NODE_DOF; row++) {
+            jacobian_set(work_upper(), 0u, row, c, (r_plus[row] - r_minus[row]) / (2.0lf * h));
+        }
+    }
+}
+
+// Scale entry of block k: the hub's (block 0) or the beam's.
+fn scale_of(which: u32, k: u32, i: u32) -> f64 {
+    return lane_const(which + select(NODE_DOF, 0u, k == 0u) + i);
+}
+
+// scaled_norm of the residual with the equation scales (NaN counts as ∞).
+fn residual_norm() -> f64 {
+    var m = 0.0lf;
+    for (var k = 0u; k < blocks_count(); k++) {
+        for (var i = 0u; i < NODE_DOF; i++) {
+            let x = abs(work_get(work_residual() + k * NODE_DOF + i) / scale_of(LANE_EQUATION, k, i));
+            if !(x <= F64_MAX) {
+                m = BIG;
+            } else {
+                m = min(max(m, x), BIG);
+            }
+        }
+    }
+    return m;
+}
+
+// BlockTridiagonal::scale with R = 1/equation, C = unknown.
+fn scale_jacobian() {
+    let nb = blocks_count();
+    for (var k = 0u; k < nb; k++) {
+        for (var c = 0u; c < NODE_DOF; c++) {
+            for (var r = 0u; r < NODE_DOF; r++) {
+                let row = scale_of(LANE_ROWS, k, r);
+                let at = k * BLOCK_ENTRIES + c * BLOCK + r;
+                work_set(work_diagonal() + at, work_get(work_diagonal() + at) * (row * scale_of(LANE_UNKNOWN, k, c)));
+                if k > 0u {
+                    work_set(work_lower() + at, work_get(work_lower() + at) * (row * scale_of(LANE_UNKNOWN, k - 1u, c)));
+                }
+                if k + 1u < nb {
+                    work_set(work_upper() + at, work_get(work_upper() + at) * (row * scale_of(LANE_UNKNOWN, k + 1u, c)));
+                }
+            }
+        }
+    }
+}
+
+struct NewtonOutcome {
+    converged: bool,
+    iterations: u32,
+    residual: f64,
+    increment: f64,
+}
+
+fn newton_met(o: NewtonOutcome) -> bool {
+    return o.increment <= lane_const(LANE_TOLERANCE) && o.residual <= lane_const(LANE_RESIDUAL_TOLERANCE);
+}
+
+// newton::solve on the lane's work memory, from the y there.
+fn newton_solve(level: ptr<function, RotorLevel>) -> NewtonOutcome {
+    let nb = blocks_count();
+    var outcome = NewtonOutcome(false, 0u, BIG, BIG);
+    var factored = false;
+    var previous_increment = BIG;
+    let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
+    let reuse = lane_const(LANE_REUSE_JACOBIAN) != 0.0lf;
+    let tolerance = lane_const(LANE_TOLERANCE);
+    for (var it = 1u; it <= max_iterations; it++) {
+        let stale = !factored || !reuse
+            || (previous_increment < BIG && outcome.increment > REFRESH_RATIO * previous_increment);
+        var assembled = stale && outcome.increment > tolerance;
+        assemble(level, assembled);
+        outcome.residual = residual_norm();
+        if !(outcome.residual < BIG) {
+            return outcome;
+        }
+        if newton_met(outcome) {
+            outcome.converged = true;
+            return outcome;
+        }
+        outcome.iterations = it;
+        if stale {
+            if !assembled {
+                assemble(level, true);
+                assembled = true;
+            }
+            scale_jacobian();
+            if !block_factor(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb) {
+                outcome.increment = BIG;
+                return outcome;
+            }
+            factored = true;
+        }
+        for (var k = 0u; k < nb; k++) {
+            for (var i = 0u; i < NODE_DOF; i++) {
+                work_set(work_delta() + k * NODE_DOF + i,
+                    -(work_get(work_residual() + k * NODE_DOF + i) * scale_of(LANE_ROWS, k, i)));
+            }
+        }
+        block_solve_factored(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb, work_delta());
+        previous_increment = select(outcome.increment, BIG, assembled);
+        var increment = 0.0lf;
+        for (var k = 0u; k < nb; k++) {
+            for (var i = 0u; i < NODE_DOF; i++) {
+                let d = work_get(work_delta() + k * NODE_DOF + i);
+                if !(abs(d) <= F64_MAX) {
+                    increment = BIG;
+                } else {
+                    increment = min(max(increment, abs(d)), BIG);
+                }
+                work_set(k * NODE_DOF + i, work_get(k * NODE_DOF + i) + d * scale_of(LANE_UNKNOWN, k, i));
+            }
+        }
+        outcome.increment = increment;
+        if !(increment < BIG) {
+            return outcome;
+        }
+    }
+    assemble(level, false);
+    outcome.residual = residual_norm();
+    outcome.converged = newton_met(outcome);
+    return outcome;
+}
+
+// The Cayley map (I + W/2)⁻¹(I − W/2) of a skew W, in closed form:
+// ((1 − |a|²)·I − 2·a~ + 2·a·aᵀ)/(1 + |a|²) with a~ = W/2.
+fn cayley(w: Mat3) -> Mat3 {
+    let a = 0.5lf * Vec3(w[1][2], w[2][0], w[0][1]);
+    let aa = dot(a, a);
+    let identity = Mat3(Vec3(1.0lf, 0.0lf, 0.0lf), Vec3(0.0lf, 1.0lf, 0.0lf), Vec3(0.0lf, 0.0lf, 1.0lf));
+    let outer = Mat3(a * a.x, a * a.y, a * a.z);
+    return (1.0lf / (1.0lf + aa)) * ((1.0lf - aa) * identity - 2.0lf * skew(a) + 2.0lf * outer);
+}
+
+// recover_shape (Eq. C.2–C.8) for the tip alone: the deformed tip frame and tip displacement,
+// from the element midpoints in the state and the loads at voltage v.
+fn recover_shape(root_frame: Mat3, end_node_rule: bool, v: f64, v_dot: f64, tip_frame: ptr<function, Mat3>, tip_displacement: ptr<function, Vec3>) {
+    var frame = root_frame;
+    var u = Vec3(0.0lf, 0.0lf, 0.0lf);
+    for (var k = 0u; k < elements(); k++) {
+        var e: ElementConstants;
+        load_element(k, &e);
+        if k > 0u {
+            frame = frame * model_mat3(element_base(k - 1u) + 112u);
+        }
+        var mid: NodeValues;
+        let s = state_elements() + 60u * k;
+        for (var i = 0u; i < NODE_DOF; i++) {
+            mid[i] = state_get(s + i);
+        }
+        var load = element_load(k, v, v_dot);
+        let strain = section_strains(&e, &mid, &load);
+        let gamma = vec6_head(strain);
+        let big_k = e.curvature + vec6_tail(strain);
+        let step = transpose(cayley(skew(big_k) * e.length_m));
+        var carrying = frame * step;
+        if !end_node_rule {
+            carrying = frame * transpose(cayley(skew(big_k) * (0.5lf * e.length_m)));
+        }
+        let r0_step = model_vec3(element_base(k) + ELEMENT_STEP);
+        u += carrying * (E1 + gamma) * e.length_m - r0_step;
+        frame = frame * step;
+    }
+    *tip_frame = frame;
+    *tip_displacement = u;
+}
+
+fn load_inputs(j: u32) -> HubInputs {
+    var orientation: Mat3;
+    for (var r = 0u; r < 3u; r++) {
+        for (var c = 0u; c < 3u; c++) {
+            orientation[c][r] = request(j, REQUEST_ORIENTATION + 3u * r + c);
+        }
+    }
+    var vec_at = array<u32, 3>(REQUEST_SHIP_RATE, REQUEST_HUB_VELOCITY, REQUEST_GRAVITY);
+    var v: array<Vec3, 3>;
+    for (var p = 0u; p < 3u; p++) {
+        v[p] = Vec3(request(j, vec_at[p]), request(j, vec_at[p] + 1u), request(j, vec_at[p] + 2u));
+    }
+    return HubInputs(request(j, REQUEST_TIME), ShipFrame(orientation, v[0], v[1]), v[2],
+        HubState(request(j, REQUEST_OMEGA), request(j, REQUEST_OMEGA_DOT), request(j, REQUEST_PSI)),
+        request(j, REQUEST_STOPS_ENGAGED));
+}
+
+// RotorTransient::try_step for request j; on convergence the state becomes the new level
+// (RotorLane::converged) and the sample quantities are written.
+fn try_step(j: u32) -> NewtonOutcome {
+    let n = elements();
+    let nb = blocks_count();
+    let dt = request(j, REQUEST_DT);
+    let alpha_m = lane_const(LANE_ALPHA_M);
+    let alpha_f = lane_const(LANE_ALPHA_F);
+    let gamma = lane_const(LANE_GAMMA);
+    let state_averaged = lane_const(LANE_STATE_AVERAGED) != 0.0lf;
+    var level: RotorLevel;
+    level.hub = load_hub_model();
+    level.section = model_mat3(MODEL_ROOT_SECTION);
+    level.inputs = load_inputs(j);
+    level.weights = StepWeights(request(j, REQUEST_WEIGHTS), request(j, REQUEST_WEIGHTS + 1u),
+        request(j, REQUEST_WEIGHTS + 2u), request(j, REQUEST_WEIGHTS + 3u));
+    level.voltage = request(j, REQUEST_VOLTAGE);
+    level.voltage_rate = request(j, REQUEST_VOLTAGE + 1u);
+    level.voltage_prev = state_get(state_voltage());
+    level.voltage_rate_prev = state_get(state_voltage() + 1u);
+    level.blend = 1.0lf - alpha_f;
+    level.state_averaged = state_averaged;
+
+    // GenAlpha::history of every element.
+    let carry = dt * (1.0lf - gamma);
+    for (var k = 0u; k < n; k++) {
+        let s = state_elements() + 60u * k;
+        var a: ElementMatrix;
+        load_rate_matrix(k, &a);
+        let weight = alpha_m * model[element_base(k)];
+        let h = work_history() + 30u * k;
+        for (var r = 0u; r < NODE_DOF; r++) {
+            var a_rate = 0.0lf;
+            for (var c = 0u; c < NODE_DOF; c++) {
+                a_rate += a[NODE_DOF * r + c] * state_get(s + 30u + c);
+            }
+            var offset = weight * a_rate;
+            if !state_averaged {
+                offset += alpha_f * state_get(s + 45u + r);
+            }
+            work_set(h + NODE_DOF + r, select(offset, 0.0lf, r >= ROW_GRAVITY));
+            work_set(h + r, -(state_get(s + r) + carry * state_get(s + 30u + r)) / (gamma * dt));
+        }
+    }
+    // hub_history.
+    let hs = state_hub();
+    let gain = 1.0lf / (gamma * dt);
+    for (var q = 0u; q < 2u; q++) {
+        let angle_rate = state_get(hs + q);
+        level.history.angle_rate_offset[q] = -(state_get(q) + carry * angle_rate) * gain;
+        level.history.kinematic_offset[q] = alpha_m * angle_rate - alpha_f * state_get(2u + q);
+        level.history.dynamic_offset[q] = alpha_m * state_get(hs + 26u + q) + alpha_f * state_get(hs + 28u + q);
+    }
+    for (var i = 0u; i < 12u; i++) {
+        level.history.link_rate_offset[i] = -(state_get(hs + 2u + i) + carry * state_get(hs + 14u + i)) * gain;
+    }
+    for (var c = 0u; c < nb * NODE_DOF; c++) {
+        work_set(c, state_get(c));
+    }
+
+    let outcome = newton_solve(&level);
+    if !outcome.converged {
+        return outcome;
+    }
+
+    // converged(): element steps at the new level (spatial residuals with the new loads).
+    var left: NodeValues;
+    node_values(0u, &left);
+    for (var k = 0u; k < n; k++) {
+        var right: NodeValues;
+        node_values(k + 1u, &right);
+        var e: ElementConstants;
+        load_element(k, &e);
+        var right_local: NodeValues;
+        rotate_node(e.frame_break, &right, &right_local);
+        var mid: NodeValues;
+        var diff: NodeValues;
+        for (var i = 0u; i < NODE_DOF; i++) {
+            mid[i] = 0.5lf * (left[i] + right_local[i]);
+            diff[i] = right_local[i] - left[i];
+        }
+        var load = element_load(k, level.voltage, level.voltage_rate);
+        var spatial: NodeValues;
+        element_spatial_residual(&e, &mid, &diff, &load, &spatial);
+        let s = state_elements() + 60u * k;
+        for (var i = 0u; i < NODE_DOF; i++) {
+            let rate = (mid[i] - state_get(s + i) - carry * state_get(s + 30u + i)) / (gamma * dt);
+            state_set(s + i, mid[i]);
+            state_set(s + NODE_DOF + i, diff[i]);
+            state_set(s + 30u + i, rate);
+            state_set(s + 45u + i, spatial[i]);
+        }
+        left = right;
+    }
+    var y0: NodeValues;
+    load_work_node(0u, &y0);
+    var y1: NodeValues;
+    load_work_node(NODE_DOF, &y1);
+    var eval: HubEvaluation;
+    var hub = level.hub;
+    var inputs = level.inputs;
+    var history = level.history;
+    evaluate_hub(&hub, level.section, &inputs, &history, level.weights.rate_gain, &y0,
+        part(&y1, FORCE), part(&y1, MOMENT), &eval);
+    for (var q = 0u; q < 2u; q++) {
+        state_set(hs + q, level.weights.rate_gain * y0[q] + level.history.angle_rate_offset[q]);
+        state_set(hs + 26u + q, eval.inertia_part[q]);
+        state_set(hs + 28u + q, eval.rest[q]);
+    }
+    for (var i = 0u; i < 12u; i++) {
+        state_set(hs + 2u + i, eval.link_state[i]);
+        state_set(hs + 14u + i, eval.link_rate[i]);
+    }
+    state_set(state_voltage(), level.voltage);
+    state_set(state_voltage() + 1u, level.voltage_rate);
+    for (var c = 0u; c < nb * NODE_DOF; c++) {
+        state_set(c, work_get(c));
+    }
+
+    // The sample (BladeLane::sample, less what the host adds: time, hub speed and azimuth,
+    // degrees, the twist's atan2 and the voltage).
+    var tip_frame: Mat3;
+    var tip_displacement: Vec3;
+    recover_shape(level.section, lane_const(LANE_END_NODE_RULE) != 0.0lf, level.voltage,
+        level.voltage_rate, &tip_frame, &tip_displacement);
+    var k = eval.kinematics;
+    let to_ship = root_in_ship(&k);
+    let elastic = to_ship * tip_displacement;
+    let total = root_position_in_ship(&k, &hub.geometry) + to_ship * model_vec3(MODEL_TIP_POSITION) + elastic;
+    var link_rate = eval.link_rate;
+    var loads = eval.loads;
+    let reaction = flap_hinge_reaction(&k, hub.flap_link, hub.lag_link, &link_rate, &loads);
+    let c_bb = transpose(tip_frame) * model_mat3(MODEL_TIP_FRAME);
+    var sample = array<f64, 14>(total.z, elastic.z, y0[FLAP_ANGLE], y0[LAG_ANGLE], reaction.z,
+        y1[0], y1[1], y1[2], y1[3], y1[4], y1[5], c_bb[2][1], c_bb[2][2],
+        max(eval.flap_stop.penetration_m, eval.lag_stop.penetration_m));
+    for (var i = 0u; i < 14u; i++) {
+        output_set(j, OUTPUT_SAMPLE + i, sample[i]);
+    }
+    return outcome;
+}
+
+@compute @workgroup_size(64)
+fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
+    lane = id.x;
+    if lane >= params.x {
+        return;
+    }
+    for (var j = 0u; j < params.z; j++) {
+        if request(j, REQUEST_ACTIVE) == 0.0lf {
+            break;
+        }
+        let outcome = try_step(j);
+        output_set(j, 0u, f64(outcome.iterations));
+        output_set(j, 1u, outcome.residual);
+        output_set(j, 2u, outcome.increment);
+        output_set(j, 3u, select(0.0lf, 1.0lf, outcome.converged));
+        if !outcome.converged {
+            break;
+        }
+    }
+}

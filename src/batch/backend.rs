@@ -1,0 +1,120 @@
+//! The two backends that step lanes (`00-design.md` §2): the CPU reference (rayon over lanes,
+//! [`Case::run_blade`]) and the GPU ([`crate::batch::gpu::rotor`]). Both take the same lanes and
+//! return the same results, lane for lane; a lane that fails carries the CPU's error text.
+
+use super::case::{BladeRun, Case};
+use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
+use super::gpu::GpuContext;
+use crate::error::Result;
+use rayon::prelude::*;
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
+
+/// One blade of one case.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneJob<'a> {
+    pub case: &'a Case,
+    pub blade: usize,
+}
+
+/// What a lane gives: its metric accumulator, the samples kept every `history_every` steps
+/// (and the first and last), and its step statistics.
+pub type LaneResult = BladeRun;
+
+pub trait Backend {
+    /// The backend and, for the GPU, its adapter.
+    fn name(&self) -> String;
+    /// Every lane from its initial equilibrium to its case's t_end, in the order given.
+    fn run(&self, lanes: &[LaneJob]) -> Vec<Result<LaneResult>>;
+}
+
+/// The reference: every lane on its own CPU thread (rayon), through [`Case::run_blade`].
+pub struct CpuBackend;
+
+impl Backend for CpuBackend {
+    fn name(&self) -> String {
+        format!("cpu ({} threads)", rayon::current_num_threads())
+    }
+
+    fn run(&self, lanes: &[LaneJob]) -> Vec<Result<LaneResult>> {
+        lanes
+            .par_iter()
+            .map(|job| job.case.run_blade(job.blade, &|| ()))
+            .collect()
+    }
+}
+
+/// Lanes stepped in lockstep on a wgpu adapter with `SHADER_F64`, one dispatch per chunk of
+/// steps; see `docs/gpu.md`. Aerodynamic loads are not on the GPU yet: every case it takes is
+/// run in vacuum (actuation, ship motion and any manoeuvre are).
+pub struct GpuBackend {
+    ctx: GpuContext,
+    kernel: RotorKernel,
+    pub chunking: Chunking,
+}
+
+impl GpuBackend {
+    /// Builds the rotor kernel on `ctx` (lavapipe compiles it for minutes the first time).
+    pub fn new(ctx: GpuContext) -> Result<GpuBackend> {
+        let kernel = RotorKernel::new(&ctx)?;
+        Ok(GpuBackend {
+            ctx,
+            kernel,
+            chunking: Chunking::default(),
+        })
+    }
+
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+}
+
+/// Lanes may share a dispatch when their rotor models are equal and they take the same Δt and
+/// t_end. `RotorModel` has no `PartialEq`; its `Debug` text is a complete description, so its
+/// hash (with Δt, t_end) is the key.
+fn batch_key(case: &Case) -> u64 {
+    let mut h = DefaultHasher::new();
+    format!("{:?}", case.rotor).hash(&mut h);
+    case.dt_s.to_bits().hash(&mut h);
+    case.t_end_s.to_bits().hash(&mut h);
+    h.finish()
+}
+
+impl Backend for GpuBackend {
+    fn name(&self) -> String {
+        format!("gpu: {}", self.ctx.describe())
+    }
+
+    fn run(&self, lanes: &[LaneJob]) -> Vec<Result<LaneResult>> {
+        let mut keys: Vec<(*const Case, u64)> = Vec::new();
+        let mut groups: Vec<(u64, Vec<usize>)> = Vec::new();
+        for (i, job) in lanes.iter().enumerate() {
+            let ptr: *const Case = job.case;
+            let key = match keys.iter().find(|(p, _)| *p == ptr) {
+                Some(&(_, k)) => k,
+                None => {
+                    let k = batch_key(job.case);
+                    keys.push((ptr, k));
+                    k
+                }
+            };
+            match groups.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, members)) => members.push(i),
+                None => groups.push((key, vec![i])),
+            }
+        }
+        let mut results: Vec<Option<Result<LaneResult>>> = (0..lanes.len()).map(|_| None).collect();
+        for (_, members) in groups {
+            let group: Vec<(&Case, usize)> =
+                members.iter().map(|&i| (lanes[i].case, lanes[i].blade)).collect();
+            let outcomes = run_lanes(&self.ctx, &self.kernel, &group, self.chunking);
+            for (i, outcome) in members.into_iter().zip(outcomes) {
+                results[i] = Some(outcome);
+            }
+        }
+        results
+            .into_iter()
+            .map(|r| r.expect("every lane is in a group"))
+            .collect()
+    }
+}

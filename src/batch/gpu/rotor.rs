@@ -1,0 +1,615 @@
+//! Blades stepped through their manoeuvre on the GPU (`00-design.md` §2–3): the host side of
+//! `shaders/rotor.wgsl`. Lanes (blades of cases sharing one [`RotorModel`], Δt and t_end) are
+//! packed structure-of-arrays; each dispatch gives every lane a list of step requests, and the
+//! kernel works through them with the whole Newton solve on the GPU.
+//!
+//! The host keeps what needs f64 transcendental functions or the recursion: the initial
+//! equilibrium ([`BladeLane::equilibrium`], once per lane), the prescribed inputs of every
+//! requested time ([`BladeLane::inputs`], the actuation voltage), the halving schedule (the CPU's
+//! recursive [`RotorTransient`] bisection, replayed as a queue of `(Δt, depth)` requests: the
+//! same sequence of step sizes and times), and the final touches of each sample (degrees, the
+//! tip twist's `atan2`). Metrics accumulate on the host from the per-step samples that come back
+//! with each dispatch (`MetricAccumulator::add`, as on the CPU).
+//!
+//! [`RotorTransient`]: crate::solver::rotor_solver::RotorTransient
+
+use super::{shader_source, GpuContext, LINALG_WGSL};
+use crate::batch::case::{BladeRun, Case};
+use crate::batch::gpu::beam::BEAM_WGSL;
+use crate::batch::metrics::MetricAccumulator;
+use crate::error::{Error, Result};
+use crate::model::rotor::RotorModel;
+use crate::physics::beam::NODE_DOF;
+use crate::physics::recovery::DisplacementRule;
+use crate::solver::beam_solver::StepStatistics;
+use crate::solver::gen_alpha::{Averaging, GenAlpha};
+use crate::solver::newton::NewtonOutcome;
+use crate::solver::rotor_solver::{BladeLane, BladeSample, RotorState};
+use crate::solver::rotor_system::HubInputs;
+use std::collections::VecDeque;
+use wgpu::util::DeviceExt;
+
+pub const ARTICULATION_WGSL: &str = include_str!("../../../shaders/articulation.wgsl");
+pub const STOPS_WGSL: &str = include_str!("../../../shaders/stops.wgsl");
+pub const BLOCK_TRIDIAGONAL_WGSL: &str = include_str!("../../../shaders/block_tridiagonal.wgsl");
+pub const ROTOR_WGSL: &str = include_str!("../../../shaders/rotor.wgsl");
+/// The twin-check entry point `rotor_twin` (appended to [`rotor_source`]).
+pub const ROTOR_TWIN_WGSL: &str = include_str!("../../../shaders/rotor_twin.wgsl");
+
+/// The rotor kernel's module: every shader it needs, in dependency order.
+pub fn rotor_source() -> String {
+    shader_source(&[
+        LINALG_WGSL,
+        BEAM_WGSL,
+        ARTICULATION_WGSL,
+        STOPS_WGSL,
+        BLOCK_TRIDIAGONAL_WGSL,
+        ROTOR_WGSL,
+    ])
+}
+
+// Layouts shared with rotor.wgsl (its constants of the same names).
+const MODEL_ELEMENTS: usize = 45;
+const ELEMENT_STRIDE: usize = 355;
+const LANE_COMPONENTS: usize = 101;
+pub(crate) const REQUEST_COMPONENTS: usize = 31;
+pub(crate) const OUTPUT_COMPONENTS: usize = 18;
+const OUTPUT_SAMPLE: usize = 4;
+/// Values ≥ this come back from the kernel as +∞ (WGSL has no infinity literal).
+const BIG: f64 = 1.0e300;
+
+/// f64 components per lane of the state buffer for a beam of `n` elements.
+fn state_components(n: usize) -> usize {
+    (n + 1) * NODE_DOF + 60 * n + 32
+}
+
+/// f64 components per lane of the work buffer: y, residual, increment, histories, the three
+/// Jacobian bands, pivots.
+pub(crate) fn work_components(n: usize) -> usize {
+    let blocks = n + 1;
+    3 * blocks * NODE_DOF + 30 * n + 3 * blocks * NODE_DOF * NODE_DOF + blocks * NODE_DOF
+}
+
+fn push_row_major<const R: usize, const C: usize>(
+    out: &mut Vec<f64>,
+    m: &nalgebra::SMatrix<f64, R, C>,
+) {
+    for r in 0..R {
+        for c in 0..C {
+            out.push(m[(r, c)]);
+        }
+    }
+}
+
+/// The model buffer: hub, root section frame, undeformed tip frame and position, then per
+/// element its constants, rate matrix, actuation per volt and reference-line step.
+pub fn model_values(rotor: &RotorModel) -> Vec<f64> {
+    let hub = &rotor.hub;
+    let g = &hub.geometry;
+    let blade = &rotor.blade;
+    let mut out = vec![
+        g.flap_hinge_offset_m,
+        g.flap_link_length_m,
+        g.lag_link_length_m,
+        g.pitch_rad,
+        hub.flap_link.mass_kg,
+        hub.flap_link.length_m,
+        hub.flap_link.radius_m,
+        hub.lag_link.mass_kg,
+        hub.lag_link.length_m,
+        hub.lag_link.radius_m,
+        hub.flap_damper_nms,
+        hub.lag_damper_nms,
+        f64::from(u8::from(hub.hinges.flap_free())),
+        f64::from(u8::from(hub.hinges.lag_free())),
+        f64::from(u8::from(hub.stops.is_some())),
+    ];
+    let stops = hub.stops.as_ref();
+    out.extend(stops.map_or([0.0; 7], |s| {
+        [
+            s.law.stiffness_n_m,
+            s.law.damping_n_s_m,
+            s.law.contact_arm_m,
+            s.flap.lower_rad,
+            s.flap.upper_rad,
+            s.lag.lower_rad,
+            s.lag.upper_rad,
+        ]
+    }));
+    out.extend([0.0, 0.0]);
+    push_row_major(&mut out, &blade.root_section_frame());
+    let n = blade.element_count();
+    push_row_major(&mut out, &blade.frame_at_right(n - 1));
+    out.extend(blade.node_position_m[n].iter());
+    debug_assert_eq!(out.len(), MODEL_ELEMENTS);
+    for k in 0..n {
+        let e = &blade.elements[k];
+        out.push(e.length_m);
+        push_row_major(&mut out, &e.compliance);
+        push_row_major(&mut out, &e.inertia);
+        push_row_major(&mut out, &e.damping);
+        out.extend(e.curvature.iter());
+        push_row_major(&mut out, &e.frame_break);
+        push_row_major(&mut out, &blade.rate_matrices[k]);
+        out.extend(rotor.actuation_per_volt[k].iter());
+        out.extend((blade.node_position_m[k + 1] - blade.node_position_m[k]).iter());
+    }
+    debug_assert_eq!(out.len(), MODEL_ELEMENTS + n * ELEMENT_STRIDE);
+    out
+}
+
+/// The lane-constant components of one blade: scales, Newton options, scheme, recovery rule.
+fn lane_constants(lane: &BladeLane, case: &Case) -> Vec<f64> {
+    let mut out = Vec::with_capacity(LANE_COMPONENTS);
+    for s in &lane.scales {
+        out.extend(s.unknown.iter());
+    }
+    for s in &lane.scales {
+        out.extend(s.equation.iter());
+    }
+    for s in &lane.scales {
+        out.extend(s.equation.map(|e| 1.0 / e).iter());
+    }
+    let newton = &case.inputs.newton;
+    let scheme = GenAlpha::new(case.inputs.rho_inf, case.inputs.averaging);
+    out.extend([
+        lane.root_load_scale.0,
+        lane.root_load_scale.1,
+        newton.tolerance,
+        newton.residual_tolerance,
+        newton.max_iterations as f64,
+        f64::from(u8::from(newton.reuse_jacobian)),
+        scheme.alpha_m,
+        scheme.alpha_f,
+        scheme.gamma,
+        f64::from(u8::from(scheme.averaging == Averaging::StateAveraged)),
+        f64::from(u8::from(
+            case.inputs.displacement_rule == DisplacementRule::EndNode,
+        )),
+    ]);
+    debug_assert_eq!(out.len(), LANE_COMPONENTS);
+    out
+}
+
+/// The state components of a converged level whose loads came from voltage `v`, `v_dot`.
+fn state_values(state: &RotorState, v: f64, v_dot: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    for block in &state.unknowns {
+        out.extend(block.iter());
+    }
+    for e in &state.elements {
+        for node in [&e.midpoint, &e.difference, &e.rate, &e.spatial] {
+            out.extend(node.iter());
+        }
+    }
+    let hub = &state.hub;
+    out.extend(hub.angle_rate);
+    out.extend(hub.eval.link_state.iter());
+    out.extend(hub.eval.link_rate.iter());
+    out.extend(hub.eval.inertia_part);
+    out.extend(hub.eval.rest);
+    out.extend([v, v_dot]);
+    out
+}
+
+/// The request components of one step of `dt` to time `inputs.time_s`.
+fn request_values(dt: f64, inputs: &HubInputs, voltage: (f64, f64), scheme: &GenAlpha) -> Vec<f64> {
+    let mut out = vec![1.0, dt, inputs.time_s];
+    push_row_major(&mut out, &inputs.ship.orientation);
+    out.extend(inputs.ship.angular_velocity.iter());
+    out.extend(inputs.ship.hub_velocity.iter());
+    out.extend(inputs.gravity.iter());
+    out.extend([
+        inputs.hub.omega_rad_s,
+        inputs.hub.omega_dot_rad_s2,
+        inputs.hub.psi_rad,
+        inputs.stops_engaged,
+        voltage.0,
+        voltage.1,
+    ]);
+    let w = scheme.weights(dt);
+    out.extend([w.rate, w.rate_gain, w.spatial, w.state_average]);
+    debug_assert_eq!(out.len(), REQUEST_COMPONENTS);
+    out
+}
+
+/// The compiled `rotor_step` pipeline. Build it once per process: lavapipe compiles it for
+/// minutes.
+pub struct RotorKernel {
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl RotorKernel {
+    pub fn new(ctx: &GpuContext) -> Result<RotorKernel> {
+        Ok(RotorKernel {
+            pipeline: ctx.compute_pipeline("rotor_step", &rotor_source(), "rotor_step")?,
+        })
+    }
+}
+
+/// A storage buffer the host rewrites between dispatches.
+fn storage(ctx: &GpuContext, label: &str, data: &[f64]) -> wgpu::Buffer {
+    ctx.device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(data),
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+        })
+}
+
+/// A bind group of `buffers` at the given bindings of group 0 (kernels that use only some of a
+/// module's bindings get a layout with only those).
+pub(crate) fn bind(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    buffers: &[(u32, &wgpu::Buffer)],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .map(|(binding, b)| wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &entries,
+    })
+}
+
+/// Runs `pipeline` with `group` over `lanes` threads.
+pub(crate) fn run_pipeline(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    group: &wgpu::BindGroup,
+    lanes: usize,
+) -> Result<()> {
+    let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups((lanes as u32).div_ceil(super::WORKGROUP_SIZE), 1, 1);
+    }
+    ctx.queue.submit([encoder.finish()]);
+    match pollster::block_on(scope.pop()) {
+        Some(e) => Err(Error::Gpu(format!("dispatch: {e}"))),
+        None => Ok(()),
+    }
+}
+
+/// One lane's host side: the CPU's halving recursion as a queue of `(Δt, depth)` steps.
+#[derive(Clone)]
+struct Schedule {
+    queue: VecDeque<(f64, usize)>,
+    /// Time of the last converged level.
+    time_s: f64,
+    /// Requested steps started so far.
+    step: usize,
+}
+
+/// One request of a dispatch: its step, and what the host needs to finish its sample.
+struct Planned {
+    dt: f64,
+    depth: usize,
+    /// The requested step this sub-step completes, if it is that step's last.
+    completes: Option<usize>,
+    inputs: HubInputs,
+    voltage_v: f64,
+}
+
+impl Schedule {
+    /// The next step to try, starting requested step `step + 1` when the queue is empty.
+    fn next(&mut self, steps: usize, dt: f64) -> Option<(f64, usize, Option<usize>)> {
+        if self.queue.is_empty() {
+            if self.step == steps {
+                return None;
+            }
+            self.step += 1;
+            self.queue.push_back((dt, 0));
+        }
+        let (h, depth) = self.queue.pop_front()?;
+        let completes = self.queue.is_empty().then_some(self.step);
+        Some((h, depth, completes))
+    }
+}
+
+/// A lane in flight.
+struct LaneRun<'c> {
+    lane: BladeLane<'c>,
+    case: &'c Case,
+    scheme: GenAlpha,
+    schedule: Schedule,
+    run: BladeRun,
+    planned: Vec<Planned>,
+    /// Newton failed after all halvings (the CPU's error).
+    failure: Option<Error>,
+}
+
+impl LaneRun<'_> {
+    /// Up to `count` requests, assuming each converges.
+    fn plan(&mut self, count: usize) {
+        let mut schedule = self.schedule.clone();
+        self.planned.clear();
+        while self.planned.len() < count {
+            let Some((dt, depth, completes)) = schedule.next(self.case.steps(), self.case.dt_s)
+            else {
+                break;
+            };
+            let t = schedule.time_s + dt;
+            let inputs = self.lane.inputs(t);
+            let voltage = self.case.inputs.actuation.at(t, &inputs.hub);
+            self.planned.push(Planned {
+                dt,
+                depth,
+                completes,
+                inputs,
+                voltage_v: voltage.v,
+            });
+            schedule.time_s = t;
+        }
+    }
+
+    fn requests(&self, count: usize) -> Vec<f64> {
+        let mut out = vec![0.0; count * REQUEST_COMPONENTS];
+        for (j, p) in self.planned.iter().enumerate() {
+            let v_dot = self
+                .case
+                .inputs
+                .actuation
+                .at(p.inputs.time_s, &p.inputs.hub)
+                .v_dot_v_s;
+            let values = request_values(p.dt, &p.inputs, (p.voltage_v, v_dot), &self.scheme);
+            out[j * REQUEST_COMPONENTS..(j + 1) * REQUEST_COMPONENTS].copy_from_slice(&values);
+        }
+        out
+    }
+
+    /// Takes the outputs of the planned requests in order (`output(j, c)`): converged ones
+    /// advance the schedule and give samples; the first failure is halved, or fails the lane.
+    fn absorb(&mut self, output: impl Fn(usize, usize) -> f64) -> Result<()> {
+        let steps = self.case.steps();
+        for (j, p) in self.planned.iter().enumerate() {
+            let next = self.schedule.next(steps, self.case.dt_s);
+            debug_assert_eq!(next.map(|n| n.0), Some(p.dt));
+            let infinite = |x: f64| if x >= BIG { f64::INFINITY } else { x };
+            let outcome = NewtonOutcome {
+                converged: output(j, 3) != 0.0,
+                iterations: output(j, 0) as usize,
+                residual: infinite(output(j, 1)),
+                increment: infinite(output(j, 2)),
+            };
+            let statistics: &mut StepStatistics = &mut self.run.statistics;
+            statistics.newton_iterations += outcome.iterations;
+            let t = self.schedule.time_s + p.dt;
+            if !outcome.converged {
+                if p.depth < self.case.max_halvings {
+                    statistics.halvings += 1;
+                    let half = 0.5 * p.dt;
+                    self.schedule.queue.push_front((half, p.depth + 1));
+                    self.schedule.queue.push_front((half, p.depth + 1));
+                    return Ok(());
+                }
+                return Err(outcome.failure(t, format!("rotor step Δt = {:.3e} s", p.dt)));
+            }
+            statistics.steps += 1;
+            self.schedule.time_s = t;
+            if let Some(step) = p.completes {
+                let s = |i: usize| output(j, OUTPUT_SAMPLE + i);
+                let pct = 100.0 / self.lane.rotor.radius_m;
+                let sample = BladeSample {
+                    time_s: t,
+                    hub_speed_rad_s: p.inputs.hub.omega_rad_s,
+                    azimuth_rad: p.inputs.hub.psi_rad,
+                    tip_total_pct_r: pct * s(0),
+                    tip_elastic_pct_r: pct * s(1),
+                    flap_angle_deg: s(2).to_degrees(),
+                    lag_angle_deg: s(3).to_degrees(),
+                    flap_link_force_n: s(4),
+                    root_force_n: [s(5), s(6), s(7)],
+                    root_moment_nm: [s(8), s(9), s(10)],
+                    tip_twist_deg: s(11).atan2(s(12)).to_degrees(),
+                    voltage_v: p.voltage_v,
+                    stop_penetration_m: s(13),
+                };
+                self.run.accumulator.add(&sample);
+                if step % self.case.history_every == 0 || step == steps {
+                    self.run.samples.push(sample);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn finished(&self) -> bool {
+        self.schedule.queue.is_empty() && self.schedule.step == self.case.steps()
+    }
+}
+
+/// Structure of arrays: component `c` of lane `l` at `c·lanes + l`.
+fn soa(per_lane: &[Vec<f64>], components: usize) -> Vec<f64> {
+    let lanes = per_lane.len();
+    let mut out = vec![0.0; components * lanes];
+    for (l, values) in per_lane.iter().enumerate() {
+        for (c, v) in values.iter().enumerate() {
+            out[c * lanes + l] = *v;
+        }
+    }
+    out
+}
+
+/// How a group is cut into dispatches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Chunking {
+    /// Most lanes per dispatch (further capped by the adapter's binding limit).
+    pub max_lanes: usize,
+    /// Step requests per lane per dispatch (results come back once per dispatch).
+    pub requests_per_dispatch: usize,
+}
+
+impl Default for Chunking {
+    fn default() -> Self {
+        Chunking {
+            max_lanes: usize::MAX,
+            requests_per_dispatch: 200,
+        }
+    }
+}
+
+/// Blades `(case, blade index)` of cases that share one rotor model, Δt and t_end, from their
+/// equilibria to t_end. Results are in the order of `lanes`.
+pub fn run_lanes(
+    ctx: &GpuContext,
+    kernel: &RotorKernel,
+    lanes: &[(&Case, usize)],
+    chunking: Chunking,
+) -> Vec<Result<BladeRun>> {
+    let mut results: Vec<Option<Result<BladeRun>>> = (0..lanes.len()).map(|_| None).collect();
+    let Some(&(first, _)) = lanes.first() else {
+        return Vec::new();
+    };
+    let n = first.rotor.blade.element_count();
+    let per_lane = work_components(n)
+        .max(chunking.requests_per_dispatch * REQUEST_COMPONENTS.max(OUTPUT_COMPONENTS));
+    let max_lanes = ctx.max_lanes(per_lane).min(chunking.max_lanes).max(1);
+    let model = ctx.upload_f64("rotor model", &model_values(&first.rotor));
+    let indices: Vec<usize> = (0..lanes.len()).collect();
+    for chunk in indices.chunks(max_lanes) {
+        let mut running = Vec::new();
+        for &i in chunk {
+            let (case, blade) = lanes[i];
+            let lane = BladeLane::new(&case.rotor, &case.inputs, blade);
+            match lane.equilibrium(0.0) {
+                Err(e) => results[i] = Some(Err(e)),
+                Ok(initial) => {
+                    let mut run = BladeRun {
+                        samples: Vec::new(),
+                        statistics: StepStatistics::default(),
+                        accumulator: MetricAccumulator::default(),
+                    };
+                    let first_sample = lane.sample(&initial);
+                    run.accumulator.add(&first_sample);
+                    run.samples.push(first_sample);
+                    let voltage = case.inputs.actuation.at(0.0, &initial.inputs.hub);
+                    let state = state_values(&initial, voltage.v, voltage.v_dot_v_s);
+                    running.push((
+                        i,
+                        state,
+                        LaneRun {
+                            scheme: GenAlpha::new(case.inputs.rho_inf, case.inputs.averaging),
+                            lane,
+                            case,
+                            schedule: Schedule {
+                                queue: VecDeque::new(),
+                                time_s: initial.time_s,
+                                step: 0,
+                            },
+                            run,
+                            planned: Vec::new(),
+                            failure: None,
+                        },
+                    ));
+                }
+            }
+        }
+        if running.is_empty() {
+            continue;
+        }
+        if let Err(e) = run_chunk(ctx, kernel, &model, n, &mut running, chunking) {
+            for (i, _, _) in &running {
+                results[*i] = Some(Err(Error::Gpu(e.to_string())));
+            }
+            continue;
+        }
+        for (i, _, lane) in running {
+            results[i] = Some(match lane.failure {
+                Some(e) => Err(e),
+                None => Ok(lane.run),
+            });
+        }
+    }
+    results
+        .into_iter()
+        .map(|r| r.expect("every lane has a result"))
+        .collect()
+}
+
+type Running<'c> = Vec<(usize, Vec<f64>, LaneRun<'c>)>;
+
+/// Dispatches one chunk of lanes (each with its packed initial state) until each has finished or
+/// failed.
+fn run_chunk(
+    ctx: &GpuContext,
+    kernel: &RotorKernel,
+    model: &wgpu::Buffer,
+    n: usize,
+    running: &mut Running<'_>,
+    chunking: Chunking,
+) -> Result<()> {
+    let lanes = running.len();
+    let count = chunking.requests_per_dispatch;
+    let constants: Vec<Vec<f64>> = running
+        .iter()
+        .map(|(_, _, r)| lane_constants(&r.lane, r.case))
+        .collect();
+    let states: Vec<Vec<f64>> = running.iter().map(|(_, s, _)| s.clone()).collect();
+    let params = ctx.upload_params("rotor params", [lanes as u32, n as u32, count as u32, 0]);
+    let lane_buffer = ctx.upload_f64("rotor lanes", &soa(&constants, LANE_COMPONENTS));
+    let state = storage(ctx, "rotor state", &soa(&states, state_components(n)));
+    let work = storage(ctx, "rotor work", &vec![0.0; work_components(n) * lanes]);
+    let requests = storage(
+        ctx,
+        "rotor requests",
+        &vec![0.0; count * REQUEST_COMPONENTS * lanes],
+    );
+    let outputs = ctx.output_f64("rotor outputs", count * OUTPUT_COMPONENTS * lanes);
+    let group = bind(
+        ctx,
+        &kernel.pipeline,
+        &[
+            (0, &params),
+            (1, model),
+            (2, &lane_buffer),
+            (3, &requests),
+            (4, &state),
+            (5, &work),
+            (6, &outputs),
+        ],
+    );
+    loop {
+        let mut any = false;
+        let mut packed = Vec::with_capacity(lanes);
+        for (_, _, run) in running.iter_mut() {
+            if run.failure.is_none() && !run.finished() {
+                run.plan(count);
+                any |= !run.planned.is_empty();
+            } else {
+                run.planned.clear();
+            }
+            packed.push(run.requests(count));
+        }
+        if !any {
+            return Ok(());
+        }
+        ctx.queue.write_buffer(
+            &requests,
+            0,
+            bytemuck::cast_slice(&soa(&packed, count * REQUEST_COMPONENTS)),
+        );
+        run_pipeline(ctx, &kernel.pipeline, &group, lanes)?;
+        let out = ctx.read_f64(&outputs)?;
+        for (l, (_, _, run)) in running.iter_mut().enumerate() {
+            if run.planned.is_empty() {
+                continue;
+            }
+            let at = |j: usize, c: usize| out[(j * OUTPUT_COMPONENTS + c) * lanes + l];
+            if let Err(e) = run.absorb(at) {
+                run.failure = Some(e);
+            }
+        }
+    }
+}
