@@ -833,7 +833,8 @@ fn try_step(j: u32) -> NewtonOutcome {
     var k = eval.kinematics;
     let to_ship = root_in_ship(&k);
     let elastic = to_ship * tip_displacement;
-    let total = root_position_in_ship(&k, &hub.geometry) + to_ship * model_vec3(MODEL_TIP_POSITION) + elastic;
+    var geometry = hub.geometry;
+    let total = root_position_in_ship(&k, &geometry) + to_ship * model_vec3(MODEL_TIP_POSITION) + elastic;
     var link_rate = eval.link_rate;
     var loads = eval.loads;
     let reaction = flap_hinge_reaction(&k, hub.flap_link, hub.lag_link, &link_rate, &loads);

@@ -613,3 +613,63 @@ fn run_chunk(
         }
     }
 }
+
+/// f64 components per lane of the twin check's inputs and outputs (`shaders/rotor_twin.wgsl`).
+pub const TWIN_INPUTS: usize = 99;
+pub const TWIN_OUTPUTS: usize = 108;
+/// Work components the twin check's three-block system takes (bands, pivots, right-hand side).
+pub const TWIN_WORK: usize = 2070 + 45;
+
+/// The compiled `rotor_twin` pipeline: the articulation, stop, hub and block-tridiagonal twins
+/// on per-lane random inputs.
+pub struct RotorTwinKernel {
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl RotorTwinKernel {
+    pub fn new(ctx: &GpuContext) -> Result<RotorTwinKernel> {
+        let source = format!("{}\n{}", rotor_source(), ROTOR_TWIN_WGSL);
+        Ok(RotorTwinKernel {
+            pipeline: ctx.compute_pipeline("rotor_twin", &source, "rotor_twin")?,
+        })
+    }
+
+    /// Runs the twins: per lane its [`TWIN_INPUTS`] inputs and its [`TWIN_WORK`] work values
+    /// (the system to solve); returns per lane the [`TWIN_OUTPUTS`] outputs and the work after
+    /// the solve. `model` is [`model_values`] of the rotor whose hub the hub twins use.
+    pub fn evaluate(
+        &self,
+        ctx: &GpuContext,
+        model: &[f64],
+        inputs: &[Vec<f64>],
+        work: &[Vec<f64>],
+    ) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+        let lanes = inputs.len();
+        let params = ctx.upload_params("twin params", [lanes as u32, 0, 0, 0]);
+        let model = ctx.upload_f64("twin model", model);
+        let input = ctx.upload_f64("twin inputs", &soa(inputs, TWIN_INPUTS));
+        let work_buffer = storage(ctx, "twin work", &soa(work, TWIN_WORK));
+        let output = ctx.output_f64("twin outputs", TWIN_OUTPUTS * lanes);
+        let group = bind(
+            ctx,
+            &self.pipeline,
+            &[
+                (0, &params),
+                (1, &model),
+                (5, &work_buffer),
+                (7, &input),
+                (8, &output),
+            ],
+        );
+        run_pipeline(ctx, &self.pipeline, &group, lanes)?;
+        let unpack = |soa: Vec<f64>, components: usize| -> Vec<Vec<f64>> {
+            (0..lanes)
+                .map(|l| (0..components).map(|c| soa[c * lanes + l]).collect())
+                .collect()
+        };
+        Ok((
+            unpack(ctx.read_f64(&output)?, TWIN_OUTPUTS),
+            unpack(ctx.read_f64(&work_buffer)?, TWIN_WORK),
+        ))
+    }
+}

@@ -1,0 +1,92 @@
+//! Lane-steps per second of the GPU backend against the CPU backend (rayon over all cores) on
+//! the same sweep-like batch of vacuum lanes: disengagements from full speed with dynamic
+//! actuation under harmonic ship motions of different amplitudes, one case per three lanes.
+//!
+//! `BLADESAIL_BENCH_LANES` lists the lane counts (default `64`; `64,1024,8192` on a real GPU),
+//! `BLADESAIL_BENCH_STEPS` the steps per lane (default 100, Δt = 1 ms), `BLADESAIL_BENCH_OUT`
+//! a file the table is appended to. The kernel is compiled before timing. Run with
+//! `cargo bench --bench gpu_rotor`.
+
+use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob};
+use bladesail::batch::case::Case;
+use bladesail::batch::gpu::GpuContext;
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+fn cases(lanes: usize, steps: usize) -> Vec<Case> {
+    let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
+    (0..lanes.div_ceil(3))
+        .map(|i| {
+            let roll = 0.5 + 4.0 * (i as f64 / lanes as f64);
+            let text = format!(
+                "name = \"bench-{i}\"\nrotor = {:?}\n[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
+                 [actuation]\nstrategy = \"dynamic\"\n\
+                 [ship_motion]\nsource = \"harmonic\"\nroll = [{{ amplitude_deg = {roll}, frequency_hz = 0.1 }}]\n\
+                 [numerics]\ndt_s = 1.0e-3\nt_end_s = {}\n[output]\nhistory_every = 1000000\n",
+                rotor.display().to_string(),
+                steps as f64 * 1e-3
+            );
+            Case::parse(Path::new("bench.toml"), &text).expect("bench case parses")
+        })
+        .collect()
+}
+
+fn lane_steps_per_s(backend: &dyn Backend, jobs: &[LaneJob], steps: usize) -> (f64, usize) {
+    let start = Instant::now();
+    let results = backend.run(jobs);
+    let seconds = start.elapsed().as_secs_f64();
+    let failed = results.iter().filter(|r| r.is_err()).count();
+    ((jobs.len() * steps) as f64 / seconds, failed)
+}
+
+fn main() {
+    let counts: Vec<usize> = std::env::var("BLADESAIL_BENCH_LANES")
+        .unwrap_or_else(|_| "64".into())
+        .split(',')
+        .map(|s| s.trim().parse().expect("BLADESAIL_BENCH_LANES: comma-separated counts"))
+        .collect();
+    let steps: usize = std::env::var("BLADESAIL_BENCH_STEPS")
+        .map(|s| s.parse().expect("BLADESAIL_BENCH_STEPS: a count"))
+        .unwrap_or(100);
+    let Some(ctx) = GpuContext::new(false).ok().filter(|c| c.has_shader_f64()) else {
+        eprintln!("gpu_rotor bench: no adapter with SHADER_F64; nothing to compare");
+        return;
+    };
+    let start = Instant::now();
+    let gpu = GpuBackend::new(ctx).expect("rotor kernel compiles");
+    let mut report = format!(
+        "gpu_rotor bench: {steps} steps per lane, Δt = 1 ms, IATR vacuum disengagements\n\
+         GPU: {}\nCPU: {}\nkernel built in {:.1} s\n\
+         lanes   GPU lane-steps/s   CPU lane-steps/s   GPU/CPU\n",
+        gpu.name(),
+        CpuBackend.name(),
+        start.elapsed().as_secs_f64()
+    );
+    // The first dispatch JIT-compiles on some drivers: warm up outside the timing.
+    let warm = cases(3, 2);
+    let warm_jobs: Vec<LaneJob> = (0..3).map(|b| LaneJob { case: &warm[0], blade: b }).collect();
+    gpu.run(&warm_jobs);
+    for &n in &counts {
+        let batch = cases(n, steps);
+        let jobs: Vec<LaneJob> = batch
+            .iter()
+            .flat_map(|c| (0..c.rotor.blades).map(move |blade| LaneJob { case: c, blade }))
+            .take(n)
+            .collect();
+        let (g, gf) = lane_steps_per_s(&gpu, &jobs, steps);
+        let (c, cf) = lane_steps_per_s(&CpuBackend, &jobs, steps);
+        let line = format!(
+            "{n:>5}   {g:>16.0}   {c:>16.0}   {:>7.2}{}\n",
+            g / c,
+            if gf + cf > 0 { format!("  (failed lanes: GPU {gf}, CPU {cf})") } else { String::new() }
+        );
+        print!("{line}");
+        report.push_str(&line);
+    }
+    eprint!("{report}");
+    if let Ok(path) = std::env::var("BLADESAIL_BENCH_OUT") {
+        let mut f = std::fs::OpenOptions::new().create(true).append(true).open(&path).expect("bench output file");
+        f.write_all(report.as_bytes()).expect("bench output written");
+    }
+}
