@@ -493,37 +493,40 @@ fn assemble(level: ptr<function, RotorLevel>, jacobian: bool) {
             jacobian_set(work_upper(), 0u, row, c, 0.0lf);
         }
     }
-    for (var c = FLAP_ANGLE; c <= LAG_RATE; c++) {
-        let h = 1e-6lf * (abs(y0[c]) + lane_const(LANE_UNKNOWN + c));
-        var plus = y0;
-        var minus = y0;
-        plus[c] += h;
-        minus[c] -= h;
-        var r_plus: NodeValues;
-        var r_minus: NodeValues;
-        hub_rows(level, &plus, &y1, &r_plus);
-        hub_rows(level, &minus, &y1, &r_minus);
-        for (var row = 0u; row < NODE_DOF; row++) {
-            jacobian_set(work_diagonal(), 0u, row, c, (r_plus[row] - r_minus[row]) / (2.0lf * h));
+    // One call site of hub_rows (Mesa inlines every call): evaluation 2c + 1 is column c's
+    // plus side, 2c + 2 its minus side; columns 0..4 are the hinge unknowns of block 0 (diagonal
+    // block), 4..10 the root load F, M of block 1 (upper block).
+    var r_plus: NodeValues;
+    for (var e = 0u; e < 20u; e++) {
+        let column = e / 2u;
+        let on_root = column >= 4u;
+        let c = select(column, column - 4u, on_root);
+        var scale = lane_const(LANE_UNKNOWN + c);
+        if on_root {
+            scale = select(lane_const(LANE_ROOT_LOAD_SCALE + 1u), lane_const(LANE_ROOT_LOAD_SCALE), c < MOMENT);
+        }
+        var hub_block = y0;
+        var root_block = y1;
+        let h = 1e-6lf * (abs(select(y0[c], y1[c], on_root)) + scale);
+        let step = select(-h, h, e % 2u == 0u);
+        if on_root {
+            root_block[c] += step;
+        } else {
+            hub_block[c] += step;
+        }
+        var r: NodeValues;
+        hub_rows(level, &hub_block, &root_block, &r);
+        if e % 2u == 0u {
+            r_plus = r;
+        } else {
+            let band = select(work_diagonal(), work_upper(), on_root);
+            for (var row = 0u; row < NODE_DOF; row++) {
+                jacobian_set(band, 0u, row, c, (r_plus[row] - r[row]) / (2.0lf * h));
+            }
         }
     }
     for (var c = 4u; c < NODE_DOF; c++) {
         jacobian_set(work_diagonal(), 0u, c, c, 1.0lf);
-    }
-    for (var c = FORCE; c < VELOCITY; c++) {
-        let scale = select(lane_const(LANE_ROOT_LOAD_SCALE + 1u), lane_const(LANE_ROOT_LOAD_SCALE), c < MOMENT);
-        let h = 1e-6lf * (abs(y1[c]) + scale);
-        var plus = y1;
-        var minus = y1;
-        plus[c] += h;
-        minus[c] -= h;
-        var r_plus: NodeValues;
-        var r_minus: NodeValues;
-        hub_rows(level, &y0, &plus, &r_plus);
-        hub_rows(level, &y0, &minus, &r_minus);
-        for (var row = 0u; row < NODE_DOF; row++) {
-            jacobian_set(work_upper(), 0u, row, c, (r_plus[row] - r_minus[row]) / (2.0lf * h));
-        }
     }
 }
 
@@ -579,7 +582,9 @@ fn newton_met(o: NewtonOutcome) -> bool {
     return o.increment <= lane_const(LANE_TOLERANCE) && o.residual <= lane_const(LANE_RESIDUAL_TOLERANCE);
 }
 
-// newton::solve on the lane's work memory, from the y there.
+// newton::solve on the lane's work memory, from the y there. Written around one call of
+// `assemble` (Mesa inlines every call, and the assembly is most of the kernel): `phase` 0 is an
+// iteration's first assembly, 1 the Jacobian the iteration then needs, 2 the final residual.
 fn newton_solve(level: ptr<function, RotorLevel>) -> NewtonOutcome {
     let nb = blocks_count();
     var outcome = NewtonOutcome(false, 0u, BIG, BIG);
@@ -588,25 +593,40 @@ fn newton_solve(level: ptr<function, RotorLevel>) -> NewtonOutcome {
     let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
     let reuse = lane_const(LANE_REUSE_JACOBIAN) != 0.0lf;
     let tolerance = lane_const(LANE_TOLERANCE);
-    for (var it = 1u; it <= max_iterations; it++) {
-        let stale = !factored || !reuse
-            || (previous_increment < BIG && outcome.increment > REFRESH_RATIO * previous_increment);
-        var assembled = stale && outcome.increment > tolerance;
-        assemble(level, assembled);
-        outcome.residual = residual_norm();
-        if !(outcome.residual < BIG) {
+    var it = 1u;
+    var phase = select(0u, 2u, max_iterations < 1u);
+    var stale = false;
+    var assembled = false;
+    loop {
+        if phase == 0u {
+            stale = !factored || !reuse
+                || (previous_increment < BIG && outcome.increment > REFRESH_RATIO * previous_increment);
+            assembled = stale && outcome.increment > tolerance;
+        }
+        assemble(level, phase == 1u || (phase == 0u && assembled));
+        if phase == 2u {
+            outcome.residual = residual_norm();
+            outcome.converged = newton_met(outcome);
             return outcome;
         }
-        if newton_met(outcome) {
-            outcome.converged = true;
-            return outcome;
-        }
-        outcome.iterations = it;
-        if stale {
-            if !assembled {
-                assemble(level, true);
-                assembled = true;
+        if phase == 0u {
+            outcome.residual = residual_norm();
+            if !(outcome.residual < BIG) {
+                return outcome;
             }
+            if newton_met(outcome) {
+                outcome.converged = true;
+                return outcome;
+            }
+            outcome.iterations = it;
+            if stale && !assembled {
+                phase = 1u;
+                assembled = true;
+                continue;
+            }
+        }
+        phase = 0u;
+        if stale {
             scale_jacobian();
             if !block_factor(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb) {
                 outcome.increment = BIG;
@@ -638,11 +658,11 @@ fn newton_solve(level: ptr<function, RotorLevel>) -> NewtonOutcome {
         if !(increment < BIG) {
             return outcome;
         }
+        it += 1u;
+        if it > max_iterations {
+            phase = 2u;
+        }
     }
-    assemble(level, false);
-    outcome.residual = residual_norm();
-    outcome.converged = newton_met(outcome);
-    return outcome;
 }
 
 // The Cayley map (I + W/2)⁻¹(I − W/2) of a skew W, in closed form:
