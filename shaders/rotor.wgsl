@@ -663,6 +663,8 @@ fn newton_solve(level: ptr<function, RotorLevel>) -> NewtonOutcome {
             phase = 2u;
         }
     }
+    // Not reached (every path out of the loop returns); naga wants a final return.
+    return outcome;
 }
 
 // The Cayley map (I + W/2)⁻¹(I − W/2) of a skew W, in closed form:
