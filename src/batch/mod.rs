@@ -2,6 +2,7 @@
 
 pub mod backend;
 pub mod case;
+pub mod engine;
 pub mod gpu;
 pub mod grid;
 pub mod metrics;
