@@ -65,8 +65,13 @@ fn hub_and_block_solve_twins_agree() {
     for l in 0..lanes {
         let mut x = Vec::with_capacity(TWIN_INPUTS);
         let mut want = Vec::new();
-        // sin_cos: small hinge angles, and azimuths of a long run.
-        let angle = if l % 2 == 0 { 0.5 * rng.next() } else { 2000.0 * rng.next() };
+        // sin_cos: small hinge angles, tiny ones (a lag hinge after one Newton step from zero),
+        // and azimuths of a long run.
+        let angle = match l % 4 {
+            0 => 0.5 * rng.next(),
+            1 => 1e-8 * rng.next(),
+            _ => 2000.0 * rng.next(),
+        };
         x.push(angle);
         let (s, c) = angle.sin_cos();
         want.extend([s, c]);

@@ -5,7 +5,7 @@
 use super::case::{BladeRun, Case};
 use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
 use super::gpu::GpuContext;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use rayon::prelude::*;
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
@@ -45,8 +45,9 @@ impl Backend for CpuBackend {
 }
 
 /// Lanes stepped in lockstep on a wgpu adapter with `SHADER_F64`, one dispatch per chunk of
-/// steps; see `docs/gpu.md`. Aerodynamic loads are not on the GPU yet: every case it takes is
-/// run in vacuum (actuation, ship motion and any manoeuvre are).
+/// steps; see `docs/gpu.md`. Aerodynamic loads are not on the GPU yet: a lane of a case with
+/// `inputs.aero` fails with "aerodynamic cases are not on the GPU backend yet" (actuation, ship
+/// motion and any manoeuvre are on the GPU).
 pub struct GpuBackend {
     ctx: GpuContext,
     kernel: RotorKernel,
@@ -66,6 +67,10 @@ impl GpuBackend {
 
     pub fn context(&self) -> &GpuContext {
         &self.ctx
+    }
+
+    pub fn kernel(&self) -> &RotorKernel {
+        &self.kernel
     }
 }
 
@@ -88,7 +93,15 @@ impl Backend for GpuBackend {
     fn run(&self, lanes: &[LaneJob]) -> Vec<Result<LaneResult>> {
         let mut keys: Vec<(*const Case, u64)> = Vec::new();
         let mut groups: Vec<(u64, Vec<usize>)> = Vec::new();
+        let mut results: Vec<Option<Result<LaneResult>>> = (0..lanes.len()).map(|_| None).collect();
         for (i, job) in lanes.iter().enumerate() {
+            if job.case.inputs.aero.is_some() {
+                results[i] = Some(Err(Error::Gpu(format!(
+                    "case {}: aerodynamic cases are not on the GPU backend yet",
+                    job.case.name
+                ))));
+                continue;
+            }
             let ptr: *const Case = job.case;
             let key = match keys.iter().find(|(p, _)| *p == ptr) {
                 Some(&(_, k)) => k,
@@ -103,7 +116,6 @@ impl Backend for GpuBackend {
                 None => groups.push((key, vec![i])),
             }
         }
-        let mut results: Vec<Option<Result<LaneResult>>> = (0..lanes.len()).map(|_| None).collect();
         for (_, members) in groups {
             let group: Vec<(&Case, usize)> =
                 members.iter().map(|&i| (lanes[i].case, lanes[i].blade)).collect();

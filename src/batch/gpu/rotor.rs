@@ -482,38 +482,9 @@ pub fn run_lanes(
         let mut running = Vec::new();
         for &i in chunk {
             let (case, blade) = lanes[i];
-            let lane = BladeLane::new(&case.rotor, &case.inputs, blade);
-            match lane.equilibrium(0.0) {
+            match start_lane(case, blade) {
                 Err(e) => results[i] = Some(Err(e)),
-                Ok(initial) => {
-                    let mut run = BladeRun {
-                        samples: Vec::new(),
-                        statistics: StepStatistics::default(),
-                        accumulator: MetricAccumulator::default(),
-                    };
-                    let first_sample = lane.sample(&initial);
-                    run.accumulator.add(&first_sample);
-                    run.samples.push(first_sample);
-                    let voltage = case.inputs.actuation.at(0.0, &initial.inputs.hub);
-                    let state = state_values(&initial, voltage.v, voltage.v_dot_v_s);
-                    running.push((
-                        i,
-                        state,
-                        LaneRun {
-                            scheme: GenAlpha::new(case.inputs.rho_inf, case.inputs.averaging),
-                            lane,
-                            case,
-                            schedule: Schedule {
-                                queue: VecDeque::new(),
-                                time_s: initial.time_s,
-                                step: 0,
-                            },
-                            run,
-                            planned: Vec::new(),
-                            failure: None,
-                        },
-                    ));
-                }
+                Ok((state, run)) => running.push((i, state, run)),
             }
         }
         if running.is_empty() {
@@ -538,10 +509,67 @@ pub fn run_lanes(
         .collect()
 }
 
+/// Blade `blade` of `case` at its equilibrium: its packed state and its host side.
+fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
+    let lane = BladeLane::new(&case.rotor, &case.inputs, blade);
+    let initial = lane.equilibrium(0.0)?;
+    let mut run = BladeRun {
+        samples: Vec::new(),
+        statistics: StepStatistics::default(),
+        accumulator: MetricAccumulator::default(),
+    };
+    let first_sample = lane.sample(&initial);
+    run.accumulator.add(&first_sample);
+    run.samples.push(first_sample);
+    let voltage = case.inputs.actuation.at(0.0, &initial.inputs.hub);
+    let state = state_values(&initial, voltage.v, voltage.v_dot_v_s);
+    Ok((
+        state,
+        LaneRun {
+            scheme: GenAlpha::new(case.inputs.rho_inf, case.inputs.averaging),
+            lane,
+            case,
+            schedule: Schedule {
+                queue: VecDeque::new(),
+                time_s: initial.time_s,
+                step: 0,
+            },
+            run,
+            planned: Vec::new(),
+            failure: None,
+        },
+    ))
+}
+
+/// The twin check of the assembly and the Newton solve: one lane run as [`run_lanes`] runs it,
+/// and its work memory at the end (`y`, residual, increment, element histories, the scaled and
+/// factored Jacobian bands, pivots; offsets as `shaders/rotor.wgsl`'s `work_*`). With
+/// `t_end = Δt`, no halvings and `max_iterations` cut short, it holds the first step's Newton
+/// state after that many iterations.
+pub fn lane_work(
+    ctx: &GpuContext,
+    kernel: &RotorKernel,
+    case: &Case,
+    blade: usize,
+) -> Result<(Result<BladeRun>, Vec<f64>)> {
+    let n = case.rotor.blade.element_count();
+    let model = ctx.upload_f64("rotor model", &model_values(&case.rotor));
+    let (state, run) = start_lane(case, blade)?;
+    let mut running = vec![(0, state, run)];
+    let work = run_chunk(ctx, kernel, &model, n, &mut running, Chunking::default())?;
+    let work = ctx.read_f64(&work)?;
+    let (_, _, lane) = running.pop().expect("one lane");
+    let result = match lane.failure {
+        Some(e) => Err(e),
+        None => Ok(lane.run),
+    };
+    Ok((result, work))
+}
+
 type Running<'c> = Vec<(usize, Vec<f64>, LaneRun<'c>)>;
 
 /// Dispatches one chunk of lanes (each with its packed initial state) until each has finished or
-/// failed.
+/// failed; returns the work buffer.
 fn run_chunk(
     ctx: &GpuContext,
     kernel: &RotorKernel,
@@ -549,7 +577,7 @@ fn run_chunk(
     n: usize,
     running: &mut Running<'_>,
     chunking: Chunking,
-) -> Result<()> {
+) -> Result<wgpu::Buffer> {
     let lanes = running.len();
     let count = chunking.requests_per_dispatch;
     let constants: Vec<Vec<f64>> = running
@@ -593,7 +621,7 @@ fn run_chunk(
             packed.push(run.requests(count));
         }
         if !any {
-            return Ok(());
+            return Ok(work);
         }
         ctx.queue.write_buffer(
             &requests,
