@@ -63,14 +63,29 @@ fn sin_cos(x: f64) -> vec2<f64> {
     let r = ((x - k * 1.57079632673412561417lf) - k * 6.07710050630396597660e-11lf)
         - k * 2.02226624879595063154e-21lf;
     let r2 = r * r;
-    // Horner: sin r = r(1 − r²/3!(1 − r²/(4·5)(1 − …))), cos r = 1 − r²/2(1 − r²/(3·4)(…)).
-    var s = 1.0lf;
-    var c = 1.0lf;
-    for (var n = 10u; n >= 1u; n--) {
-        let a = f64(2u * n);
-        s = 1.0lf - s * r2 / (a * (a + 1.0lf));
-        c = 1.0lf - c * r2 / ((a - 1.0lf) * a);
-    }
+    // Horner: sin r = r(1 − r²/3!(1 − r²/(4·5)(1 − …))), cos r = 1 − r²/2(1 − r²/(3·4)(…)), to
+    // r²¹ and r²⁰. Written out: inside the rotor kernel Mesa (lavapipe) ran a counted loop here
+    // once (sin r ≈ r(1 − r²/420)), which the twin kernel did not show.
+    var s = 1.0lf - r2 / 420.0lf;
+    var c = 1.0lf - r2 / 380.0lf;
+    s = 1.0lf - s * r2 / 342.0lf;
+    c = 1.0lf - c * r2 / 306.0lf;
+    s = 1.0lf - s * r2 / 272.0lf;
+    c = 1.0lf - c * r2 / 240.0lf;
+    s = 1.0lf - s * r2 / 210.0lf;
+    c = 1.0lf - c * r2 / 182.0lf;
+    s = 1.0lf - s * r2 / 156.0lf;
+    c = 1.0lf - c * r2 / 132.0lf;
+    s = 1.0lf - s * r2 / 110.0lf;
+    c = 1.0lf - c * r2 / 90.0lf;
+    s = 1.0lf - s * r2 / 72.0lf;
+    c = 1.0lf - c * r2 / 56.0lf;
+    s = 1.0lf - s * r2 / 42.0lf;
+    c = 1.0lf - c * r2 / 30.0lf;
+    s = 1.0lf - s * r2 / 20.0lf;
+    c = 1.0lf - c * r2 / 12.0lf;
+    s = 1.0lf - s * r2 / 6.0lf;
+    c = 1.0lf - c * r2 / 2.0lf;
     s = s * r;
     let q = u32(i32(k - 4.0lf * floor(k * 0.25lf)));
     switch q {

@@ -124,7 +124,7 @@ fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) {
 }
 
 #[test]
-#[ignore = "GPU lanes fail Newton at the first step: after one iteration the unknowns equal the CPU's but the hub constraint rows (V0, Omega0, g0 = chain) at them are off (scaled 1.5e-3 in g0_z; the GPU chain has |g0| = 9.8215, not 9.80665); see first_step_jacobian_and_update_match_the_cpu and docs/gpu.md"]
+#[ignore = "GPU lanes still fail Newton at the first step (see first_step_newton_iterations_match_the_cpu and docs/gpu.md)"]
 fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let Some(gpu) = gpu() else { return };
     let cases = vacuum_cases();
@@ -167,45 +167,51 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     }
 }
 
-/// The first step's Newton solve cut after 0, 1, 2, 3 iterations (no halving): the GPU's
-/// residual and increment at each cut are the CPU's (an assembly, a Jacobian and a solve at a
-/// time, on a real IATR lane state).
+/// The first step's Newton solve cut after 0 to 4 iterations, and whole (no halving): the GPU's
+/// outcome at each cut is the CPU's (an assembly, a Jacobian and a solve at a time, on a real
+/// IATR lane state). Norms below the Newton tolerances are round-off and need only both be small.
 #[test]
-#[ignore = "fails at cut 1: residual GPU 1.5017e-3 vs CPU 1.47e-12 (cut 0 and the increment of cut 1 agree); the hub constraint rows at the updated unknowns, see docs/gpu.md"]
+#[ignore = "cut 0 and 1 agree; at cut 2 the GPU reports increment = residual = 1.66e-14, not converged (CPU: converged, increment 1.46e-12); with full Newton its second factorization fails (lower bands of blocks 1, 2 differ from the CPU's at the new unknowns); see docs/gpu.md"]
 fn first_step_newton_iterations_match_the_cpu() {
+    use bladesail::Error::Convergence;
     let Some(gpu) = gpu() else { return };
     let backend = gpu.lock().unwrap();
-    for iterations in 0..4 {
+    for cut in [0, 1, 2, 3, 4, 20] {
         let mut c = vacuum_cases().swap_remove(0);
         c.t_end_s = c.dt_s;
         c.max_halvings = 0;
-        c.inputs.newton.max_iterations = iterations;
+        c.inputs.newton.max_iterations = cut;
+        let newton = c.inputs.newton;
         let lanes = [LaneJob { case: &c, blade: 0 }];
         let cpu = CpuBackend.run(&lanes).pop().unwrap();
         let on_gpu = backend.run(&lanes).pop().unwrap();
-        let outcome = |r: &bladesail::Result<LaneResult>| match r {
-            Err(bladesail::Error::Convergence { iterations, residual, increment, .. }) => {
-                (*iterations, *residual, *increment)
+        let norm = |what: &str, g: f64, c: f64, floor: f64| {
+            if g.is_infinite() || c.is_infinite() {
+                assert_eq!(g, c, "{what} at cut {cut}");
+            } else if g.max(c) > floor {
+                close(&format!("{what} at cut {cut}"), g, c, floor);
             }
-            other => panic!("{iterations} iterations: not a convergence failure: {:?}", other.as_ref().err()),
         };
-        let (c_it, c_res, c_inc) = outcome(&cpu);
-        let (g_it, g_res, g_inc) = outcome(&on_gpu);
-        eprintln!("cut at {iterations}: CPU ({c_it}, {c_res:e}, {c_inc:e}) GPU ({g_it}, {g_res:e}, {g_inc:e})");
-        assert_eq!(g_it, c_it, "iterations at cut {iterations}");
-        close(&format!("residual at cut {iterations}"), g_res, c_res, 1e-12);
-        if c_inc.is_finite() {
-            close(&format!("increment at cut {iterations}"), g_inc, c_inc, 1e-12);
-        } else {
-            assert_eq!(g_inc, c_inc);
+        match (&cpu, &on_gpu) {
+            (
+                Err(Convergence { iterations: ci, residual: cr, increment: cd, .. }),
+                Err(Convergence { iterations: gi, residual: gr, increment: gd, .. }),
+            ) => {
+                eprintln!("cut {cut}: CPU ({ci}, {cr:e}, {cd:e}) GPU ({gi}, {gr:e}, {gd:e})");
+                assert_eq!(gi, ci, "iterations at cut {cut}");
+                norm("residual", *gr, *cr, newton.residual_tolerance);
+                norm("increment", *gd, *cd, newton.tolerance);
+            }
+            (Ok(c), Ok(g)) => assert_eq!(g.statistics, c.statistics, "cut {cut}"),
+            (c, g) => panic!("cut {cut}: CPU {:?}, GPU {:?}", c.as_ref().err(), g.as_ref().err()),
         }
     }
 }
 
-/// The first step after one Newton iteration: the GPU's work memory (the scaled, factored
-/// Jacobian bands and the updated unknowns) against the CPU's `RotorSystem` on the same lane.
+/// The first step after two (modified) Newton iterations: the GPU's work memory (the scaled,
+/// factored Jacobian bands of the first iteration, the unknowns and the residual) against the
+/// CPU's `RotorSystem` on the same lane.
 #[test]
-#[ignore = "the factored Jacobian bands and the updated unknowns agree (1e-9); the residual's hub rows 2, 3, 7-9, 11-14 at those unknowns do not: the GPU's root velocity, angular velocity and gravity chain are scaled ~1.0015 in z (|g0| 9.8215), see docs/gpu.md"]
 fn first_step_jacobian_and_update_match_the_cpu() {
     use bladesail::physics::beam::{NodeValues, NODE_DOF};
     use bladesail::solver::gen_alpha::{Averaging, GenAlpha};
@@ -219,7 +225,7 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     let mut c = vacuum_cases().swap_remove(0);
     c.t_end_s = c.dt_s;
     c.max_halvings = 0;
-    c.inputs.newton.max_iterations = 1;
+    c.inputs.newton.max_iterations = 2;
     let (_, work) = bladesail::batch::gpu::rotor::lane_work(backend.context(), backend.kernel(), &c, 0)
         .expect("lane runs");
 
@@ -262,8 +268,9 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     jac.scale(&rows, &cols);
     jac.factor().expect("factors");
     let mut y1 = y0.clone();
-    let options = NewtonOptions { max_iterations: 1, ..c.inputs.newton };
-    newton::solve(&mut system, &mut y1, &lane.scales, &options);
+    let options = NewtonOptions { max_iterations: 2, ..c.inputs.newton };
+    let cpu_outcome = newton::solve(&mut system, &mut y1, &lane.scales, &options);
+    assert!(cpu_outcome.converged, "the CPU converges in two iterations: {cpu_outcome:?}");
 
     let n = nb - 1;
     let lower = 3 * nb * NODE_DOF + 30 * n;
