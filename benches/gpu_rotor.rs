@@ -44,7 +44,11 @@ fn main() {
     let counts: Vec<usize> = std::env::var("BLADESAIL_BENCH_LANES")
         .unwrap_or_else(|_| "64".into())
         .split(',')
-        .map(|s| s.trim().parse().expect("BLADESAIL_BENCH_LANES: comma-separated counts"))
+        .map(|s| {
+            s.trim()
+                .parse()
+                .expect("BLADESAIL_BENCH_LANES: comma-separated counts")
+        })
         .collect();
     let steps: usize = std::env::var("BLADESAIL_BENCH_STEPS")
         .map(|s| s.parse().expect("BLADESAIL_BENCH_STEPS: a count"))
@@ -65,7 +69,12 @@ fn main() {
     );
     // The first dispatch JIT-compiles on some drivers: warm up outside the timing.
     let warm = cases(3, 2);
-    let warm_jobs: Vec<LaneJob> = (0..3).map(|b| LaneJob { case: &warm[0], blade: b }).collect();
+    let warm_jobs: Vec<LaneJob> = (0..3)
+        .map(|b| LaneJob {
+            case: &warm[0],
+            blade: b,
+        })
+        .collect();
     gpu.run(&warm_jobs);
     for &n in &counts {
         let batch = cases(n, steps);
@@ -79,14 +88,23 @@ fn main() {
         let line = format!(
             "{n:>5}   {g:>16.0}   {c:>16.0}   {:>7.2}{}\n",
             g / c,
-            if gf + cf > 0 { format!("  (failed lanes: GPU {gf}, CPU {cf})") } else { String::new() }
+            if gf + cf > 0 {
+                format!("  (failed lanes: GPU {gf}, CPU {cf})")
+            } else {
+                String::new()
+            }
         );
         print!("{line}");
         report.push_str(&line);
     }
     eprint!("{report}");
     if let Ok(path) = std::env::var("BLADESAIL_BENCH_OUT") {
-        let mut f = std::fs::OpenOptions::new().create(true).append(true).open(&path).expect("bench output file");
-        f.write_all(report.as_bytes()).expect("bench output written");
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .expect("bench output file");
+        f.write_all(report.as_bytes())
+            .expect("bench output written");
     }
 }

@@ -20,7 +20,10 @@ fn gpu() -> Option<&'static Mutex<GpuBackend>> {
         let ctx = GpuContext::for_tests()?;
         let start = std::time::Instant::now();
         let backend = GpuBackend::new(ctx).expect("rotor kernel compiles");
-        eprintln!("rotor_step pipeline built in {:.1} s", start.elapsed().as_secs_f64());
+        eprintln!(
+            "rotor_step pipeline built in {:.1} s",
+            start.elapsed().as_secs_f64()
+        );
         Some(Mutex::new(backend))
     })
     .as_ref()
@@ -28,7 +31,10 @@ fn gpu() -> Option<&'static Mutex<GpuBackend>> {
 
 fn case(name: &str, body: &str) -> Case {
     let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
-    let text = format!("name = \"{name}\"\nrotor = {:?}\n{body}", rotor.display().to_string());
+    let text = format!(
+        "name = \"{name}\"\nrotor = {:?}\n{body}",
+        rotor.display().to_string()
+    );
     Case::parse(Path::new("gpu_rotor_test.toml"), &text).expect("test case parses")
 }
 
@@ -96,17 +102,40 @@ fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) {
         ("tip_down_time_s", g.tip_down_time_s, c.tip_down_time_s),
         ("tip_up_pct_r", g.tip_up_pct_r, c.tip_up_pct_r),
         ("tip_up_time_s", g.tip_up_time_s, c.tip_up_time_s),
-        ("flap_angle_max_deg", g.flap_angle_max_deg, c.flap_angle_max_deg),
-        ("flap_angle_min_deg", g.flap_angle_min_deg, c.flap_angle_min_deg),
-        ("lag_angle_max_deg", g.lag_angle_max_deg, c.lag_angle_max_deg),
-        ("flap_link_force_max_n", g.flap_link_force_max_n, c.flap_link_force_max_n),
-        ("stop_penetration_max_m", g.stop_penetration_max_m, c.stop_penetration_max_m),
+        (
+            "flap_angle_max_deg",
+            g.flap_angle_max_deg,
+            c.flap_angle_max_deg,
+        ),
+        (
+            "flap_angle_min_deg",
+            g.flap_angle_min_deg,
+            c.flap_angle_min_deg,
+        ),
+        (
+            "lag_angle_max_deg",
+            g.lag_angle_max_deg,
+            c.lag_angle_max_deg,
+        ),
+        (
+            "flap_link_force_max_n",
+            g.flap_link_force_max_n,
+            c.flap_link_force_max_n,
+        ),
+        (
+            "stop_penetration_max_m",
+            g.stop_penetration_max_m,
+            c.stop_penetration_max_m,
+        ),
     ] {
         close(&format!("{label} {what}"), a, b, 1e-9);
     }
     assert_eq!(g.stop_impacts, c.stop_impacts, "{label} stop impacts");
     assert_eq!(gpu.statistics.steps, cpu.statistics.steps, "{label} steps");
-    assert_eq!(gpu.statistics.halvings, cpu.statistics.halvings, "{label} halvings");
+    assert_eq!(
+        gpu.statistics.halvings, cpu.statistics.halvings,
+        "{label} halvings"
+    );
     assert_eq!(gpu.samples.len(), cpu.samples.len(), "{label} kept samples");
     let scales: Vec<f64> = (0..sample_values(&cpu.samples[0]).len())
         .map(|i| {
@@ -117,8 +146,17 @@ fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) {
         })
         .collect();
     for (sg, sc) in gpu.samples.iter().zip(&cpu.samples) {
-        for (i, ((what, a), (_, b))) in sample_values(sg).into_iter().zip(sample_values(sc)).enumerate() {
-            close(&format!("{label} t = {} {what}", sc.time_s), a, b, scales[i]);
+        for (i, ((what, a), (_, b))) in sample_values(sg)
+            .into_iter()
+            .zip(sample_values(sc))
+            .enumerate()
+        {
+            close(
+                &format!("{label} t = {} {what}", sc.time_s),
+                a,
+                b,
+                scales[i],
+            );
         }
     }
 }
@@ -129,11 +167,19 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let Some(gpu) = gpu() else { return };
     let cases = vacuum_cases();
     let lanes = jobs(&cases);
-    let cpu: Vec<LaneResult> = CpuBackend.run(&lanes).into_iter().map(|r| r.unwrap()).collect();
+    let cpu: Vec<LaneResult> = CpuBackend
+        .run(&lanes)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect();
     let mut backend = gpu.lock().unwrap();
     backend.chunking = Chunking::default();
     let start = std::time::Instant::now();
-    let on_gpu: Vec<LaneResult> = backend.run(&lanes).into_iter().map(|r| r.unwrap()).collect();
+    let on_gpu: Vec<LaneResult> = backend
+        .run(&lanes)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect();
     eprintln!(
         "{} lanes × {} steps on {} in {:.1} s",
         lanes.len(),
@@ -158,7 +204,11 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
         max_lanes: 4,
         requests_per_dispatch: 37,
     };
-    let chunked: Vec<LaneResult> = backend.run(&lanes).into_iter().map(|r| r.unwrap()).collect();
+    let chunked: Vec<LaneResult> = backend
+        .run(&lanes)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect();
     backend.chunking = Chunking::default();
     for (g, c) in chunked.iter().zip(&on_gpu) {
         assert_eq!(g.accumulator, c.accumulator, "chunked batch differs");
@@ -194,8 +244,18 @@ fn first_step_newton_iterations_match_the_cpu() {
         };
         match (&cpu, &on_gpu) {
             (
-                Err(Convergence { iterations: ci, residual: cr, increment: cd, .. }),
-                Err(Convergence { iterations: gi, residual: gr, increment: gd, .. }),
+                Err(Convergence {
+                    iterations: ci,
+                    residual: cr,
+                    increment: cd,
+                    ..
+                }),
+                Err(Convergence {
+                    iterations: gi,
+                    residual: gr,
+                    increment: gd,
+                    ..
+                }),
             ) => {
                 eprintln!("cut {cut}: CPU ({ci}, {cr:e}, {cd:e}) GPU ({gi}, {gr:e}, {gd:e})");
                 assert_eq!(gi, ci, "iterations at cut {cut}");
@@ -203,7 +263,11 @@ fn first_step_newton_iterations_match_the_cpu() {
                 norm("increment", *gd, *cd, newton.tolerance);
             }
             (Ok(c), Ok(g)) => assert_eq!(g.statistics, c.statistics, "cut {cut}"),
-            (c, g) => panic!("cut {cut}: CPU {:?}, GPU {:?}", c.as_ref().err(), g.as_ref().err()),
+            (c, g) => panic!(
+                "cut {cut}: CPU {:?}, GPU {:?}",
+                c.as_ref().err(),
+                g.as_ref().err()
+            ),
         }
     }
 }
@@ -214,20 +278,21 @@ fn first_step_newton_iterations_match_the_cpu() {
 #[test]
 fn first_step_jacobian_and_update_match_the_cpu() {
     use bladesail::physics::beam::{NodeValues, NODE_DOF};
+    use bladesail::solver::beam_system::{BeamSystem, TipLoad};
     use bladesail::solver::gen_alpha::{Averaging, GenAlpha};
     use bladesail::solver::newton::{self, BlockSystem, NewtonOptions};
     use bladesail::solver::rotor_solver::BladeLane;
-    use bladesail::solver::rotor_system::{HubHistory, RotorSystem};
-    use bladesail::solver::beam_system::{BeamSystem, TipLoad};
     use bladesail::solver::rotor_system::root_values;
+    use bladesail::solver::rotor_system::{HubHistory, RotorSystem};
     let Some(gpu) = gpu() else { return };
     let backend = gpu.lock().unwrap();
     let mut c = vacuum_cases().swap_remove(0);
     c.t_end_s = c.dt_s;
     c.max_halvings = 0;
     c.inputs.newton.max_iterations = 2;
-    let (_, work) = bladesail::batch::gpu::rotor::lane_work(backend.context(), backend.kernel(), &c, 0)
-        .expect("lane runs");
+    let (_, work) =
+        bladesail::batch::gpu::rotor::lane_work(backend.context(), backend.kernel(), &c, 0)
+            .expect("lane runs");
 
     let lane = BladeLane::new(&c.rotor, &c.inputs, 0);
     let prev = lane.equilibrium(0.0).expect("equilibrium");
@@ -238,7 +303,14 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     let loads = lane.element_loads(&inputs, Some((&prev, dt))).loads;
     let blade = &c.rotor.blade;
     let histories: Vec<_> = (0..blade.element_count())
-        .map(|k| scheme.history(dt, blade.elements[k].length_m, &blade.rate_matrices[k], &prev.elements[k]))
+        .map(|k| {
+            scheme.history(
+                dt,
+                blade.elements[k].length_m,
+                &blade.rate_matrices[k],
+                &prev.elements[k],
+            )
+        })
         .collect();
     let gain = 1.0 / (scheme.gamma * dt);
     let carry = dt * (1.0 - scheme.gamma);
@@ -246,16 +318,26 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     let history = HubHistory {
         angle_rate_offset: [0, 1].map(|j| -(b0[j] + carry * prev.hub.angle_rate[j]) * gain),
         link_rate_offset: -(eval.link_state + carry * eval.link_rate) * gain,
-        kinematic_offset: [0, 1].map(|j| scheme.alpha_m * prev.hub.angle_rate[j] - scheme.alpha_f * b0[j + 2]),
-        dynamic_offset: [0, 1].map(|j| scheme.alpha_m * eval.inertia_part[j] + scheme.alpha_f * eval.rest[j]),
+        kinematic_offset: [0, 1]
+            .map(|j| scheme.alpha_m * prev.hub.angle_rate[j] - scheme.alpha_f * b0[j + 2]),
+        dynamic_offset: [0, 1]
+            .map(|j| scheme.alpha_m * eval.inertia_part[j] + scheme.alpha_f * eval.rest[j]),
     };
     let y0 = prev.unknowns.clone();
     let mut system = RotorSystem {
         hub: &c.rotor.hub,
         inputs,
         history,
-        beam: BeamSystem::new(blade, root_values(&y0[0]), TipLoad::default(), &loads, &loads,
-            &histories, scheme.weights(dt), &y0[1..]),
+        beam: BeamSystem::new(
+            blade,
+            root_values(&y0[0]),
+            TipLoad::default(),
+            &loads,
+            &loads,
+            &histories,
+            scheme.weights(dt),
+            &y0[1..],
+        ),
         hub_unknown_scale: lane.hub_unknown_scale,
         root_load_scale: lane.root_load_scale,
     };
@@ -263,27 +345,48 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     let mut jac = system.jacobian(nb);
     let mut residual = vec![NodeValues::zeros(); nb];
     system.assemble(&y0, &mut residual, Some(&mut jac));
-    let rows: Vec<NodeValues> = lane.scales.iter().map(|s| s.equation.map(|e| 1.0 / e)).collect();
+    let rows: Vec<NodeValues> = lane
+        .scales
+        .iter()
+        .map(|s| s.equation.map(|e| 1.0 / e))
+        .collect();
     let cols: Vec<NodeValues> = lane.scales.iter().map(|s| s.unknown).collect();
     jac.scale(&rows, &cols);
     jac.factor().expect("factors");
     let mut y1 = y0.clone();
-    let options = NewtonOptions { max_iterations: 2, ..c.inputs.newton };
+    let options = NewtonOptions {
+        max_iterations: 2,
+        ..c.inputs.newton
+    };
     let cpu_outcome = newton::solve(&mut system, &mut y1, &lane.scales, &options);
-    assert!(cpu_outcome.converged, "the CPU converges in two iterations: {cpu_outcome:?}");
+    assert!(
+        cpu_outcome.converged,
+        "the CPU converges in two iterations: {cpu_outcome:?}"
+    );
 
     let n = nb - 1;
     let lower = 3 * nb * NODE_DOF + 30 * n;
     let band = |at: usize, k: usize| &work[at + k * 225..at + (k + 1) * 225];
     let worst = |a: &[f64], b: &[f64]| {
         let m = b.iter().fold(1e-300f64, |m, x| m.max(x.abs()));
-        a.iter().zip(b).map(|(x, y)| (x - y).abs() / m).fold(0.0, f64::max)
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs() / m)
+            .fold(0.0, f64::max)
     };
     let mut bad = Vec::new();
     for k in 0..nb {
-        let lower_err = if k > 0 { worst(band(lower, k), jac.lower[k].as_slice()) } else { 0.0 };
+        let lower_err = if k > 0 {
+            worst(band(lower, k), jac.lower[k].as_slice())
+        } else {
+            0.0
+        };
         let diag_err = worst(band(lower + nb * 225, k), jac.diagonal[k].as_slice());
-        let upper_err = if k + 1 < nb { worst(band(lower + 2 * nb * 225, k), jac.upper[k].as_slice()) } else { 0.0 };
+        let upper_err = if k + 1 < nb {
+            worst(band(lower + 2 * nb * 225, k), jac.upper[k].as_slice())
+        } else {
+            0.0
+        };
         let y_err = worst(&work[k * NODE_DOF..(k + 1) * NODE_DOF], y1[k].as_slice());
         if lower_err.max(diag_err).max(upper_err).max(y_err) > 1e-9 {
             bad.push(format!("block {k}: lower {lower_err:.1e} diagonal (LU) {diag_err:.1e} upper {upper_err:.1e} y {y_err:.1e}"));
@@ -294,12 +397,19 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     for k in 0..nb {
         let s = &lane.scales[k.min(1)].equation;
         for i in 0..NODE_DOF {
-            let (g, c) = (work[nb * NODE_DOF + k * NODE_DOF + i] / s[i], r1[k][i] / s[i]);
+            let (g, c) = (
+                work[nb * NODE_DOF + k * NODE_DOF + i] / s[i],
+                r1[k][i] / s[i],
+            );
             if (g - c).abs() > 1e-9 {
                 bad.push(format!("residual block {k} row {i}: GPU {g:e} CPU {c:e} (scaled); chain GPU {:e} CPU {:e}",
                     y1[k][i] - g * s[i], y1[k][i] - c * s[i]));
             }
         }
     }
-    assert!(bad.is_empty(), "GPU work differs from the CPU:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "GPU work differs from the CPU:\n{}",
+        bad.join("\n")
+    );
 }

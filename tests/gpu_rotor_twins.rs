@@ -36,7 +36,10 @@ fn agree(what: &str, gpu: &[f64], cpu: &[f64], scale: f64) -> f64 {
     for (i, (g, c)) in gpu.iter().zip(cpu).enumerate() {
         let s = c.abs().max(scale).max(f64::MIN_POSITIVE);
         let e = (g - c).abs() / s;
-        assert!(e <= 1e-12, "{what}[{i}]: GPU {g} vs CPU {c} (relative {e:e})");
+        assert!(
+            e <= 1e-12,
+            "{what}[{i}]: GPU {g} vs CPU {c} (relative {e:e})"
+        );
         worst = worst.max(e);
     }
     worst
@@ -48,12 +51,19 @@ fn vmax(v: &[f64]) -> f64 {
 
 #[test]
 fn hub_and_block_solve_twins_agree() {
-    let Some(ctx) = GpuContext::for_tests() else { return };
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
     let start = std::time::Instant::now();
     let kernel = RotorTwinKernel::new(&ctx).expect("rotor_twin compiles");
-    eprintln!("rotor_twin pipeline built in {:.1} s", start.elapsed().as_secs_f64());
-    let case = Case::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases/iatr-engage-vacuum.toml"))
-        .expect("IATR case loads");
+    eprintln!(
+        "rotor_twin pipeline built in {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    let case = Case::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases/iatr-engage-vacuum.toml"),
+    )
+    .expect("IATR case loads");
     let rotor = &case.rotor;
     let hub = &rotor.hub;
     let stops = hub.stops.expect("the IATR hub has stops");
@@ -87,9 +97,12 @@ fn hub_and_block_solve_twins_agree() {
             geometry.lag_link_length_m,
             geometry.pitch_rad,
         ]);
-        let orientation =
-            nalgebra::Rotation3::from_euler_angles(0.2 * rng.next(), 0.2 * rng.next(), 3.0 * rng.next())
-                .into_inner();
+        let orientation = nalgebra::Rotation3::from_euler_angles(
+            0.2 * rng.next(),
+            0.2 * rng.next(),
+            3.0 * rng.next(),
+        )
+        .into_inner();
         let ship = ShipFrame {
             orientation,
             angular_velocity: Vec3::new(0.3 * rng.next(), 0.3 * rng.next(), 0.1 * rng.next()),
@@ -130,14 +143,20 @@ fn hub_and_block_solve_twins_agree() {
         }
         let x_dot = LinkState::from_fn(|_, _| 100.0 * rng.next());
         x.extend(x_dot.iter());
-        let random3 = |rng: &mut Lcg, s: f64| Vec3::new(s * rng.next(), s * rng.next(), s * rng.next());
+        let random3 =
+            |rng: &mut Lcg, s: f64| Vec3::new(s * rng.next(), s * rng.next(), s * rng.next());
         let loads = LinkLoads {
             root_force: random3(&mut rng, 5e4),
             root_moment: random3(&mut rng, 1e3),
             gravity_flap_link: random3(&mut rng, 10.0),
             gravity_lag_link: random3(&mut rng, 10.0),
         };
-        for v in [&loads.root_force, &loads.root_moment, &loads.gravity_flap_link, &loads.gravity_lag_link] {
+        for v in [
+            &loads.root_force,
+            &loads.root_moment,
+            &loads.gravity_flap_link,
+            &loads.gravity_lag_link,
+        ] {
             x.extend(v.iter());
         }
         let gravity = random3(&mut rng, 10.0);
@@ -145,19 +164,36 @@ fn hub_and_block_solve_twins_agree() {
         push_mat3(&mut want, &k.root_in_ship());
         want.extend(k.root_gravity(&ship, &gravity).iter());
         want.extend(k.root_position_in_ship(&geometry).iter());
-        let (rate, rest) = hinge_generalized_forces(&k, &hub.flap_link, &hub.lag_link, &x_dot, &loads);
+        let (rate, rest) =
+            hinge_generalized_forces(&k, &hub.flap_link, &hub.lag_link, &x_dot, &loads);
         want.extend(rate);
         want.extend(rest);
         want.extend(flap_hinge_reaction(&k, &hub.flap_link, &hub.lag_link, &x_dot, &loads).iter());
 
         let law = StopLaw {
             stiffness_n_m: 1e7 * (1.0 + rng.next()),
-            damping_n_s_m: if l % 3 == 0 { 0.0 } else { 1e4 * (1.0 + rng.next()) },
+            damping_n_s_m: if l % 3 == 0 {
+                0.0
+            } else {
+                1e4 * (1.0 + rng.next())
+            },
             contact_arm_m: 0.1 * (1.5 + rng.next()),
+            // shaders/stops.wgsl has the clamped law only (the GPU backend refuses the other).
+            no_pull: true,
         };
-        let pair = StopPair { lower_rad: -0.02 + 0.01 * rng.next(), upper_rad: 0.02 + 0.01 * rng.next() };
-        let (stop_angle, stop_rate, engaged) = (0.04 * rng.next(), rng.next(), [0.0, 0.5, 1.0][l % 3]);
-        x.extend([law.stiffness_n_m, law.damping_n_s_m, law.contact_arm_m, pair.lower_rad, pair.upper_rad]);
+        let pair = StopPair {
+            lower_rad: -0.02 + 0.01 * rng.next(),
+            upper_rad: 0.02 + 0.01 * rng.next(),
+        };
+        let (stop_angle, stop_rate, engaged) =
+            (0.04 * rng.next(), rng.next(), [0.0, 0.5, 1.0][l % 3]);
+        x.extend([
+            law.stiffness_n_m,
+            law.damping_n_s_m,
+            law.contact_arm_m,
+            pair.lower_rad,
+            pair.upper_rad,
+        ]);
         x.extend([stop_angle, stop_rate, engaged]);
         let contact = stop_contact(&law, &pair, stop_angle, stop_rate, engaged);
         want.extend([contact.moment_nm, contact.penetration_m]);
@@ -169,7 +205,11 @@ fn hub_and_block_solve_twins_agree() {
             time_s: 0.0,
             ship,
             gravity,
-            hub: HubState { omega_rad_s: q.hub_speed_rad_s, omega_dot_rad_s2: 0.0, psi_rad: q.hub_azimuth_rad },
+            hub: HubState {
+                omega_rad_s: q.hub_speed_rad_s,
+                omega_dot_rad_s2: 0.0,
+                psi_rad: q.hub_azimuth_rad,
+            },
             stops_engaged,
         };
         let mut block = NodeValues::from_fn(|_, _| 10.0 * rng.next());
@@ -189,12 +229,30 @@ fn hub_and_block_solve_twins_agree() {
         let weights = if l % 4 == 0 {
             StepWeights::STEADY
         } else {
-            StepWeights { rate: 1.5, rate_gain: 800.0 * (1.5 + rng.next()), spatial: 0.8, state_average: 0.2 * ((l % 2) as f64) }
+            StepWeights {
+                rate: 1.5,
+                rate_gain: 800.0 * (1.5 + rng.next()),
+                spatial: 0.8,
+                state_average: 0.2 * ((l % 2) as f64),
+            }
         };
-        x.extend([weights.rate, weights.rate_gain, weights.spatial, weights.state_average]);
+        x.extend([
+            weights.rate,
+            weights.rate_gain,
+            weights.spatial,
+            weights.state_average,
+        ]);
         assert_eq!(x.len(), TWIN_INPUTS);
-        let eval = evaluate_hub(hub, &rotor.blade, &inputs_hub, &history, weights.rate_gain, &block,
-            &loads.root_force, &loads.root_moment);
+        let eval = evaluate_hub(
+            hub,
+            &rotor.blade,
+            &inputs_hub,
+            &history,
+            weights.rate_gain,
+            &block,
+            &loads.root_force,
+            &loads.root_moment,
+        );
         let residual = hub_residual(hub, &weights, &history, &block, &eval);
         want.extend(eval.root.velocity.iter());
         want.extend(eval.root.angular_velocity.iter());
@@ -212,40 +270,77 @@ fn hub_and_block_solve_twins_agree() {
             system.lower[b] = ElementMatrix::from_fn(|_, c| if c >= 6 { rng.next() } else { 0.0 });
             system.upper[b] = ElementMatrix::from_fn(|_, c| if c < 6 { rng.next() } else { 0.0 });
         }
-        let rhs: Vec<NodeValues> = (0..3).map(|_| NodeValues::from_fn(|_, _| rng.next())).collect();
+        let rhs: Vec<NodeValues> = (0..3)
+            .map(|_| NodeValues::from_fn(|_, _| rng.next()))
+            .collect();
         let mut w = vec![0.0; TWIN_WORK];
         for b in 0..3 {
-            for (band, m) in [(0, &system.lower[b]), (675, &system.diagonal[b]), (1350, &system.upper[b])] {
+            for (band, m) in [
+                (0, &system.lower[b]),
+                (675, &system.diagonal[b]),
+                (1350, &system.upper[b]),
+            ] {
                 w[band + 225 * b..band + 225 * (b + 1)].copy_from_slice(m.as_slice());
             }
             w[2070 + 15 * b..2070 + 15 * (b + 1)].copy_from_slice(rhs[b].as_slice());
         }
         works.push(w);
         let mut solution = rhs.clone();
-        system.solve(&mut solution).expect("random system is regular");
+        system
+            .solve(&mut solution)
+            .expect("random system is regular");
         expected.push((want, solution));
     }
-    let (outputs, work_after) = kernel.evaluate(&ctx, &model_values(rotor), &inputs, &works).expect("twins run");
+    let (outputs, work_after) = kernel
+        .evaluate(&ctx, &model_values(rotor), &inputs, &works)
+        .expect("twins run");
     let mut worst = [0.0f64; 7];
-    for (l, ((out, work), (want, solution))) in outputs.iter().zip(&work_after).zip(&expected).enumerate() {
+    for (l, ((out, work), (want, solution))) in
+        outputs.iter().zip(&work_after).zip(&expected).enumerate()
+    {
         let at = |a: usize, b: usize| (&out[a..b], &want[a..b]);
         let (g, c) = at(0, 2);
-        worst[0] = worst[0].max(agree(&format!("lane {l} sin_cos({})", inputs[l][0]), g, c, 1.0));
-        for (i, (a, b, what)) in [(2, 38, "link matrices"), (38, 56, "link velocities"), (56, 71, "root frame, gravity, position")]
-            .into_iter()
-            .enumerate()
+        worst[0] = worst[0].max(agree(
+            &format!("lane {l} sin_cos({})", inputs[l][0]),
+            g,
+            c,
+            1.0,
+        ));
+        for (i, (a, b, what)) in [
+            (2, 38, "link matrices"),
+            (38, 56, "link velocities"),
+            (56, 71, "root frame, gravity, position"),
+        ]
+        .into_iter()
+        .enumerate()
         {
             let (g, c) = at(a, b);
-            worst[1 + i.min(1)] = worst[1 + i.min(1)].max(agree(&format!("lane {l} {what}"), g, c, vmax(c)));
+            worst[1 + i.min(1)] =
+                worst[1 + i.min(1)].max(agree(&format!("lane {l} {what}"), g, c, vmax(c)));
         }
         let (g, c) = at(71, 78);
-        worst[3] = worst[3].max(agree(&format!("lane {l} hinge forces and reaction"), g, c, vmax(c)));
+        worst[3] = worst[3].max(agree(
+            &format!("lane {l} hinge forces and reaction"),
+            g,
+            c,
+            vmax(c),
+        ));
         let (g, c) = at(78, 80);
         worst[4] = worst[4].max(agree(&format!("lane {l} stop contact"), g, c, vmax(c)));
         let (g, c) = at(80, 108);
-        worst[5] = worst[5].max(agree(&format!("lane {l} evaluate_hub, hub_residual"), g, c, vmax(&c[13..28]).max(vmax(&c[..13]))));
+        worst[5] = worst[5].max(agree(
+            &format!("lane {l} evaluate_hub, hub_residual"),
+            g,
+            c,
+            vmax(&c[13..28]).max(vmax(&c[..13])),
+        ));
         let x: Vec<f64> = solution.iter().flat_map(|b| b.iter().copied()).collect();
-        worst[6] = worst[6].max(agree(&format!("lane {l} block solve"), &work[2070..2115], &x, vmax(&x)));
+        worst[6] = worst[6].max(agree(
+            &format!("lane {l} block solve"),
+            &work[2070..2115],
+            &x,
+            vmax(&x),
+        ));
     }
     eprintln!(
         "worst relative: sin_cos {:.1e}, kinematics {:.1e} / {:.1e}, hinge {:.1e}, stops {:.1e}, hub {:.1e}, block solve {:.1e}",

@@ -102,6 +102,14 @@ impl Backend for GpuBackend {
                 ))));
                 continue;
             }
+            // shaders/stops.wgsl has the clamped contact law only.
+            if job.case.rotor.hub.stops.is_some_and(|s| !s.law.no_pull) {
+                results[i] = Some(Err(Error::Gpu(format!(
+                    "case {}: the GPU backend has the clamped stop law only (set stops.no_pull = true)",
+                    job.case.name
+                ))));
+                continue;
+            }
             let ptr: *const Case = job.case;
             let key = match keys.iter().find(|(p, _)| *p == ptr) {
                 Some(&(_, k)) => k,
@@ -117,8 +125,10 @@ impl Backend for GpuBackend {
             }
         }
         for (_, members) in groups {
-            let group: Vec<(&Case, usize)> =
-                members.iter().map(|&i| (lanes[i].case, lanes[i].blade)).collect();
+            let group: Vec<(&Case, usize)> = members
+                .iter()
+                .map(|&i| (lanes[i].case, lanes[i].blade))
+                .collect();
             let outcomes = run_lanes(&self.ctx, &self.kernel, &group, self.chunking);
             for (i, outcome) in members.into_iter().zip(outcomes) {
                 results[i] = Some(outcome);

@@ -654,6 +654,9 @@ pub struct RotorTwinKernel {
     pipeline: wgpu::ComputePipeline,
 }
 
+/// Per lane, the twin outputs and the work values after the solve.
+pub type TwinOutputs = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
 impl RotorTwinKernel {
     pub fn new(ctx: &GpuContext) -> Result<RotorTwinKernel> {
         let source = format!("{}\n{}", rotor_source(), ROTOR_TWIN_WGSL);
@@ -671,7 +674,7 @@ impl RotorTwinKernel {
         model: &[f64],
         inputs: &[Vec<f64>],
         work: &[Vec<f64>],
-    ) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    ) -> Result<TwinOutputs> {
         let lanes = inputs.len();
         let params = ctx.upload_params("twin params", [lanes as u32, 0, 0, 0]);
         let model = ctx.upload_f64("twin model", model);
