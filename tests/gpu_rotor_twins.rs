@@ -60,10 +60,14 @@ fn hub_and_block_solve_twins_agree() {
         "rotor_twin pipeline built in {:.1} s",
         start.elapsed().as_secs_f64()
     );
-    let case = Case::load(
+    let mut case = Case::load(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases/iatr-engage-vacuum.toml"),
     )
     .expect("IATR case loads");
+    // shaders/stops.wgsl has the clamped contact law only (the GPU backend refuses the other).
+    if let Some(stops) = case.rotor.hub.stops.as_mut() {
+        stops.law.no_pull = true;
+    }
     let rotor = &case.rotor;
     let hub = &rotor.hub;
     let stops = hub.stops.expect("the IATR hub has stops");
