@@ -96,7 +96,7 @@ fn sample_values(s: &BladeSample) -> Vec<(&'static str, f64)> {
 /// Metrics and kept samples within 1e-6 relative (of the value, or of the largest |value| of
 /// that quantity over the run where the value passes through zero); step counts equal.
 fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) {
-    let (g, c) = (&gpu.accumulator, &cpu.accumulator);
+    let (g, c) = (&gpu.accumulator.metrics, &cpu.accumulator.metrics);
     for (what, a, b) in [
         ("tip_down_pct_r", g.tip_down_pct_r, c.tip_down_pct_r),
         ("tip_down_time_s", g.tip_down_time_s, c.tip_down_time_s),
@@ -192,7 +192,7 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
         assert_lane_matches(&label, g, c);
         eprintln!(
             "{label}: tip_down {:.6} %R, {} steps, {} halvings, Newton {} (CPU {})",
-            g.accumulator.tip_down_pct_r,
+            g.accumulator.metrics.tip_down_pct_r,
             g.statistics.steps,
             g.statistics.halvings,
             g.statistics.newton_iterations,

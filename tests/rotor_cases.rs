@@ -31,8 +31,8 @@ fn tip_down_at_two_steps(name: &str) -> (f64, f64) {
         requested + coarse.statistics.halvings
     );
     (
-        coarse.accumulator.tip_down_pct_r,
-        fine.accumulator.tip_down_pct_r,
+        coarse.accumulator.metrics.tip_down_pct_r,
+        fine.accumulator.metrics.tip_down_pct_r,
     )
 }
 

@@ -325,12 +325,20 @@ pub fn report_folder(dir: &Path) -> Result<ReportSummary> {
 pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
     let started = std::time::Instant::now();
     let sweep = Sweep::load(path, &CASE_SECTIONS)?;
-    sweep.validate(|spec| build_case(&sweep, spec).map(|_| ()))?;
+    // Every case is built once, by the validation, before any work.
+    let built: Vec<std::sync::OnceLock<Case>> = (0..sweep.case_count())
+        .map(|_| Default::default())
+        .collect();
+    sweep.validate(|spec| {
+        let case = build_case(&sweep, spec)?;
+        let _ = built[spec.index].set(case);
+        Ok(())
+    })?;
     let specs = sweep.cases();
-    let cases: Vec<Case> = specs
-        .par_iter()
-        .map(|s| build_case(&sweep, s))
-        .collect::<Result<_>>()?;
+    let cases: Vec<Case> = built
+        .into_iter()
+        .map(|c| c.into_inner().expect("validation built every case"))
+        .collect();
     let out_dir = options
         .out_dir
         .clone()

@@ -39,35 +39,23 @@ pub enum CaseStatus {
     Failed(String),
 }
 
-/// Running extremes of one blade's samples.
+/// Running extremes of one blade's samples, as [`CaseMetrics`] of that blade.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetricAccumulator {
-    pub tip_down_pct_r: f64,
-    pub tip_down_time_s: f64,
-    pub tip_up_pct_r: f64,
-    pub tip_up_time_s: f64,
-    pub flap_angle_max_deg: f64,
-    pub flap_angle_min_deg: f64,
-    pub lag_angle_max_deg: f64,
-    pub flap_link_force_max_n: f64,
-    pub stop_impacts: u32,
-    pub stop_penetration_max_m: f64,
+    pub metrics: CaseMetrics,
     in_contact: bool,
 }
 
 impl Default for MetricAccumulator {
     fn default() -> Self {
         MetricAccumulator {
-            tip_down_pct_r: f64::INFINITY,
-            tip_down_time_s: 0.0,
-            tip_up_pct_r: f64::NEG_INFINITY,
-            tip_up_time_s: 0.0,
-            flap_angle_max_deg: f64::NEG_INFINITY,
-            flap_angle_min_deg: f64::INFINITY,
-            lag_angle_max_deg: 0.0,
-            flap_link_force_max_n: 0.0,
-            stop_impacts: 0,
-            stop_penetration_max_m: 0.0,
+            metrics: CaseMetrics {
+                tip_down_pct_r: f64::INFINITY,
+                tip_up_pct_r: f64::NEG_INFINITY,
+                flap_angle_max_deg: f64::NEG_INFINITY,
+                flap_angle_min_deg: f64::INFINITY,
+                ..Default::default()
+            },
             in_contact: false,
         }
     }
@@ -75,24 +63,25 @@ impl Default for MetricAccumulator {
 
 impl MetricAccumulator {
     pub fn add(&mut self, s: &crate::solver::rotor_solver::BladeSample) {
-        if s.tip_total_pct_r < self.tip_down_pct_r {
-            self.tip_down_pct_r = s.tip_total_pct_r;
-            self.tip_down_time_s = s.time_s;
+        let m = &mut self.metrics;
+        if s.tip_total_pct_r < m.tip_down_pct_r {
+            m.tip_down_pct_r = s.tip_total_pct_r;
+            m.tip_down_time_s = s.time_s;
         }
-        if s.tip_total_pct_r > self.tip_up_pct_r {
-            self.tip_up_pct_r = s.tip_total_pct_r;
-            self.tip_up_time_s = s.time_s;
+        if s.tip_total_pct_r > m.tip_up_pct_r {
+            m.tip_up_pct_r = s.tip_total_pct_r;
+            m.tip_up_time_s = s.time_s;
         }
-        self.flap_angle_max_deg = self.flap_angle_max_deg.max(s.flap_angle_deg);
-        self.flap_angle_min_deg = self.flap_angle_min_deg.min(s.flap_angle_deg);
-        self.lag_angle_max_deg = self.lag_angle_max_deg.max(s.lag_angle_deg.abs());
-        self.flap_link_force_max_n = self.flap_link_force_max_n.max(s.flap_link_force_n.abs());
+        m.flap_angle_max_deg = m.flap_angle_max_deg.max(s.flap_angle_deg);
+        m.flap_angle_min_deg = m.flap_angle_min_deg.min(s.flap_angle_deg);
+        m.lag_angle_max_deg = m.lag_angle_max_deg.max(s.lag_angle_deg.abs());
+        m.flap_link_force_max_n = m.flap_link_force_max_n.max(s.flap_link_force_n.abs());
         let contact = s.stop_penetration_m > 0.0;
         if contact && !self.in_contact {
-            self.stop_impacts += 1;
+            m.stop_impacts += 1;
         }
         self.in_contact = contact;
-        self.stop_penetration_max_m = self.stop_penetration_max_m.max(s.stop_penetration_m);
+        m.stop_penetration_max_m = m.stop_penetration_max_m.max(s.stop_penetration_m);
     }
 
     /// The case metrics: the worst over the blades (most downward / upward tip, largest
@@ -101,14 +90,9 @@ impl MetricAccumulator {
         blades: impl Iterator<Item = &'a MetricAccumulator>,
         strike_threshold_pct_r: f64,
     ) -> CaseMetrics {
-        let mut m = CaseMetrics {
-            tip_down_pct_r: f64::INFINITY,
-            tip_up_pct_r: f64::NEG_INFINITY,
-            flap_angle_max_deg: f64::NEG_INFINITY,
-            flap_angle_min_deg: f64::INFINITY,
-            ..Default::default()
-        };
-        for (b, a) in blades.enumerate() {
+        let mut m = MetricAccumulator::default().metrics;
+        for (b, blade) in blades.enumerate() {
+            let a = &blade.metrics;
             if a.tip_down_pct_r < m.tip_down_pct_r {
                 m.tip_down_pct_r = a.tip_down_pct_r;
                 m.tip_down_time_s = a.tip_down_time_s;

@@ -345,24 +345,8 @@ impl<'p> Transient<'p> {
         let root = p.root.values(t, &p.gravity, &p.model.root_section_frame());
         let tip = self.tip_schedule.as_ref().map_or(p.tip, |f| f(t));
         let loads = self.state.loads.clone();
-        let loads_eval: Vec<ElementLoad> = match self.scheme.averaging {
-            Averaging::ZAveraged => loads.clone(),
-            Averaging::StateAveraged => self
-                .state
-                .loads
-                .iter()
-                .zip(loads.iter())
-                .map(|(old, new)| ElementLoad::blend(old, new, 1.0 - self.scheme.alpha_f))
-                .collect(),
-        };
-        let histories: Vec<ElementHistory> = p
-            .model
-            .elements
-            .iter()
-            .zip(p.model.rate_matrices.iter())
-            .zip(self.state.elements.iter())
-            .map(|((e, a), prev)| self.scheme.history(dt, e.length_m, a, prev))
-            .collect();
+        let loads_eval = self.scheme.evaluation_loads(&self.state.loads, &loads);
+        let histories = self.scheme.histories(dt, &p.model, &self.state.elements);
         let weights = self.scheme.weights(dt);
         let mut y = self.state.unknowns.clone();
         let mut system = BeamSystem::new(

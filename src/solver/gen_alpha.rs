@@ -1,6 +1,9 @@
 //! The first-order generalized-α scheme of Ch. 4 §4.5 (Eq. 4.14–4.17).
 
-use crate::physics::beam::{ElementHistory, ElementMatrix, NodeValues, StepWeights, ROW_GRAVITY};
+use crate::model::beam::BeamModel;
+use crate::physics::beam::{
+    ElementHistory, ElementLoad, ElementMatrix, NodeValues, StepWeights, ROW_GRAVITY,
+};
 
 /// Where the nonlinear term is evaluated (`02-solver.md` §2.2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -75,6 +78,37 @@ impl GenAlpha {
             residual_offset,
             midpoint_prev: prev.midpoint,
             difference_prev: prev.difference,
+        }
+    }
+}
+
+impl GenAlpha {
+    /// [`GenAlpha::history`] of every element of `model` for a step of `dt` from `prev`.
+    pub fn histories(
+        &self,
+        dt: f64,
+        model: &BeamModel,
+        prev: &[ElementStep],
+    ) -> Vec<ElementHistory> {
+        model
+            .elements
+            .iter()
+            .zip(model.rate_matrices.iter())
+            .zip(prev.iter())
+            .map(|((e, a), p)| self.history(dt, e.length_m, a, p))
+            .collect()
+    }
+
+    /// The loads where the spatial operator is evaluated: the new ones (Z-averaged), or the
+    /// blend at `1 − α_f` of the old and new levels (state-averaged).
+    pub fn evaluation_loads(&self, old: &[ElementLoad], new: &[ElementLoad]) -> Vec<ElementLoad> {
+        match self.averaging {
+            Averaging::ZAveraged => new.to_vec(),
+            Averaging::StateAveraged => old
+                .iter()
+                .zip(new.iter())
+                .map(|(o, n)| ElementLoad::blend(o, n, 1.0 - self.alpha_f))
+                .collect(),
         }
     }
 }

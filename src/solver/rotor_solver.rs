@@ -674,24 +674,9 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
             aero,
             slopes,
         } = lane.element_loads(&inputs, Some((&self.state, dt)));
-        let loads_eval: Vec<ElementLoad> = match self.scheme.averaging {
-            Averaging::ZAveraged => loads.clone(),
-            Averaging::StateAveraged => self
-                .state
-                .loads
-                .iter()
-                .zip(loads.iter())
-                .map(|(old, new)| ElementLoad::blend(old, new, 1.0 - self.scheme.alpha_f))
-                .collect(),
-        };
+        let loads_eval = self.scheme.evaluation_loads(&self.state.loads, &loads);
         let blade = &lane.rotor.blade;
-        let histories: Vec<ElementHistory> = blade
-            .elements
-            .iter()
-            .zip(blade.rate_matrices.iter())
-            .zip(self.state.elements.iter())
-            .map(|((e, a), prev)| self.scheme.history(dt, e.length_m, a, prev))
-            .collect();
+        let histories = self.scheme.histories(dt, blade, &self.state.elements);
         let history = lane.hub_history(&self.scheme, dt, &self.state);
         let weights = self.scheme.weights(dt);
         let mut y = self.state.unknowns.clone();
