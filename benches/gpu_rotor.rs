@@ -58,7 +58,13 @@ fn main() {
         return;
     };
     let start = Instant::now();
-    let gpu = GpuBackend::new(ctx).expect("rotor kernel compiles");
+    let gpu = match GpuBackend::new(ctx) {
+        Ok(gpu) => gpu,
+        Err(e) => {
+            eprintln!("gpu_rotor bench: {e}");
+            return;
+        }
+    };
     let mut report = format!(
         "gpu_rotor bench: {steps} steps per lane, Δt = 1 ms, IATR vacuum disengagements\n\
          GPU: {}\nCPU: {}\nkernel built in {:.1} s\n\

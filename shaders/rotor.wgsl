@@ -219,7 +219,7 @@ fn load_hub_model() -> HubModel {
         RigidLink(model[7], model[8], model[9]),
         model[10], model[11],
         model[12] != 0.0lf, model[13] != 0.0lf, model[14] != 0.0lf,
-        StopLaw(model[15], model[16], model[17]),
+        StopLaw(model[15], model[16], model[17], model[22]),
         StopPair(model[18], model[19]),
         StopPair(model[20], model[21]),
     );

@@ -103,7 +103,7 @@ fn rotor_twin(@builtin(global_invocation_id) id: vec3<u32>) {
     twin_write(&w, rest.y);
     twin_write_vec3(&w, flap_hinge_reaction(&k, hub.flap_link, hub.lag_link, &x_dot, &loads));
 
-    let law = StopLaw(ti(53u), ti(54u), ti(55u));
+    let law = StopLaw(ti(53u), ti(54u), ti(55u), f64(lane % 2u));
     let pair = StopPair(ti(56u), ti(57u));
     let contact = stop_contact(law, pair, ti(58u), ti(59u), ti(60u));
     twin_write(&w, contact.moment_nm);

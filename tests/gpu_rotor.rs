@@ -1,8 +1,10 @@
 //! The GPU backend steps vacuum lanes as the CPU reference does: engage and disengage, with DC
 //! and dynamic actuation and a harmonic ship motion, give the same samples and metrics within
 //! 1e-6 relative; a lane that fails fails with the CPU's reason while the others go on; a batch
-//! cut into chunks of lanes and of steps gives the results of one batch. Skips without an f64
-//! adapter unless `BLADESAIL_REQUIRE_GPU=1`.
+//! cut into chunks of lanes and of steps gives the results of one batch. Those checks need an
+//! adapter without a loop cap (lavapipe has one, and the backend refuses it: the first test);
+//! `scripts/gpu-check.sh` runs them with `--include-ignored` on a hardware GPU. Skips without an
+//! f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::case::Case;
@@ -27,6 +29,36 @@ fn gpu() -> Option<&'static Mutex<GpuBackend>> {
         Some(Mutex::new(backend))
     })
     .as_ref()
+}
+
+/// lavapipe stops every loop of a shader invocation once all of them together have run
+/// 65 535 iterations; the backend must say so instead of stepping lanes wrongly. On an adapter
+/// without the cap the backend builds.
+#[test]
+fn an_adapter_that_caps_loop_iterations_is_refused_with_the_reason() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let name = ctx.adapter_info().name.clone();
+    let limit = ctx.loop_iteration_limit().expect("the probe runs");
+    if name.contains("llvmpipe") {
+        // gallivm's LP_MAX_TGSI_LOOP_ITERATIONS (Mesa src/gallium/auxiliary/gallivm/lp_bld_limits.h).
+        assert_eq!(limit, Some(65_535), "llvmpipe's loop budget");
+    }
+    match (limit, GpuBackend::new(ctx)) {
+        (Some(l), Err(e)) => {
+            let text = e.to_string();
+            assert!(
+                text.contains(&l.to_string()) && text.contains("CPU backend"),
+                "the refusal names the cap and the way out: {text}"
+            );
+        }
+        (None, Ok(_)) => {}
+        (limit, built) => panic!(
+            "adapter {name}, loop cap {limit:?}: backend {}",
+            if built.is_ok() { "built" } else { "refused" }
+        ),
+    }
 }
 
 fn case(name: &str, body: &str) -> Case {
@@ -162,7 +194,7 @@ fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) {
 }
 
 #[test]
-#[ignore = "GPU lanes still fail Newton at the first step (see first_step_newton_iterations_match_the_cpu and docs/gpu.md)"]
+#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let Some(gpu) = gpu() else { return };
     let cases = vacuum_cases();
@@ -221,7 +253,7 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
 /// outcome at each cut is the CPU's (an assembly, a Jacobian and a solve at a time, on a real
 /// IATR lane state). Norms below the Newton tolerances are round-off and need only both be small.
 #[test]
-#[ignore = "cut 0 and 1 agree; at cut 2 the GPU reports increment = residual = 1.66e-14, not converged (CPU: converged, increment 1.46e-12); with full Newton its second factorization fails (lower bands of blocks 1, 2 differ from the CPU's at the new unknowns); see docs/gpu.md"]
+#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn first_step_newton_iterations_match_the_cpu() {
     use bladesail::Error::Convergence;
     let Some(gpu) = gpu() else { return };
@@ -276,9 +308,7 @@ fn first_step_newton_iterations_match_the_cpu() {
 /// factored Jacobian bands of the first iteration, the unknowns and the residual) against the
 /// CPU's `RotorSystem` on the same lane.
 #[test]
-#[ignore = "passed before main's IATR change to 22 elastic elements and damped, unclamped stops \
-            (Eq. 3.110); the GPU model packing has neither the new law nor a check of it yet: \
-            the first update now differs by up to 8.7e-4 (scaled) from the CPU"]
+#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn first_step_jacobian_and_update_match_the_cpu() {
     use bladesail::physics::beam::{NodeValues, NODE_DOF};
     use bladesail::solver::beam_system::{BeamSystem, TipLoad};

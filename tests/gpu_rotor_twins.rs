@@ -60,14 +60,10 @@ fn hub_and_block_solve_twins_agree() {
         "rotor_twin pipeline built in {:.1} s",
         start.elapsed().as_secs_f64()
     );
-    let mut case = Case::load(
+    let case = Case::load(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases/iatr-engage-vacuum.toml"),
     )
     .expect("IATR case loads");
-    // shaders/stops.wgsl has the clamped contact law only (the GPU backend refuses the other).
-    if let Some(stops) = case.rotor.hub.stops.as_mut() {
-        stops.law.no_pull = true;
-    }
     let rotor = &case.rotor;
     let hub = &rotor.hub;
     let stops = hub.stops.expect("the IATR hub has stops");
@@ -182,8 +178,8 @@ fn hub_and_block_solve_twins_agree() {
                 1e4 * (1.0 + rng.next())
             },
             contact_arm_m: 0.1 * (1.5 + rng.next()),
-            // shaders/stops.wgsl has the clamped law only (the GPU backend refuses the other).
-            no_pull: true,
+            // The shader draws the same: odd lanes clamp.
+            no_pull: l % 2 == 1,
         };
         let pair = StopPair {
             lower_rad: -0.02 + 0.01 * rng.next(),

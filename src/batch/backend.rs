@@ -55,8 +55,20 @@ pub struct GpuBackend {
 }
 
 impl GpuBackend {
-    /// Builds the rotor kernel on `ctx` (lavapipe compiles it for minutes the first time).
+    /// Builds the rotor kernel on `ctx`. Refuses an adapter that caps the loop iterations of
+    /// an invocation (lavapipe: 65 535 for all loops together): one invocation runs a lane's
+    /// whole step, whose block factorization alone loops ~4 000 times per beam block, and a
+    /// capped loop ends silently.
     pub fn new(ctx: GpuContext) -> Result<GpuBackend> {
+        if let Some(limit) = ctx.loop_iteration_limit()? {
+            return Err(Error::Gpu(format!(
+                "adapter {} ends every shader invocation's loops after {limit} iterations in \
+                 all (Mesa llvmpipe: gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); one rotor step \
+                 needs far more, so the rotor kernel cannot run on it: use a hardware GPU or \
+                 the CPU backend",
+                ctx.adapter_info().name
+            )));
+        }
         let kernel = RotorKernel::new(&ctx)?;
         Ok(GpuBackend {
             ctx,
@@ -98,14 +110,6 @@ impl Backend for GpuBackend {
             if job.case.inputs.aero.is_some() {
                 results[i] = Some(Err(Error::Gpu(format!(
                     "case {}: aerodynamic cases are not on the GPU backend yet",
-                    job.case.name
-                ))));
-                continue;
-            }
-            // shaders/stops.wgsl has the clamped contact law only.
-            if job.case.rotor.hub.stops.is_some_and(|s| !s.law.no_pull) {
-                results[i] = Some(Err(Error::Gpu(format!(
-                    "case {}: the GPU backend has the clamped stop law only (set stops.no_pull = true)",
                     job.case.name
                 ))));
                 continue;

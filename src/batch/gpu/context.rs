@@ -11,6 +11,9 @@ pub const REQUIRE_GPU_ENV: &str = "BLADESAIL_REQUIRE_GPU";
 /// Threads per workgroup of every kernel (the `@workgroup_size` of the WGSL entry points).
 pub const WORKGROUP_SIZE: u32 = 64;
 
+/// Loop iterations [`GpuContext::loop_iteration_limit`] asks one invocation for.
+pub const LOOP_PROBE_ITERATIONS: u32 = 1 << 20;
+
 /// A headless wgpu device with the adapter it came from.
 pub struct GpuContext {
     pub device: wgpu::Device,
@@ -192,6 +195,23 @@ impl GpuContext {
             Some(e) => Err(Error::Gpu(format!("{label}: {e}"))),
             None => Ok(pipeline),
         }
+    }
+
+    /// The number of loop iterations one shader invocation may run in all, when the driver
+    /// caps it (`None`: no cap below [`LOOP_PROBE_ITERATIONS`]). llvmpipe (lavapipe) ends every
+    /// loop of an invocation, silently, once all its loops together have run 65 535 iterations
+    /// (gallivm's `LP_MAX_TGSI_LOOP_ITERATIONS`); a kernel past that budget computes garbage.
+    pub fn loop_iteration_limit(&self) -> Result<Option<u64>> {
+        let pipeline = self.compute_pipeline(
+            "loop_probe",
+            include_str!("../../../shaders/loop_probe.wgsl"),
+            "loop_probe",
+        )?;
+        let params = self.upload_params("loop probe", [LOOP_PROBE_ITERATIONS, 0, 0, 0]);
+        let completed = self.output_f64("loop probe count", 1);
+        self.dispatch(&pipeline, &[&params, &completed], 1)?;
+        let count = self.read_f64(&completed)?[0] as u64;
+        Ok((count < u64::from(LOOP_PROBE_ITERATIONS)).then_some(count))
     }
 
     /// A read-only storage buffer holding `data`.

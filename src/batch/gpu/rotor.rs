@@ -116,7 +116,8 @@ pub fn model_values(rotor: &RotorModel) -> Vec<f64> {
             s.lag.upper_rad,
         ]
     }));
-    out.extend([0.0, 0.0]);
+    out.push(stops.map_or(0.0, |s| f64::from(u8::from(s.law.no_pull))));
+    out.push(0.0);
     push_row_major(&mut out, &blade.root_section_frame());
     let n = blade.element_count();
     push_row_major(&mut out, &blade.frame_at_right(n - 1));
