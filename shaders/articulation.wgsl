@@ -1,9 +1,7 @@
 // Twins of src/physics/articulation.rs (Ch. 3 §3.5, Eq. 3.94–3.105): the hub's link chain, the
-// hinge generalized forces and the flap hinge reaction. Needs linalg.wgsl before it.
+// hinge generalized forces and the flap hinge reaction. Needs linalg.wgsl and math.wgsl before it.
 //
-// `sin_cos` is this file's own f64 sine and cosine (lavapipe's f64 `sin`/`cos` return garbage):
-// Cody–Waite reduction by π/2 and Taylor series to the 21st/20th power on |r| ≤ π/4, which agrees
-// with Rust's `f64::sin_cos` to a few ulp for |x| ≲ 1e5 (tests/gpu_rotor_twins.rs).
+// Its sines and cosines are `sin_cos` of math.wgsl (lavapipe's f64 `sin`/`cos` return garbage).
 
 struct HubGeometry {
     flap_hinge_offset_m: f64,
@@ -53,47 +51,6 @@ struct LinkLoads {
     root_moment: Vec3,
     gravity_flap_link: Vec3,
     gravity_lag_link: Vec3,
-}
-
-// (sin x, cos x) from + − × and floor.
-fn sin_cos(x: f64) -> vec2<f64> {
-    // π/2 in three parts (Cody–Waite, fdlibm's pio2_1, pio2_2, pio2_2t): the first two products
-    // are exact for |k| < 2^20.
-    let k = floor(x * 0.63661977236758134308lf + 0.5lf);
-    let r = ((x - k * 1.57079632673412561417lf) - k * 6.07710050630396597660e-11lf)
-        - k * 2.02226624879595063154e-21lf;
-    let r2 = r * r;
-    // Horner: sin r = r(1 − r²/3!(1 − r²/(4·5)(1 − …))), cos r = 1 − r²/2(1 − r²/(3·4)(…)), to
-    // r²¹ and r²⁰. Written out: inside the rotor kernel Mesa (lavapipe) ran a counted loop here
-    // once (sin r ≈ r(1 − r²/420)), which the twin kernel did not show.
-    var s = 1.0lf - r2 / 420.0lf;
-    var c = 1.0lf - r2 / 380.0lf;
-    s = 1.0lf - s * r2 / 342.0lf;
-    c = 1.0lf - c * r2 / 306.0lf;
-    s = 1.0lf - s * r2 / 272.0lf;
-    c = 1.0lf - c * r2 / 240.0lf;
-    s = 1.0lf - s * r2 / 210.0lf;
-    c = 1.0lf - c * r2 / 182.0lf;
-    s = 1.0lf - s * r2 / 156.0lf;
-    c = 1.0lf - c * r2 / 132.0lf;
-    s = 1.0lf - s * r2 / 110.0lf;
-    c = 1.0lf - c * r2 / 90.0lf;
-    s = 1.0lf - s * r2 / 72.0lf;
-    c = 1.0lf - c * r2 / 56.0lf;
-    s = 1.0lf - s * r2 / 42.0lf;
-    c = 1.0lf - c * r2 / 30.0lf;
-    s = 1.0lf - s * r2 / 20.0lf;
-    c = 1.0lf - c * r2 / 12.0lf;
-    s = 1.0lf - s * r2 / 6.0lf;
-    c = 1.0lf - c * r2 / 2.0lf;
-    s = s * r;
-    let q = u32(i32(k - 4.0lf * floor(k * 0.25lf)));
-    switch q {
-        case 0u: { return vec2<f64>(s, c); }
-        case 1u: { return vec2<f64>(c, -s); }
-        case 2u: { return vec2<f64>(-s, -c); }
-        default: { return vec2<f64>(-c, s); }
-    }
 }
 
 // Rotation about e3 by `a` (child → parent components).

@@ -5,6 +5,7 @@
 //! WGSL has no includes: a kernel's source is its shader files concatenated in dependency order
 //! ([`shader_source`]), `linalg.wgsl` first.
 
+pub mod aero;
 pub mod beam;
 mod context;
 pub mod rotor;

@@ -40,6 +40,7 @@ pub const ROTOR_TWIN_WGSL: &str = include_str!("../../../shaders/rotor_twin.wgsl
 pub fn rotor_source() -> String {
     shader_source(&[
         LINALG_WGSL,
+        super::aero::MATH_WGSL,
         BEAM_WGSL,
         ARTICULATION_WGSL,
         STOPS_WGSL,
