@@ -66,7 +66,7 @@ impl Worst {
         } else {
             (gpu - cpu).abs() / s
         };
-        if !(e <= tol) {
+        if e.is_nan() || e > tol {
             self.failures.push(format!(
                 "{what}, lane {lane}: GPU {gpu:e} vs CPU {cpu:e} (relative {e:e} > {tol:e})"
             ));

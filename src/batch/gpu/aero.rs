@@ -346,6 +346,7 @@ pub fn pack_airwake(wake: &Airwake) -> Result<Vec<f64>> {
 /// structs and variants `Name(value, …)`, lists `[…]`, strings, and atoms (numbers, unit
 /// variants). Enough for the packing above; not a general Rust parser.
 mod debug {
+    #[derive(Debug)]
     pub enum Value {
         Atom(String),
         Str,
