@@ -239,15 +239,19 @@ pub const GUST_FACTOR_RANGE: (f64, f64) = (0.0, 1.0);
 /// Allowed wind speeds, kn.
 pub const WIND_KN_RANGE: (f64, f64) = (0.0, 200.0);
 
+/// The model-specific part of an [`Airwake`] (read with [`Airwake::vertical`]): the vertical
+/// velocity law of the deck patterns and `ship_linear`, the whole velocity of `crossflow` and
+/// `grid`.
 #[derive(Debug, Clone, PartialEq)]
-enum Vertical {
+pub enum Vertical {
     /// V_z = a + b·s + c·[s < 0] with s = (r·ŵ)/R: covers horizontal, constant, step and
-    /// linear without branching per step.
+    /// linear without branching per step; a, b, c in m/s.
     Pattern {
         a: f64,
         b: f64,
         c: f64,
     },
+    /// `ship_linear`: the gust factor κ (dimensionless) and the beam-wind weight.
     ShipLinear {
         kappa: f64,
         weight: GustWeight,
@@ -256,8 +260,9 @@ enum Vertical {
     Grid(Grid),
 }
 
+/// A validated `crossflow` substitute: its parameters and the constants derived from them.
 #[derive(Debug, Clone, PartialEq)]
-struct Crossflow {
+pub struct Crossflow {
     p: CrossflowSpec,
     inv_h: f64,
     deck_roll_rad: f64,
@@ -334,6 +339,37 @@ impl Airwake {
     /// Free-stream speed, m/s.
     pub fn wind_m_s(&self) -> f64 {
         self.wind_m_s
+    }
+
+    /// ψ_WOD, rad: the direction the wind comes from, clockwise from the bow.
+    pub fn wod_rad(&self) -> f64 {
+        self.wod_rad
+    }
+
+    /// ŵ = (−cos ψ_WOD, sin ψ_WOD): the horizontal unit vector in S (x, y) the wind blows
+    /// toward with no ship motion.
+    pub fn toward(&self) -> [f64; 2] {
+        self.toward
+    }
+
+    /// The ship's speed U_ship, m/s (subtracted from V_x).
+    pub fn ship_speed_m_s(&self) -> f64 {
+        self.ship_speed_m_s
+    }
+
+    /// 1/R, 1/m: the inverse rotor radius that scales the deck patterns' s = (r·ŵ)/R.
+    pub fn inv_radius_per_m(&self) -> f64 {
+        self.inv_radius
+    }
+
+    /// The model-specific part: pattern coefficients, `ship_linear` gust, crossflow or grid.
+    pub fn vertical(&self) -> &Vertical {
+        &self.vertical
+    }
+
+    /// The turbulence added to every model, if any.
+    pub fn turbulence(&self) -> Option<&Turbulence> {
+        self.turbulence.as_ref()
     }
 
     /// The air velocity in S at `point_m` (relative to the hub, in S) at time `t_s`, with the
@@ -431,6 +467,21 @@ impl Airwake {
 }
 
 impl Crossflow {
+    /// The parameters as given (lengths in m, roll in deg, gains per deg).
+    pub fn spec(&self) -> &CrossflowSpec {
+        &self.p
+    }
+
+    /// 1/h, 1/m: the inverse of `length_scale_m`.
+    pub fn inv_length_scale_per_m(&self) -> f64 {
+        self.inv_h
+    }
+
+    /// The fixed deck roll `deck_roll_deg`, rad.
+    pub fn deck_roll_rad(&self) -> f64 {
+        self.deck_roll_rad
+    }
+
     fn velocity(&self, v: f64, wod: f64, ship_speed: f64, p: &Vec3, ship: &ShipState) -> Vec3 {
         let q = &self.p;
         // Axial: Eq. 9.13's x component plus the ship speed; y and z of Eq. 9.13 are discarded.
@@ -471,6 +522,31 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// The first grid point (x, y, z), m, in the grid's coordinates.
+    pub fn origin_m(&self) -> [f64; 3] {
+        self.origin
+    }
+
+    /// 1/spacing per axis, 1/m (1 for an axis with one point).
+    pub fn inv_spacing_per_m(&self) -> [f64; 3] {
+        self.inv_spacing
+    }
+
+    /// The number of points along x, y, z.
+    pub fn count(&self) -> [usize; 3] {
+        self.count
+    }
+
+    /// `[u, v, w]`, m/s (already scaled), per point: index `(i * ny + j) * nz + k`, z fastest.
+    pub fn values(&self) -> &[[f64; 3]] {
+        &self.values
+    }
+
+    /// The hub's position (x, y, z), m, in the grid's coordinates.
+    pub fn hub_m(&self) -> [f64; 3] {
+        self.hub
+    }
+
     fn velocity(&self, p: &Vec3) -> Vec3 {
         let mut idx = [0usize; 3];
         let mut frac = [0.0; 3];

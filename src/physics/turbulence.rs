@@ -176,6 +176,11 @@ impl Turbulence {
     pub fn time_step_s(&self) -> f64 {
         self.time_step_s
     }
+
+    /// 1/Ū, s/m: the frozen-turbulence delay per metre along the wind (0 without a mean wind).
+    pub fn inv_mean_speed_s_m(&self) -> f64 {
+        self.inv_mean_speed
+    }
 }
 
 fn default_intensity() -> f64 {

@@ -196,6 +196,28 @@ impl AirfoilTable {
         Ok(table)
     }
 
+    /// The α nodes, rad: strictly increasing over the full circle, the last = the first + 2π.
+    pub fn alpha_nodes_rad(&self) -> &[f64] {
+        &self.alpha
+    }
+
+    /// The Mach nodes (dimensionless), strictly increasing.
+    pub fn mach_nodes(&self) -> &[f64] {
+        &self.mach
+    }
+
+    /// `[cl, cd, cm]` (dimensionless) at Mach node `i` and α node `j`, at index
+    /// `i * alpha_nodes_rad().len() + j` (α fastest).
+    pub fn values(&self) -> &[[f64; 3]] {
+        &self.values
+    }
+
+    /// The constants the unsteady models take from the table, one per Mach node (slopes in
+    /// 1/rad, stall angle in rad); [`AirfoilTable::properties`] interpolates them.
+    pub fn node_properties(&self) -> &[TableProperties] {
+        &self.derived
+    }
+
     /// Bilinear interpolation in α (wrapped into the table's range) and Mach (clamped).
     pub fn coefficients(&self, alpha_rad: f64, mach: f64) -> Coefficients {
         let (im, tm) = bracket(&self.mach, mach);
