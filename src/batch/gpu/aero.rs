@@ -6,19 +6,14 @@
 //! Every packed block is relocatable: offsets inside it are relative to its start, and a kernel
 //! passes the block's start (`base: u32`) to the WGSL functions. Blocks of several cases are
 //! simply concatenated.
-//!
-//! The airfoil tables and airwakes keep their data in private fields; until `physics` offers
-//! accessors, [`pack_airfoil`] and [`pack_airwake`] read them from the types' `Debug` text (which
-//! prints every `f64` exactly), and fail with [`Error::Gpu`] if that text has a shape they do not
-//! know.
 
 use super::{shader_source, GpuContext, LINALG_WGSL};
 use crate::error::{Error, Result};
 use crate::physics::aero::{
     AeroConfig, AeroModel, AeroState, Airfoil, AirfoilTable, CmReverseFit, Coefficients,
-    DynamicPressure, SectionGeometry, SectionLoads,
+    DynamicPressure, FitOptions, SectionGeometry, SectionLoads,
 };
-use crate::physics::airwake::Airwake;
+use crate::physics::airwake::{Airwake, Crossflow, CrossflowSpec, Grid, GustWeight, Vertical};
 use crate::physics::linalg::{Mat3, Vec3};
 
 /// `shaders/math.wgsl`: `sin_cos`, `exp_f64`, `log_f64`, `pow_f64`, `atan_f64`, `atan2_f64`.
@@ -94,31 +89,14 @@ pub const TURBULENCE_SAMPLES: usize = 1;
 pub const TURBULENCE_INV_MEAN_SPEED: usize = 2;
 pub const TURBULENCE_DATA: usize = 3;
 
-/// The `CrossflowSpec` fields in the order the crossflow parameters are packed.
-const CROSSFLOW_FIELDS: [&str; 14] = [
-    "length_scale_m",
-    "deck_half_width_m",
-    "hub_height_m",
-    "hub_offset_m",
-    "deck_roll_deg",
-    "upwash_level",
-    "upwash_gain_per_deg",
-    "downwash_gain_per_deg",
-    "deficit_level",
-    "deficit_gain_per_deg",
-    "bubble_thickness",
-    "bubble_growth",
-    "upwash_decay",
-    "upwash_peak_height",
-];
-
 fn flag(b: bool) -> f64 {
     f64::from(u8::from(b))
 }
 
-/// The airfoil block of `airfoil` (layout at [`AIRFOIL_KIND`]).
+/// The airfoil block of `airfoil` (layout at [`AIRFOIL_KIND`]). Fails if a table would outgrow
+/// the shaders' `u32` offsets.
 pub fn pack_airfoil(airfoil: &Airfoil) -> Result<Vec<f64>> {
-    let fit = |kind: f64, o: &crate::physics::aero::FitOptions| {
+    let fit = |kind: f64, o: &FitOptions| {
         vec![
             kind,
             o.cd0,
@@ -129,51 +107,28 @@ pub fn pack_airfoil(airfoil: &Airfoil) -> Result<Vec<f64>> {
     match airfoil {
         Airfoil::Naca0012(o) => Ok(fit(0.0, o)),
         Airfoil::Naca64a010(o) => Ok(fit(1.0, o)),
-        Airfoil::Table(t) => pack_table(t),
+        Airfoil::Table(t) => addressable(
+            &format!("airfoil table {}", t.file.display()),
+            "use fewer angles or Mach numbers",
+            pack_table(t),
+        ),
     }
 }
 
-fn pack_table(table: &AirfoilTable) -> Result<Vec<f64>> {
-    let what = format!("airfoil table {}", table.file.display());
-    let text = format!("{table:?}");
-    let d = debug::parse(&text).map_err(|m| unknown_layout(&what, &m))?;
-    let layout = |m: String| unknown_layout(&what, &m);
-    let alpha = d.field("alpha").and_then(|v| v.numbers()).map_err(layout)?;
-    let mach = d.field("mach").and_then(|v| v.numbers()).map_err(layout)?;
-    let values = d.field("values").and_then(|v| v.rows(3)).map_err(layout)?;
-    let derived = d
-        .field("derived")
-        .and_then(|v| {
-            v.items()?
-                .iter()
-                .map(|p| {
-                    [
-                        "forward_slope_per_rad",
-                        "reverse_slope_per_rad",
-                        "stall_angle_rad",
-                    ]
-                    .iter()
-                    .map(|f| p.field(f)?.number())
-                    .collect::<std::result::Result<Vec<f64>, String>>()
-                })
-                .collect::<std::result::Result<Vec<Vec<f64>>, String>>()
-        })
-        .map_err(layout)?;
-    if values.len() != alpha.len() * mach.len() * 3 || derived.len() != mach.len() {
-        return Err(layout(format!(
-            "{} values and {} derived rows for {} angles × {} Mach numbers",
-            values.len() / 3,
-            derived.len(),
-            alpha.len(),
-            mach.len()
-        )));
-    }
+fn pack_table(table: &AirfoilTable) -> Vec<f64> {
+    let (alpha, mach) = (table.alpha_nodes_rad(), table.mach_nodes());
     let mut out = vec![2.0, alpha.len() as f64, mach.len() as f64, 0.0];
     out.extend(alpha);
     out.extend(mach);
-    out.extend(values);
-    out.extend(derived.into_iter().flatten());
-    Ok(out)
+    out.extend(table.values().iter().flatten());
+    out.extend(table.node_properties().iter().flat_map(|p| {
+        [
+            p.forward_slope_per_rad,
+            p.reverse_slope_per_rad,
+            p.stall_angle_rad,
+        ]
+    }));
+    out
 }
 
 /// The load-model block of `config` (layout at [`CONFIG_KIND`]).
@@ -222,345 +177,111 @@ pub fn pack_section_geometry(g: &SectionGeometry) -> [f64; GEOMETRY_LEN] {
     ]
 }
 
-fn unknown_layout(what: &str, message: &str) -> Error {
-    Error::Gpu(format!(
-        "cannot pack the {what} for the GPU: its Debug text has an unknown shape ({message}); \
-         src/batch/gpu/aero.rs must follow the change in src/physics"
-    ))
+/// `block` if the shaders' `u32` offsets reach all of it; otherwise an error naming `what` and
+/// the `remedy`.
+fn addressable(what: &str, remedy: &str, block: Vec<f64>) -> Result<Vec<f64>> {
+    if block.len() > u32::MAX as usize {
+        return Err(Error::Gpu(format!(
+            "the {what} packs to {} values, beyond the GPU's 32-bit offsets; {remedy}",
+            block.len()
+        )));
+    }
+    Ok(block)
 }
 
 /// The airwake block of `wake` (layout at [`AIRWAKE_KIND`]), its turbulence series appended.
 /// Fails if the block would outgrow the shaders' `u32` offsets.
 pub fn pack_airwake(wake: &Airwake) -> Result<Vec<f64>> {
-    let what = format!("{} airwake", wake.model().name());
-    let text = format!("{wake:?}");
-    let d = debug::parse(&text).map_err(|m| unknown_layout(&what, &m))?;
-    let layout = |m: String| unknown_layout(&what, &m);
-    let num = |name: &str| d.field(name).and_then(|v| v.number()).map_err(layout);
-    let toward = d
-        .field("toward")
-        .and_then(|v| v.numbers())
-        .map_err(layout)?;
-    if toward.len() != 2 {
-        return Err(layout(format!("`toward` has {} components", toward.len())));
-    }
-    let vertical = d.field("vertical").map_err(layout)?;
-    let (kind, model) = match vertical.name() {
-        "Pattern" => (
-            0.0,
-            ["a", "b", "c"]
-                .iter()
-                .map(|f| vertical.field(f)?.number())
-                .collect::<std::result::Result<Vec<f64>, String>>()
-                .map_err(layout)?,
-        ),
-        "ShipLinear" => {
-            let weight = match vertical.field("weight").map_err(layout)?.name() {
-                "AbsSin" => 0.0,
-                "LiteralEq916" => 1.0,
-                other => return Err(layout(format!("gust weight `{other}`"))),
+    let (kind, model) = match wake.vertical() {
+        Vertical::Pattern { a, b, c } => (0.0, vec![*a, *b, *c]),
+        Vertical::ShipLinear { kappa, weight } => {
+            let weight = match weight {
+                GustWeight::AbsSin => 0.0,
+                GustWeight::LiteralEq916 => 1.0,
             };
-            let kappa = vertical
-                .field("kappa")
-                .and_then(|v| v.number())
-                .map_err(layout)?;
-            (1.0, vec![kappa, weight])
+            (1.0, vec![*kappa, weight])
         }
-        "Crossflow" => {
-            let cf = vertical.only().map_err(layout)?;
-            let p = cf.field("p").map_err(layout)?;
-            let mut m = vec![
-                cf.field("inv_h").and_then(|v| v.number()).map_err(layout)?,
-                cf.field("deck_roll_rad")
-                    .and_then(|v| v.number())
-                    .map_err(layout)?,
-            ];
-            for f in CROSSFLOW_FIELDS {
-                m.push(p.field(f).and_then(|v| v.number()).map_err(layout)?);
-            }
-            (2.0, m)
-        }
-        "Grid" => {
-            let g = vertical.only().map_err(layout)?;
-            let mut m = Vec::new();
-            for f in ["origin", "inv_spacing", "count", "hub"] {
-                let v = g.field(f).and_then(|v| v.numbers()).map_err(layout)?;
-                if v.len() != 3 {
-                    return Err(layout(format!("grid `{f}` has {} components", v.len())));
-                }
-                m.extend(v);
-            }
-            let values = g.field("values").and_then(|v| v.rows(3)).map_err(layout)?;
-            let points = (m[6] * m[7] * m[8]) as usize;
-            if values.len() != 3 * points {
-                return Err(layout(format!(
-                    "{} grid values for {points} points",
-                    values.len() / 3
-                )));
-            }
-            m.extend(values);
-            (3.0, m)
-        }
-        other => return Err(layout(format!("airwake model `{other}`"))),
+        Vertical::Crossflow(cf) => (2.0, pack_crossflow(cf)),
+        Vertical::Grid(g) => (3.0, pack_grid(g)),
     };
+    let [wx, wy] = wake.toward();
     let mut out = vec![
         kind,
-        num("wind_m_s")?,
-        num("wod_rad")?,
-        toward[0],
-        toward[1],
-        num("ship_speed_m_s")?,
-        num("inv_radius")?,
+        wake.wind_m_s(),
+        wake.wod_rad(),
+        wx,
+        wy,
+        wake.ship_speed_m_s(),
+        wake.inv_radius_per_m(),
         0.0,
     ];
+    debug_assert_eq!(out.len(), AIRWAKE_MODEL);
     out.extend(model);
-    let turbulence = d.field("turbulence").map_err(layout)?;
-    if turbulence.name() == "Some" {
-        let t = turbulence.only().map_err(layout)?;
-        let samples = t.field("samples").and_then(|v| v.rows(3)).map_err(layout)?;
+    if let Some(t) = wake.turbulence() {
         out[AIRWAKE_TURBULENCE] = out.len() as f64;
         out.extend([
-            t.field("time_step_s")
-                .and_then(|v| v.number())
-                .map_err(layout)?,
-            (samples.len() / 3) as f64,
-            t.field("inv_mean_speed")
-                .and_then(|v| v.number())
-                .map_err(layout)?,
+            t.time_step_s(),
+            t.samples().len() as f64,
+            t.inv_mean_speed_s_m(),
         ]);
-        out.extend(samples);
-    } else if turbulence.name() != "None" {
-        return Err(layout(format!("turbulence `{}`", turbulence.name())));
+        out.extend(t.samples().iter().flatten());
     }
-    if out.len() > u32::MAX as usize {
-        return Err(Error::Gpu(format!(
-            "the {what} packs to {} values, beyond the GPU's 32-bit offsets; shorten its \
-             turbulence record (duration_s / time_step_s) or coarsen its grid",
-            out.len()
-        )));
-    }
-    Ok(out)
+    addressable(
+        &format!("{} airwake", wake.model().name()),
+        "shorten its turbulence record (duration_s / time_step_s) or coarsen its grid",
+        out,
+    )
 }
 
-/// A reader of the text `#[derive(Debug)]` prints: structs `Name { field: value, … }`, tuple
-/// structs and variants `Name(value, …)`, lists `[…]`, strings, and atoms (numbers, unit
-/// variants). Enough for the packing above; not a general Rust parser.
-mod debug {
-    #[derive(Debug)]
-    pub enum Value {
-        Atom(String),
-        Str,
-        Struct(String, Vec<(String, Value)>),
-        Tuple(String, Vec<Value>),
-        List(Vec<Value>),
-    }
+/// 1/h, the deck roll, then the `CrossflowSpec` fields in order (destructured, so a new field
+/// cannot be left out).
+fn pack_crossflow(cf: &Crossflow) -> Vec<f64> {
+    let CrossflowSpec {
+        length_scale_m,
+        deck_half_width_m,
+        hub_height_m,
+        hub_offset_m,
+        deck_roll_deg,
+        upwash_level,
+        upwash_gain_per_deg,
+        downwash_gain_per_deg,
+        deficit_level,
+        deficit_gain_per_deg,
+        bubble_thickness,
+        bubble_growth,
+        upwash_decay,
+        upwash_peak_height,
+    } = *cf.spec();
+    vec![
+        cf.inv_length_scale_per_m(),
+        cf.deck_roll_rad(),
+        length_scale_m,
+        deck_half_width_m,
+        hub_height_m,
+        hub_offset_m,
+        deck_roll_deg,
+        upwash_level,
+        upwash_gain_per_deg,
+        downwash_gain_per_deg,
+        deficit_level,
+        deficit_gain_per_deg,
+        bubble_thickness,
+        bubble_growth,
+        upwash_decay,
+        upwash_peak_height,
+    ]
+}
 
-    type R<T> = std::result::Result<T, String>;
-
-    pub fn parse(text: &str) -> R<Value> {
-        let mut p = Parser {
-            s: text.as_bytes(),
-            at: 0,
-        };
-        let v = p.value()?;
-        p.skip();
-        if p.at != p.s.len() {
-            return Err(format!("text after the value at byte {}", p.at));
-        }
-        Ok(v)
-    }
-
-    impl Value {
-        /// The struct, tuple or atom name ("" for others).
-        pub fn name(&self) -> &str {
-            match self {
-                Value::Atom(a) => a,
-                Value::Struct(n, _) | Value::Tuple(n, _) => n,
-                _ => "",
-            }
-        }
-        pub fn field(&self, name: &str) -> R<&Value> {
-            match self {
-                Value::Struct(n, fields) => fields
-                    .iter()
-                    .find(|(f, _)| f == name)
-                    .map(|(_, v)| v)
-                    .ok_or_else(|| format!("`{n}` has no field `{name}`")),
-                _ => Err(format!(
-                    "`{}` is not a struct (looking for `{name}`)",
-                    self.name()
-                )),
-            }
-        }
-        /// The single value of a one-field tuple (`Some(x)`, `Grid(…)`).
-        pub fn only(&self) -> R<&Value> {
-            match self {
-                Value::Tuple(_, v) if v.len() == 1 => Ok(&v[0]),
-                _ => Err(format!("`{}` is not a one-value tuple", self.name())),
-            }
-        }
-        pub fn items(&self) -> R<&[Value]> {
-            match self {
-                Value::List(v) => Ok(v),
-                _ => Err(format!("`{}` is not a list", self.name())),
-            }
-        }
-        pub fn number(&self) -> R<f64> {
-            match self {
-                Value::Atom(a) => a.parse().map_err(|_| format!("`{a}` is not a number")),
-                _ => Err(format!("`{}` is not a number", self.name())),
-            }
-        }
-        pub fn numbers(&self) -> R<Vec<f64>> {
-            self.items()?.iter().map(Value::number).collect()
-        }
-        /// A list of lists of `width` numbers, flattened.
-        pub fn rows(&self, width: usize) -> R<Vec<f64>> {
-            let mut out = Vec::new();
-            for row in self.items()? {
-                let r = row.numbers()?;
-                if r.len() != width {
-                    return Err(format!("a row of {} values, expected {width}", r.len()));
-                }
-                out.extend(r);
-            }
-            Ok(out)
-        }
-    }
-
-    struct Parser<'a> {
-        s: &'a [u8],
-        at: usize,
-    }
-
-    impl Parser<'_> {
-        fn skip(&mut self) {
-            while self.at < self.s.len() && self.s[self.at].is_ascii_whitespace() {
-                self.at += 1;
-            }
-        }
-        fn peek(&mut self) -> Option<u8> {
-            self.skip();
-            self.s.get(self.at).copied()
-        }
-        fn expect(&mut self, c: u8) -> R<()> {
-            if self.peek() == Some(c) {
-                self.at += 1;
-                Ok(())
-            } else {
-                Err(format!("expected `{}` at byte {}", c as char, self.at))
-            }
-        }
-        /// Values separated by commas up to `close` (a trailing comma allowed).
-        fn sequence<T>(&mut self, close: u8, mut item: impl FnMut(&mut Self) -> R<T>) -> R<Vec<T>> {
-            let mut out = Vec::new();
-            loop {
-                if self.peek() == Some(close) {
-                    self.at += 1;
-                    return Ok(out);
-                }
-                out.push(item(self)?);
-                if self.peek() == Some(b',') {
-                    self.at += 1;
-                } else {
-                    self.expect(close)?;
-                    return Ok(out);
-                }
-            }
-        }
-        fn atom(&mut self) -> String {
-            let start = self.at;
-            while self.at < self.s.len() && !b" \t\n,:{}()[]\"".contains(&self.s[self.at]) {
-                self.at += 1;
-            }
-            String::from_utf8_lossy(&self.s[start..self.at]).into_owned()
-        }
-        fn value(&mut self) -> R<Value> {
-            match self.peek() {
-                None => Err("unexpected end".into()),
-                Some(b'[') => {
-                    self.at += 1;
-                    Ok(Value::List(self.sequence(b']', Self::value)?))
-                }
-                Some(b'(') => {
-                    self.at += 1;
-                    Ok(Value::Tuple(
-                        String::new(),
-                        self.sequence(b')', Self::value)?,
-                    ))
-                }
-                Some(b'"') => {
-                    self.at += 1;
-                    while self.at < self.s.len() && self.s[self.at] != b'"' {
-                        self.at += if self.s[self.at] == b'\\' { 2 } else { 1 };
-                    }
-                    self.expect(b'"')?;
-                    Ok(Value::Str)
-                }
-                Some(_) => {
-                    let name = self.atom();
-                    if name.is_empty() {
-                        return Err(format!(
-                            "unexpected `{}` at byte {}",
-                            self.s[self.at] as char, self.at
-                        ));
-                    }
-                    match self.peek() {
-                        Some(b'{') => {
-                            self.at += 1;
-                            let fields = self.sequence(b'}', |p| {
-                                p.skip();
-                                let f = p.atom();
-                                p.expect(b':')?;
-                                Ok((f, p.value()?))
-                            })?;
-                            Ok(Value::Struct(name, fields))
-                        }
-                        Some(b'(') => {
-                            self.at += 1;
-                            Ok(Value::Tuple(name, self.sequence(b')', Self::value)?))
-                        }
-                        _ => Ok(Value::Atom(name)),
-                    }
-                }
-            }
-        }
-    }
-
-    #[cfg(test)]
-    mod tests {
-        use super::*;
-
-        #[test]
-        fn reads_nested_debug_text_exactly() {
-            let v = parse(
-                r#"A { x: -1.5e-7, s: "a \"b\"", t: Some(B(0.1)), l: [[1.0, 2.0]], e: Unit }"#,
-            )
-            .unwrap();
-            assert_eq!(v.field("x").unwrap().number().unwrap(), -1.5e-7);
-            assert_eq!(
-                v.field("t")
-                    .unwrap()
-                    .only()
-                    .unwrap()
-                    .only()
-                    .unwrap()
-                    .number()
-                    .unwrap(),
-                0.1
-            );
-            assert_eq!(v.field("l").unwrap().rows(2).unwrap(), vec![1.0, 2.0]);
-            assert_eq!(v.field("e").unwrap().name(), "Unit");
-        }
-
-        #[test]
-        fn rejects_what_it_does_not_know_with_the_reason() {
-            assert!(parse("A { x: 1.0").unwrap_err().contains("expected"));
-            let v = parse("A { x: [1.0] }").unwrap();
-            assert!(v.field("y").err().unwrap().contains("no field `y`"));
-            assert!(v.field("x").unwrap().rows(3).is_err());
-        }
-    }
+/// From [`GRID_ORIGIN`] on: origin, 1/spacing, counts, hub, then the values.
+fn pack_grid(g: &Grid) -> Vec<f64> {
+    let mut out = Vec::with_capacity(GRID_VALUES - GRID_ORIGIN + 3 * g.values().len());
+    out.extend(g.origin_m());
+    out.extend(g.inv_spacing_per_m());
+    out.extend(g.count().map(|n| n as f64));
+    out.extend(g.hub_m());
+    debug_assert_eq!(out.len(), GRID_VALUES - GRID_ORIGIN);
+    out.extend(g.values().iter().flatten());
+    out
 }
 
 // ------------------------------------------------------------------------------------------
