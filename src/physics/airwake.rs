@@ -244,7 +244,7 @@ pub const WIND_KN_RANGE: (f64, f64) = (0.0, 200.0);
 /// `grid`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Vertical {
-    /// V_z = a + b·s + c·[s < 0] with s = (r·ŵ)/R: covers horizontal, constant, step and
+    /// V_z = a + b·s + c·\[s < 0\] with s = (r·ŵ)/R: covers horizontal, constant, step and
     /// linear without branching per step; a, b, c in m/s.
     Pattern {
         a: f64,

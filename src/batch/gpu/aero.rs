@@ -64,9 +64,9 @@ pub const GEOMETRY_LEN: usize = 5;
 /// Airwake block: model kind (0 the deck patterns horizontal/constant/step/linear, 1 ship_linear,
 /// 2 crossflow, 3 grid), wind (m/s), WOD (rad), the unit vector the wind blows toward (x, y),
 /// ship speed (m/s), 1/R, the turbulence block's offset (0: none), then the model's parameters
-/// from [`AIRWAKE_MODEL`]: pattern `a, b, c` (V_z = a + b·s + c·[s < 0]); ship_linear `κ, weight`
+/// from [`AIRWAKE_MODEL`]: pattern `a, b, c` (V_z = a + b·s + c·\[s < 0\]); ship_linear `κ, weight`
 /// (0 |sin ψ_L|, 1 literal Eq. 9.16); crossflow `1/h, deck roll (rad)` and the
-/// [`CrossflowSpec`](crate::physics::airwake::CrossflowSpec) fields in order; grid from
+/// [`CrossflowSpec`] fields in order; grid from
 /// [`GRID_ORIGIN`] on.
 pub const AIRWAKE_KIND: usize = 0;
 pub const AIRWAKE_WIND: usize = 1;
