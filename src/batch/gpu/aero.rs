@@ -1,0 +1,444 @@
+//! The host side of the GPU twins of the blade-element aerodynamics (`physics::aero`) and the
+//! airwake (`physics::airwake`, with its turbulence): `shaders/math.wgsl` (f64 elementary
+//! functions from + − × ÷), `shaders/aero.wgsl`, `shaders/airwake.wgsl`, and the packing of their
+//! constants into the kernel's `aero_data` buffer. See `docs/gpu-aero.md`.
+//!
+//! Every packed block is relocatable: offsets inside it are relative to its start, and a kernel
+//! passes the block's start (`base: u32`) to the WGSL functions. Blocks of several cases are
+//! simply concatenated.
+
+use super::{shader_source, GpuContext, LINALG_WGSL};
+use crate::error::{Error, Result};
+use crate::physics::aero::{
+    AeroConfig, AeroModel, AeroState, Airfoil, AirfoilTable, CmReverseFit, Coefficients,
+    DynamicPressure, FitOptions, SectionGeometry, SectionLoads,
+};
+use crate::physics::airwake::{Airwake, Crossflow, CrossflowSpec, Grid, GustWeight, Vertical};
+use crate::physics::linalg::{Mat3, Vec3};
+
+/// `shaders/math.wgsl`: `sin_cos`, `exp_f64`, `log_f64`, `pow_f64`, `atan_f64`, `atan2_f64`.
+/// Kernels include it right after `linalg.wgsl`.
+pub const MATH_WGSL: &str = include_str!("../../../shaders/math.wgsl");
+/// `shaders/aero.wgsl`: airfoil curves, unsteady models and `section_loads`.
+pub const AERO_WGSL: &str = include_str!("../../../shaders/aero.wgsl");
+/// `shaders/airwake.wgsl`: `airwake_velocity` and the turbulence sampling.
+pub const AIRWAKE_WGSL: &str = include_str!("../../../shaders/airwake.wgsl");
+/// The twin-check entry point `aero_twin`.
+pub const AERO_TWIN_WGSL: &str = include_str!("../../../shaders/aero_twin.wgsl");
+
+/// The aerodynamic shaders in dependency order; a kernel appends its own source that declares
+/// `var<storage, read> aero_data: array<f64>`.
+pub fn aero_source() -> String {
+    shader_source(&[LINALG_WGSL, MATH_WGSL, AERO_WGSL, AIRWAKE_WGSL])
+}
+
+// Layouts, shared with the shaders' constants of the same names.
+
+/// Airfoil block: `[kind, …]`, kind 0 NACA 0012, 1 NACA 64A010, 2 table.
+pub const AIRFOIL_KIND: usize = 0;
+/// Fits: C_d0, the end of the reverse-lift plateau (deg), the C_m reverse fit (0 bridge, 1 literal).
+pub const AIRFOIL_CD0: usize = 1;
+pub const AIRFOIL_REVERSE_LIFT_END_DEG: usize = 2;
+pub const AIRFOIL_CM_REVERSE_FIT: usize = 3;
+/// Tables: the α and Mach node counts n_α, n_M; from [`AIRFOIL_HEADER`] on: the α nodes (rad),
+/// the Mach nodes, `[cl, cd, cm]` per (Mach, α) with α fastest, then per Mach node
+/// `[forward slope, reverse slope, stall angle]`.
+pub const AIRFOIL_TABLE_ALPHAS: usize = 1;
+pub const AIRFOIL_TABLE_MACHS: usize = 2;
+pub const AIRFOIL_HEADER: usize = 4;
+
+/// Load-model block (`AeroConfig`): kind (0 quasi-steady, 1 unsteady, 2 L-B), density factor,
+/// in-plane dynamic pressure (0/1), non-circulatory (0/1), spanwise drag moment (0/1), then the
+/// [`LbConstants`](crate::physics::aero::LbConstants) in field order with `cn1` as
+/// `(given 0/1, value)`.
+pub const CONFIG_KIND: usize = 0;
+pub const CONFIG_DENSITY_FACTOR: usize = 1;
+pub const CONFIG_IN_PLANE: usize = 2;
+pub const CONFIG_NONCIRCULATORY: usize = 3;
+pub const CONFIG_SPANWISE_DRAG_MOMENT: usize = 4;
+pub const CONFIG_LB: usize = 5;
+pub const CONFIG_LEN: usize = CONFIG_LB + 16;
+/// `SectionGeometry` in field order.
+pub const GEOMETRY_LEN: usize = 5;
+
+/// Airwake block: model kind (0 the deck patterns horizontal/constant/step/linear, 1 ship_linear,
+/// 2 crossflow, 3 grid), wind (m/s), WOD (rad), the unit vector the wind blows toward (x, y),
+/// ship speed (m/s), 1/R, the turbulence block's offset (0: none), then the model's parameters
+/// from [`AIRWAKE_MODEL`]: pattern `a, b, c` (V_z = a + b·s + c·\[s < 0\]); ship_linear `κ, weight`
+/// (0 |sin ψ_L|, 1 literal Eq. 9.16); crossflow `1/h, deck roll (rad)` and the
+/// [`CrossflowSpec`] fields in order; grid from
+/// [`GRID_ORIGIN`] on.
+pub const AIRWAKE_KIND: usize = 0;
+pub const AIRWAKE_WIND: usize = 1;
+pub const AIRWAKE_WOD: usize = 2;
+pub const AIRWAKE_TOWARD: usize = 3;
+pub const AIRWAKE_SHIP_SPEED: usize = 5;
+pub const AIRWAKE_INV_RADIUS: usize = 6;
+pub const AIRWAKE_TURBULENCE: usize = 7;
+pub const AIRWAKE_MODEL: usize = 8;
+/// Grid: origin, 1/spacing, point counts, hub position (3 each), then `[u, v, w]` per point,
+/// x slowest, z fastest.
+pub const GRID_ORIGIN: usize = 8;
+pub const GRID_INV_SPACING: usize = 11;
+pub const GRID_COUNT: usize = 14;
+pub const GRID_HUB: usize = 17;
+pub const GRID_VALUES: usize = 20;
+/// Turbulence block: time step (s), sample count n, 1/Ū (s/m), then n × `[u, v, w]`.
+pub const TURBULENCE_TIME_STEP: usize = 0;
+pub const TURBULENCE_SAMPLES: usize = 1;
+pub const TURBULENCE_INV_MEAN_SPEED: usize = 2;
+pub const TURBULENCE_DATA: usize = 3;
+
+fn flag(b: bool) -> f64 {
+    f64::from(u8::from(b))
+}
+
+/// The airfoil block of `airfoil` (layout at [`AIRFOIL_KIND`]). Fails if a table would outgrow
+/// the shaders' `u32` offsets.
+pub fn pack_airfoil(airfoil: &Airfoil) -> Result<Vec<f64>> {
+    let fit = |kind: f64, o: &FitOptions| {
+        vec![
+            kind,
+            o.cd0,
+            o.reverse_lift_end_deg,
+            flag(o.cm_reverse_fit == CmReverseFit::Literal),
+        ]
+    };
+    match airfoil {
+        Airfoil::Naca0012(o) => Ok(fit(0.0, o)),
+        Airfoil::Naca64a010(o) => Ok(fit(1.0, o)),
+        Airfoil::Table(t) => addressable(
+            &format!("airfoil table {}", t.file.display()),
+            "use fewer angles or Mach numbers",
+            pack_table(t),
+        ),
+    }
+}
+
+fn pack_table(table: &AirfoilTable) -> Vec<f64> {
+    let (alpha, mach) = (table.alpha_nodes_rad(), table.mach_nodes());
+    let mut out = vec![2.0, alpha.len() as f64, mach.len() as f64, 0.0];
+    out.extend(alpha);
+    out.extend(mach);
+    out.extend(table.values().iter().flatten());
+    out.extend(table.node_properties().iter().flat_map(|p| {
+        [
+            p.forward_slope_per_rad,
+            p.reverse_slope_per_rad,
+            p.stall_angle_rad,
+        ]
+    }));
+    out
+}
+
+/// The load-model block of `config` (layout at [`CONFIG_KIND`]).
+pub fn pack_aero_config(config: &AeroConfig) -> Vec<f64> {
+    let kind = match config.kind {
+        AeroModel::QuasiSteady => 0.0,
+        AeroModel::Unsteady => 1.0,
+        AeroModel::LeishmanBeddoes => 2.0,
+    };
+    let lb = &config.lb;
+    let out = vec![
+        kind,
+        config.density_factor,
+        flag(config.dynamic_pressure == DynamicPressure::InPlane),
+        flag(config.noncirculatory),
+        flag(config.spanwise_drag_moment),
+        lb.t_p,
+        lb.s1,
+        lb.s2,
+        lb.alpha2,
+        lb.d_alpha1,
+        lb.t_f,
+        lb.k0,
+        lb.k1,
+        lb.k2,
+        lb.m,
+        lb.t_v,
+        lb.eta,
+        lb.t_vl,
+        lb.tau_v_rate,
+        flag(lb.cn1.is_some()),
+        lb.cn1.unwrap_or(0.0),
+    ];
+    debug_assert_eq!(out.len(), CONFIG_LEN);
+    out
+}
+
+/// `SectionGeometry` as WGSL's `load_section_geometry` reads it.
+pub fn pack_section_geometry(g: &SectionGeometry) -> [f64; GEOMETRY_LEN] {
+    [
+        g.chord_m,
+        g.quarter_chord_m,
+        g.three_quarter_chord_m,
+        g.air_density_kg_m3,
+        g.speed_of_sound_m_s,
+    ]
+}
+
+/// `block` if the shaders' `u32` offsets reach all of it; otherwise an error naming `what` and
+/// the `remedy`.
+fn addressable(what: &str, remedy: &str, block: Vec<f64>) -> Result<Vec<f64>> {
+    if block.len() > u32::MAX as usize {
+        return Err(Error::Gpu(format!(
+            "the {what} packs to {} values, beyond the GPU's 32-bit offsets; {remedy}",
+            block.len()
+        )));
+    }
+    Ok(block)
+}
+
+/// The airwake block of `wake` (layout at [`AIRWAKE_KIND`]), its turbulence series appended.
+/// Fails if the block would outgrow the shaders' `u32` offsets.
+pub fn pack_airwake(wake: &Airwake) -> Result<Vec<f64>> {
+    let (kind, model) = match wake.vertical() {
+        Vertical::Pattern { a, b, c } => (0.0, vec![*a, *b, *c]),
+        Vertical::ShipLinear { kappa, weight } => {
+            let weight = match weight {
+                GustWeight::AbsSin => 0.0,
+                GustWeight::LiteralEq916 => 1.0,
+            };
+            (1.0, vec![*kappa, weight])
+        }
+        Vertical::Crossflow(cf) => (2.0, pack_crossflow(cf)),
+        Vertical::Grid(g) => (3.0, pack_grid(g)),
+    };
+    let [wx, wy] = wake.toward();
+    let mut out = vec![
+        kind,
+        wake.wind_m_s(),
+        wake.wod_rad(),
+        wx,
+        wy,
+        wake.ship_speed_m_s(),
+        wake.inv_radius_per_m(),
+        0.0,
+    ];
+    debug_assert_eq!(out.len(), AIRWAKE_MODEL);
+    out.extend(model);
+    if let Some(t) = wake.turbulence() {
+        out[AIRWAKE_TURBULENCE] = out.len() as f64;
+        out.extend([
+            t.time_step_s(),
+            t.samples().len() as f64,
+            t.inv_mean_speed_s_m(),
+        ]);
+        out.extend(t.samples().iter().flatten());
+    }
+    addressable(
+        &format!("{} airwake", wake.model().name()),
+        "shorten its turbulence record (duration_s / time_step_s) or coarsen its grid",
+        out,
+    )
+}
+
+/// 1/h, the deck roll, then the `CrossflowSpec` fields in order (destructured, so a new field
+/// cannot be left out).
+fn pack_crossflow(cf: &Crossflow) -> Vec<f64> {
+    let CrossflowSpec {
+        length_scale_m,
+        deck_half_width_m,
+        hub_height_m,
+        hub_offset_m,
+        deck_roll_deg,
+        upwash_level,
+        upwash_gain_per_deg,
+        downwash_gain_per_deg,
+        deficit_level,
+        deficit_gain_per_deg,
+        bubble_thickness,
+        bubble_growth,
+        upwash_decay,
+        upwash_peak_height,
+    } = *cf.spec();
+    vec![
+        cf.inv_length_scale_per_m(),
+        cf.deck_roll_rad(),
+        length_scale_m,
+        deck_half_width_m,
+        hub_height_m,
+        hub_offset_m,
+        deck_roll_deg,
+        upwash_level,
+        upwash_gain_per_deg,
+        downwash_gain_per_deg,
+        deficit_level,
+        deficit_gain_per_deg,
+        bubble_thickness,
+        bubble_growth,
+        upwash_decay,
+        upwash_peak_height,
+    ]
+}
+
+/// From [`GRID_ORIGIN`] on: origin, 1/spacing, counts, hub, then the values.
+fn pack_grid(g: &Grid) -> Vec<f64> {
+    let mut out = Vec::with_capacity(GRID_VALUES - GRID_ORIGIN + 3 * g.values().len());
+    out.extend(g.origin_m());
+    out.extend(g.inv_spacing_per_m());
+    out.extend(g.count().map(|n| n as f64));
+    out.extend(g.hub_m());
+    debug_assert_eq!(out.len(), GRID_VALUES - GRID_ORIGIN);
+    out.extend(g.values().iter().flatten());
+    out
+}
+
+// ------------------------------------------------------------------------------------------
+// The twin check
+
+/// One lane of the twin check: a `section_loads` call, an `Airwake::velocity` call, and
+/// arguments for the math functions and the static curves.
+#[derive(Clone, Debug)]
+pub struct TwinInput {
+    /// Offsets into `aero_data` of the lane's airfoil, load-model and airwake blocks.
+    pub airfoil: usize,
+    pub config: usize,
+    pub airwake: usize,
+    pub geometry: SectionGeometry,
+    pub v_rel_b: Vec3,
+    pub omega_b: Vec3,
+    pub state: AeroState,
+    pub dt_s: f64,
+    pub t_s: f64,
+    pub point_m: Vec3,
+    /// `ShipState::rotation_si` and `attitude_rad`.
+    pub rotation_si: Mat3,
+    pub attitude_rad: Vec3,
+    /// Arguments of `exp_f64`, `log_f64`, `pow_f64` (x, y), `atan2_f64` (y, x), `sin_cos`, `sqrt`.
+    pub exp: f64,
+    pub log: f64,
+    pub pow: (f64, f64),
+    pub atan2: (f64, f64),
+    pub sin_cos: f64,
+    pub sqrt: f64,
+    /// `airfoil_coefficients` at (α in rad, Mach).
+    pub alpha_rad: f64,
+    pub mach: f64,
+}
+
+/// What the GPU returns for a [`TwinInput`].
+#[derive(Clone, Debug)]
+pub struct TwinOutput {
+    pub loads: SectionLoads,
+    pub state: AeroState,
+    pub airwake_velocity: Vec3,
+    pub exp: f64,
+    pub log: f64,
+    pub pow: f64,
+    pub atan2: f64,
+    pub sin_cos: (f64, f64),
+    pub sqrt: f64,
+    pub coefficients: Coefficients,
+}
+
+/// f64 components per lane of the twin kernel's inputs and outputs.
+pub const TWIN_INPUTS: usize = 58;
+pub const TWIN_OUTPUTS: usize = 41;
+
+fn twin_components(x: &TwinInput) -> Vec<f64> {
+    let mut out = Vec::with_capacity(TWIN_INPUTS);
+    out.extend([x.airfoil as f64, x.config as f64]);
+    out.extend(pack_section_geometry(&x.geometry));
+    out.extend(x.v_rel_b.iter());
+    out.extend(x.omega_b.iter());
+    out.extend(bytemuck::cast_slice::<AeroState, f64>(
+        std::slice::from_ref(&x.state),
+    ));
+    out.push(x.dt_s);
+    out.extend([x.airwake as f64, x.t_s]);
+    out.extend(x.point_m.iter());
+    for r in 0..3 {
+        for c in 0..3 {
+            out.push(x.rotation_si[(r, c)]);
+        }
+    }
+    out.extend(x.attitude_rad.iter());
+    out.extend([
+        x.exp,
+        x.log,
+        x.pow.0,
+        x.pow.1,
+        x.atan2.0,
+        x.atan2.1,
+        x.sin_cos,
+        x.sqrt,
+        x.alpha_rad,
+        x.mach,
+    ]);
+    debug_assert_eq!(out.len(), TWIN_INPUTS);
+    out
+}
+
+fn twin_output(o: &[f64]) -> TwinOutput {
+    let v3 = |i: usize| Vec3::new(o[i], o[i + 1], o[i + 2]);
+    TwinOutput {
+        loads: SectionLoads {
+            force_per_length_n_m: v3(0),
+            moment_per_length_nm_m: v3(3),
+            alpha_rad: o[6],
+            mach: o[7],
+            cl: o[8],
+            cd: o[9],
+            cm: o[10],
+        },
+        state: *bytemuck::from_bytes(bytemuck::cast_slice(&o[11..28])),
+        airwake_velocity: v3(28),
+        exp: o[31],
+        log: o[32],
+        pow: o[33],
+        atan2: o[34],
+        sin_cos: (o[35], o[36]),
+        sqrt: o[37],
+        coefficients: Coefficients {
+            cl: o[38],
+            cd: o[39],
+            cm: o[40],
+        },
+    }
+}
+
+/// The compiled `aero_twin` pipeline (`shaders/aero_twin.wgsl`).
+pub struct AeroTwinKernel {
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl AeroTwinKernel {
+    pub fn new(ctx: &GpuContext) -> Result<AeroTwinKernel> {
+        let source = shader_source(&[&aero_source(), AERO_TWIN_WGSL]);
+        Ok(AeroTwinKernel {
+            pipeline: ctx.compute_pipeline("aero_twin", &source, "aero_twin")?,
+        })
+    }
+
+    /// Runs every lane on the GPU against the packed blocks in `aero_data`.
+    pub fn evaluate(
+        &self,
+        ctx: &GpuContext,
+        aero_data: &[f64],
+        inputs: &[TwinInput],
+    ) -> Result<Vec<TwinOutput>> {
+        let chunk = ctx.max_lanes(TWIN_INPUTS);
+        let data = ctx.upload_f64("aero_twin data", aero_data);
+        let mut outputs = Vec::with_capacity(inputs.len());
+        for part in inputs.chunks(chunk) {
+            let lanes = part.len();
+            let mut soa = vec![0.0; TWIN_INPUTS * lanes];
+            for (l, x) in part.iter().enumerate() {
+                for (k, v) in twin_components(x).into_iter().enumerate() {
+                    soa[k * lanes + l] = v;
+                }
+            }
+            let params = ctx.upload_params("aero_twin params", [lanes as u32, 0, 0, 0]);
+            let input = ctx.upload_f64("aero_twin inputs", &soa);
+            let output = ctx.output_f64("aero_twin outputs", TWIN_OUTPUTS * lanes);
+            ctx.dispatch(&self.pipeline, &[&params, &data, &input, &output], lanes)?;
+            let out = ctx.read_f64(&output)?;
+            outputs.extend((0..lanes).map(|l| {
+                let lane: Vec<f64> = (0..TWIN_OUTPUTS).map(|k| out[k * lanes + l]).collect();
+                twin_output(&lane)
+            }));
+        }
+        Ok(outputs)
+    }
+}
