@@ -44,6 +44,10 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// auto: a hardware GPU when every case can run on it, else the CPU (with a notice);
+        /// gpu: any adapter with f64, or an error; cpu: the reference on all cores.
+        #[arg(long, value_enum, default_value_t)]
+        backend: bladesail::batch::backend::BackendChoice,
         /// Print the outcome as JSON.
         #[arg(long)]
         json: bool,
@@ -110,8 +114,10 @@ fn main() -> ExitCode {
             out,
             resume,
             threads,
+            backend,
             json,
-        } => commands::sweep::run(&file, out.as_deref(), resume, threads).map(|r| emit(r, json)),
+        } => commands::sweep::run(&file, out.as_deref(), resume, threads, backend)
+            .map(|r| emit(r, json)),
         Command::Report { dir, json } => commands::sweep::report(&dir).map(|r| emit(r, json)),
         Command::Section { file, json } => commands::section::run(&file).map(|r| emit(r, json)),
         Command::Airfoil { file, json } => commands::airfoil::run(&file).map(|r| emit(r, json)),

@@ -1,6 +1,7 @@
 //! The sweep engine: per-case results identical to `bladesail run`, independent of the thread
 //! count and of failing neighbours, resumable after a kill, readable by a plain Parquet reader.
 
+use bladesail::batch::backend::BackendChoice;
 use bladesail::batch::case::Case;
 use bladesail::batch::engine::{run_sweep, SweepOptions};
 use bladesail::batch::metrics::CaseStatus;
@@ -67,6 +68,7 @@ fn sweep(dir: &Path, out: &str, threads: usize, resume: bool) -> Vec<CaseRow> {
             resume,
             threads: Some(threads),
             show_progress: false,
+            backend: BackendChoice::Cpu,
         },
     )
     .unwrap();

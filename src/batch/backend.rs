@@ -7,6 +7,7 @@ use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
 use super::gpu::GpuContext;
 use crate::error::{Error, Result};
 use rayon::prelude::*;
+use serde::Serialize;
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 
@@ -142,5 +143,87 @@ impl Backend for GpuBackend {
             .into_iter()
             .map(|r| r.expect("every lane is in a group"))
             .collect()
+    }
+}
+
+/// Which backend a sweep runs on (`bladesail sweep --backend`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BackendChoice {
+    /// A hardware GPU when there is one and every case can run on it; else the CPU, with a
+    /// one-line notice saying why.
+    #[default]
+    Auto,
+    /// Any wgpu adapter with `SHADER_F64` (a software one included); an error when none can
+    /// run the sweep.
+    Gpu,
+    /// The CPU reference on all cores.
+    Cpu,
+}
+
+/// The text of a GPU error without its "GPU backend:" heading.
+fn reason(e: Error) -> String {
+    match e {
+        Error::Gpu(text) => text,
+        other => other.to_string(),
+    }
+}
+
+/// What a sweep's lanes run on.
+pub enum SweepBackend {
+    Cpu,
+    Gpu(Box<GpuBackend>),
+}
+
+impl SweepBackend {
+    /// The backend `choice` gives for `cases`; `Ok((backend, notice))`, the notice saying why
+    /// `auto` fell back to the CPU. `gpu` fails when no adapter can run every case.
+    pub fn select(choice: BackendChoice, cases: &[Case]) -> Result<(SweepBackend, Option<String>)> {
+        let gpu = |require_hardware: bool| -> Result<GpuBackend> {
+            if let Some(case) = cases.iter().find(|c| c.inputs.aero.is_some()) {
+                return Err(Error::Gpu(format!(
+                    "case {} has aerodynamics, which the GPU rotor kernel does not have yet",
+                    case.name
+                )));
+            }
+            let ctx = GpuContext::new(require_hardware)?;
+            if !ctx.has_shader_f64() {
+                return Err(Error::Gpu(format!(
+                    "adapter {} lacks SHADER_F64",
+                    ctx.adapter_info().name
+                )));
+            }
+            GpuBackend::new(ctx)
+        };
+        Ok(match choice {
+            BackendChoice::Cpu => (SweepBackend::Cpu, None),
+            BackendChoice::Gpu => match gpu(false) {
+                Ok(g) => (SweepBackend::Gpu(Box::new(g)), None),
+                Err(e) => return Err(Error::Gpu(format!("--backend gpu: {}", reason(e)))),
+            },
+            BackendChoice::Auto => match gpu(true) {
+                Ok(g) => (SweepBackend::Gpu(Box::new(g)), None),
+                Err(e) => (
+                    SweepBackend::Cpu,
+                    Some(format!("backend auto: {}; running on the CPU", reason(e))),
+                ),
+            },
+        })
+    }
+
+    /// `cpu` or `gpu`, as the manifest records it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SweepBackend::Cpu => "cpu",
+            SweepBackend::Gpu(_) => "gpu",
+        }
+    }
+
+    /// The GPU adapter, described.
+    pub fn adapter(&self) -> Option<String> {
+        match self {
+            SweepBackend::Cpu => None,
+            SweepBackend::Gpu(g) => Some(g.context().describe()),
+        }
     }
 }

@@ -1,12 +1,14 @@
 //! The sweep engine (`00-design.md` §2): a sweep file expanded into cases, every case built and
 //! checked before any work, its blades run as lanes on all cores (rayon), results written after
 //! each batch so an interrupted sweep resumes where it stopped, and the report at the end.
+//! `--backend` picks the CPU reference or the GPU lockstep backend (`batch::backend`).
 //!
 //! The CPU backend runs each lane's generalized-α march on its own (its own Newton iterations
 //! and step halving): lanes share nothing once built, so this is the lockstep engine's result
 //! lane by lane, with no per-step synchronisation to pay for on the CPU. A lane that fails marks
 //! its case failed, with the reason, and the batch goes on.
 
+use super::backend::{Backend, BackendChoice, LaneJob, SweepBackend};
 use super::case::{BladeRun, Case};
 use super::grid::CaseSpec;
 use super::metrics::{CaseMetrics, CaseStatus, MetricAccumulator};
@@ -33,6 +35,8 @@ pub const STRATEGY_COLUMN: &str = "strategy";
 pub const THRESHOLD_COLUMN: &str = "strike_threshold_pct_r";
 /// The strategy the comparison is made against.
 pub const BASELINE_STRATEGY: &str = "none";
+/// Cases per GPU batch (its lanes step in lockstep; the backend chunks them to the adapter).
+const GPU_BATCH_CASES: usize = 2048;
 
 #[derive(Clone, Debug)]
 pub struct SweepOptions {
@@ -41,6 +45,7 @@ pub struct SweepOptions {
     /// Worker threads; default all cores.
     pub threads: Option<usize>,
     pub show_progress: bool,
+    pub backend: BackendChoice,
 }
 
 #[derive(Debug, Serialize)]
@@ -52,6 +57,10 @@ pub struct SweepOutcome {
     pub cases_resumed: usize,
     pub cases_failed: usize,
     pub lanes_run: usize,
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    /// The GPU adapter, when the backend is `gpu`.
+    pub adapter: Option<String>,
     pub threads: usize,
     pub wall_time_s: f64,
     pub cases_path: PathBuf,
@@ -63,13 +72,16 @@ impl std::fmt::Display for SweepOutcome {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "{}: {} cases ({} resumed, {} failed), {} lanes on {} threads in {:.1} s",
+            "{}: {} cases ({} resumed, {} failed), {} lanes on {} in {:.1} s",
             self.name,
             self.cases_total,
             self.cases_resumed,
             self.cases_failed,
             self.lanes_run,
-            self.threads,
+            match &self.adapter {
+                Some(a) => format!("the GPU ({a})"),
+                None => format!("{} threads", self.threads),
+            },
             self.wall_time_s
         )?;
         writeln!(f, "cases:  {}", self.cases_path.display())?;
@@ -360,7 +372,14 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::output(&out_dir, format!("cannot start {threads} threads: {e}")))?;
-    let mut manifest = Manifest::start(&sweep, "cpu", None, threads);
+    let (backend, notice) = SweepBackend::select(options.backend, &cases)?;
+    if let Some(notice) = notice {
+        eprintln!("{notice}");
+    }
+    if let Some(adapter) = backend.adapter() {
+        eprintln!("GPU backend on {adapter}");
+    }
+    let mut manifest = Manifest::start(&sweep, backend.kind(), backend.adapter(), threads);
     let manifest_path = out_dir.join(MANIFEST_FILE);
     let cases_path = out_dir.join(CASES_FILE);
     write_manifest(&manifest_path, &manifest)?;
@@ -391,19 +410,37 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
         .count();
     let mut done = resumed;
-    // Batches of cases with at least two lanes per thread; results are written after each.
-    let batch = (2 * threads).max(1);
+    // Batches of cases with at least two lanes per thread (on the GPU: up to GPU_BATCH_CASES
+    // cases in lockstep); results are written after each.
+    let batch = match backend {
+        SweepBackend::Cpu => (2 * threads).max(1),
+        SweepBackend::Gpu(_) => GPU_BATCH_CASES,
+    };
     for chunk in todo.chunks(batch) {
         let lanes: Vec<(usize, usize)> = chunk
             .iter()
             .flat_map(|&i| (0..cases[i].rotor.blades).map(move |b| (i, b)))
             .collect();
-        let results: Vec<Result<BladeRun>> = pool.install(|| {
-            lanes
-                .par_iter()
-                .map(|&(i, b)| cases[i].run_blade(b, &|| progress.inc(1)))
-                .collect()
-        });
+        let results: Vec<Result<BladeRun>> = match &backend {
+            SweepBackend::Cpu => pool.install(|| {
+                lanes
+                    .par_iter()
+                    .map(|&(i, b)| cases[i].run_blade(b, &|| progress.inc(1)))
+                    .collect()
+            }),
+            SweepBackend::Gpu(gpu) => {
+                let jobs: Vec<LaneJob> = lanes
+                    .iter()
+                    .map(|&(i, blade)| LaneJob {
+                        case: &cases[i],
+                        blade,
+                    })
+                    .collect();
+                let results = gpu.run(&jobs);
+                progress.inc(lanes.iter().map(|&(i, _)| cases[i].steps() as u64).sum());
+                results
+            }
+        };
         let mut results = results.into_iter();
         for &i in chunk {
             let blades: Vec<Result<BladeRun>> =
@@ -474,6 +511,8 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         cases_resumed: resumed,
         cases_failed: failed,
         lanes_run: lanes_total,
+        backend: backend.kind().into(),
+        adapter: backend.adapter(),
         threads,
         wall_time_s: manifest.wall_time_s,
         cases_path,

@@ -1,6 +1,7 @@
 //! `bladesail sweep FILE.toml` and `bladesail report DIR`: a SHOL sweep on all cores, and its
 //! plots and summary regenerated from the cases table alone.
 
+use crate::batch::backend::BackendChoice;
 use crate::batch::engine::{report_folder, run_sweep, SweepOptions, SweepOutcome};
 use crate::error::Result;
 use crate::output::report::ReportSummary;
@@ -12,6 +13,7 @@ pub fn run(
     out: Option<&Path>,
     resume: bool,
     threads: Option<usize>,
+    backend: BackendChoice,
 ) -> Result<SweepOutcome> {
     run_sweep(
         file,
@@ -20,6 +22,7 @@ pub fn run(
             resume,
             threads,
             show_progress: std::io::stderr().is_terminal(),
+            backend,
         },
     )
 }

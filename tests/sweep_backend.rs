@@ -1,0 +1,96 @@
+//! `bladesail sweep --backend`: `auto` without a hardware GPU runs on the CPU with a one-line
+//! notice and says so in the manifest; `gpu` refuses, before any work and with the reason, what
+//! no adapter here can run (a sweep with aerodynamics; lavapipe's loop cap; no adapter).
+
+use bladesail::batch::gpu::GpuContext;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A folder with a two-case sweep of short one-blade IATR engagements, in vacuum or in wind.
+fn setup(tag: &str, aero: bool) -> PathBuf {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let dir = std::env::temp_dir().join(format!("bladesail-backend-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
+    std::fs::write(dir.join("rotor.toml"), rotor.replace("blades = 3 ", "blades = 1 ")).unwrap();
+    let environment = if aero {
+        "[environment]\nmodel = \"linear\"\nwind_kn = 45.0\nwod_deg = 90.0\n"
+    } else {
+        ""
+    };
+    std::fs::write(
+        dir.join("base.toml"),
+        format!(
+            "rotor = \"rotor.toml\"\n[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.1\nduration_s = 0.2\n\
+             {environment}[numerics]\ndt_s = 2.0e-3\nt_end_s = 0.2\n"
+        ),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("sweep.toml"),
+        "name = \"backend-test\"\nbase = \"base.toml\"\n[axes]\n\"manoeuvre.start_s\" = [0.05, 0.1]\n",
+    )
+    .unwrap();
+    dir
+}
+
+fn sweep(dir: &Path, backend: &str) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bladesail"))
+        .args(["sweep", "--backend", backend, "--out"])
+        .arg(dir.join("out"))
+        .arg(dir.join("sweep.toml"))
+        .output()
+        .expect("bladesail runs")
+}
+
+#[test]
+fn auto_without_a_hardware_gpu_runs_on_the_cpu_with_a_notice() {
+    if let Ok(ctx) = GpuContext::new(true) {
+        eprintln!("hardware adapter {}: auto may take the GPU; not checked here", ctx.describe());
+        return;
+    }
+    let dir = setup("auto", false);
+    let run = sweep(&dir, "auto");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "auto runs: {stderr}");
+    let notices: Vec<&str> = stderr.lines().filter(|l| l.starts_with("backend auto:")).collect();
+    assert_eq!(notices.len(), 1, "one notice line: {stderr}");
+    assert!(notices[0].ends_with("running on the CPU"), "{}", notices[0]);
+    let manifest = std::fs::read_to_string(dir.join("out/manifest.json")).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap();
+    assert_eq!(manifest["backend"], "cpu");
+    assert!(manifest["adapter"].is_null());
+    assert_eq!(manifest["cases_ok"], 2);
+}
+
+#[test]
+fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
+    // Aerodynamics is not in the GPU rotor kernel yet.
+    let dir = setup("gpu-aero", true);
+    let run = sweep(&dir, "gpu");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        stderr.contains("--backend gpu: case") && stderr.contains("aerodynamics"),
+        "{stderr}"
+    );
+    assert!(!dir.join("out").exists(), "no output before the refusal");
+
+    // In vacuum: refused for lavapipe's loop cap, or for having no adapter at all.
+    let dir = setup("gpu-vacuum", false);
+    let cap = GpuContext::new(false).ok().map(|ctx| ctx.loop_iteration_limit().unwrap());
+    if cap == Some(None) {
+        eprintln!("an adapter without a loop cap: --backend gpu may run here; not checked");
+        return;
+    }
+    let run = sweep(&dir, "gpu");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    let reason = match cap {
+        Some(Some(limit)) => format!("after {limit} iterations"),
+        _ => "no adapter".to_string(),
+    };
+    assert!(stderr.contains("--backend gpu: ") && stderr.contains(&reason), "{stderr}");
+    assert!(!dir.join("out").exists(), "no output before the refusal");
+}
