@@ -13,7 +13,11 @@ fn setup(tag: &str, aero: bool) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
-    std::fs::write(dir.join("rotor.toml"), rotor.replace("blades = 3 ", "blades = 1 ")).unwrap();
+    std::fs::write(
+        dir.join("rotor.toml"),
+        rotor.replace("blades = 3 ", "blades = 1 "),
+    )
+    .unwrap();
     let environment = if aero {
         "[environment]\nmodel = \"linear\"\nwind_kn = 45.0\nwod_deg = 90.0\n"
     } else {
@@ -47,14 +51,20 @@ fn sweep(dir: &Path, backend: &str) -> Output {
 #[test]
 fn auto_without_a_hardware_gpu_runs_on_the_cpu_with_a_notice() {
     if let Ok(ctx) = GpuContext::new(true) {
-        eprintln!("hardware adapter {}: auto may take the GPU; not checked here", ctx.describe());
+        eprintln!(
+            "hardware adapter {}: auto may take the GPU; not checked here",
+            ctx.describe()
+        );
         return;
     }
     let dir = setup("auto", false);
     let run = sweep(&dir, "auto");
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "auto runs: {stderr}");
-    let notices: Vec<&str> = stderr.lines().filter(|l| l.starts_with("backend auto:")).collect();
+    let notices: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("backend auto:"))
+        .collect();
     assert_eq!(notices.len(), 1, "one notice line: {stderr}");
     assert!(notices[0].ends_with("running on the CPU"), "{}", notices[0]);
     let manifest = std::fs::read_to_string(dir.join("out/manifest.json")).unwrap();
@@ -79,7 +89,9 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
 
     // In vacuum: refused for lavapipe's loop cap, or for having no adapter at all.
     let dir = setup("gpu-vacuum", false);
-    let cap = GpuContext::new(false).ok().map(|ctx| ctx.loop_iteration_limit().unwrap());
+    let cap = GpuContext::new(false)
+        .ok()
+        .map(|ctx| ctx.loop_iteration_limit().unwrap());
     if cap == Some(None) {
         eprintln!("an adapter without a loop cap: --backend gpu may run here; not checked");
         return;
@@ -91,6 +103,9 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
         Some(Some(limit)) => format!("after {limit} iterations"),
         _ => "no adapter".to_string(),
     };
-    assert!(stderr.contains("--backend gpu: ") && stderr.contains(&reason), "{stderr}");
+    assert!(
+        stderr.contains("--backend gpu: ") && stderr.contains(&reason),
+        "{stderr}"
+    );
     assert!(!dir.join("out").exists(), "no output before the refusal");
 }
