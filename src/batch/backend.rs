@@ -6,6 +6,7 @@ use super::case::{BladeRun, Case};
 use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
 use super::gpu::GpuContext;
 use crate::error::{Error, Result};
+use crate::solver::rotor_solver::BladeSample;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::hash_map::DefaultHasher;
@@ -161,6 +162,72 @@ pub enum BackendChoice {
     Cpu,
 }
 
+/// Steps of the first case that the GPU must repeat before a sweep trusts it.
+const SELF_CHECK_STEPS: usize = 20;
+
+/// The first case's first blade for [`SELF_CHECK_STEPS`] steps on the GPU and on the CPU (the
+/// reference): every sample within 1e-6 relative, or the GPU is not used. The GPU rotor kernel
+/// has not been checked end to end on every driver (docs/gpu.md); this keeps a driver that
+/// computes it wrongly from giving a sweep wrong numbers.
+fn self_check(gpu: &GpuBackend, case: &Case) -> Result<()> {
+    let mut short = case.clone();
+    short.t_end_s = short.dt_s * SELF_CHECK_STEPS as f64;
+    short.history_every = 1;
+    let job = [LaneJob {
+        case: &short,
+        blade: 0,
+    }];
+    let Some(Ok(cpu)) = CpuBackend.run(&job).pop() else {
+        // The CPU fails this case too: the sweep reports it, on either backend.
+        return Ok(());
+    };
+    let on_gpu = gpu.run(&job).pop().expect("one lane in, one out");
+    let on_gpu = on_gpu.map_err(|e| {
+        Error::Gpu(format!(
+            "self-check on case {}: the GPU failed where the CPU did not ({})",
+            case.name,
+            reason(e)
+        ))
+    })?;
+    let values = |s: &BladeSample| {
+        let mut v = vec![
+            s.tip_total_pct_r,
+            s.tip_elastic_pct_r,
+            s.flap_angle_deg,
+            s.lag_angle_deg,
+            s.flap_link_force_n,
+            s.tip_twist_deg,
+            s.stop_penetration_m,
+        ];
+        v.extend(s.root_force_n.iter().chain(&s.root_moment_nm));
+        v
+    };
+    let worst = cpu
+        .samples
+        .iter()
+        .zip(&on_gpu.samples)
+        .flat_map(|(c, g)| {
+            values(c)
+                .into_iter()
+                .zip(values(g))
+                .map(|(c, g)| (g - c).abs() / c.abs().max(1.0))
+        })
+        .fold(
+            0.0,
+            |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x) },
+        );
+    if cpu.samples.len() != on_gpu.samples.len() || worst > 1e-6 {
+        return Err(Error::Gpu(format!(
+            "self-check on case {}: the GPU's first {SELF_CHECK_STEPS} steps differ from the \
+             CPU's (worst relative difference {worst:.1e}, {} vs {} samples)",
+            case.name,
+            on_gpu.samples.len(),
+            cpu.samples.len()
+        )));
+    }
+    Ok(())
+}
+
 /// The text of a GPU error without its "GPU backend:" heading.
 fn reason(e: Error) -> String {
     match e {
@@ -177,7 +244,8 @@ pub enum SweepBackend {
 
 impl SweepBackend {
     /// The backend `choice` gives for `cases`; `Ok((backend, notice))`, the notice saying why
-    /// `auto` fell back to the CPU. `gpu` fails when no adapter can run every case.
+    /// `auto` fell back to the CPU. `gpu` fails when no adapter can run every case. A GPU is
+    /// taken only after it repeats the first steps of the first case ([`self_check`]).
     pub fn select(choice: BackendChoice, cases: &[Case]) -> Result<(SweepBackend, Option<String>)> {
         let gpu = |require_hardware: bool| -> Result<GpuBackend> {
             if let Some(case) = cases.iter().find(|c| c.inputs.aero.is_some()) {
@@ -193,7 +261,11 @@ impl SweepBackend {
                     ctx.adapter_info().name
                 )));
             }
-            GpuBackend::new(ctx)
+            let backend = GpuBackend::new(ctx)?;
+            if let Some(case) = cases.first() {
+                self_check(&backend, case)?;
+            }
+            Ok(backend)
         };
         Ok(match choice {
             BackendChoice::Cpu => (SweepBackend::Cpu, None),
