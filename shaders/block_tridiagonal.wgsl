@@ -13,14 +13,16 @@ const LOWER_COLUMNS_START: u32 = 6u; // VELOCITY..NODE_DOF
 const UPPER_COLUMNS_END: u32 = 6u; // FORCE..VELOCITY
 
 // In-place LU with partial pivoting (P·A = L·U, unit L); false for a singular or non-finite
-// matrix.
+// matrix. The inner loops run over all 15 rows with a guard instead of from j: constant trip
+// counts let the driver unroll them, and llvmpipe counts every loop pass of an invocation
+// against one budget of 65 535 (docs/gpu.md). The operations and their order are the Rust's.
 fn lu_factor(a: u32, pivots: u32) -> bool {
     for (var j = 0u; j < BLOCK; j++) {
         var p = j;
         var best = 0.0lf;
-        for (var i = j; i < BLOCK; i++) {
+        for (var i = 0u; i < BLOCK; i++) {
             let v = abs(work_get(a + j * BLOCK + i));
-            if v > best {
+            if i >= j && v > best {
                 p = i;
                 best = v;
             }
@@ -37,14 +39,18 @@ fn lu_factor(a: u32, pivots: u32) -> bool {
             }
         }
         let inv = 1.0lf / work_get(a + j * BLOCK + j);
-        for (var i = j + 1u; i < BLOCK; i++) {
-            work_set(a + j * BLOCK + i, work_get(a + j * BLOCK + i) * inv);
+        for (var i = 0u; i < BLOCK; i++) {
+            if i > j {
+                work_set(a + j * BLOCK + i, work_get(a + j * BLOCK + i) * inv);
+            }
         }
-        for (var c = j + 1u; c < BLOCK; c++) {
+        for (var c = 0u; c < BLOCK; c++) {
             let u = work_get(a + c * BLOCK + j);
-            if u != 0.0lf {
-                for (var i = j + 1u; i < BLOCK; i++) {
-                    work_set(a + c * BLOCK + i, work_get(a + c * BLOCK + i) - work_get(a + j * BLOCK + i) * u);
+            if c > j && u != 0.0lf {
+                for (var i = 0u; i < BLOCK; i++) {
+                    if i > j {
+                        work_set(a + c * BLOCK + i, work_get(a + c * BLOCK + i) - work_get(a + j * BLOCK + i) * u);
+                    }
                 }
             }
         }
@@ -52,7 +58,7 @@ fn lu_factor(a: u32, pivots: u32) -> bool {
     return true;
 }
 
-// Solves A·x = b in place with the factors of lu_factor.
+// Solves A·x = b in place with the factors of lu_factor (inner loops guarded, as there).
 fn lu_solve(lu: u32, pivots: u32, b: ptr<function, NodeValues>) {
     for (var j = 0u; j < BLOCK; j++) {
         let p = u32(work_get(pivots + j));
@@ -63,8 +69,10 @@ fn lu_solve(lu: u32, pivots: u32, b: ptr<function, NodeValues>) {
     for (var j = 0u; j < BLOCK; j++) {
         let xj = (*b)[j];
         if xj != 0.0lf {
-            for (var i = j + 1u; i < BLOCK; i++) {
-                (*b)[i] -= work_get(lu + j * BLOCK + i) * xj;
+            for (var i = 0u; i < BLOCK; i++) {
+                if i > j {
+                    (*b)[i] -= work_get(lu + j * BLOCK + i) * xj;
+                }
             }
         }
     }
@@ -72,8 +80,10 @@ fn lu_solve(lu: u32, pivots: u32, b: ptr<function, NodeValues>) {
         let j = BLOCK - 1u - jj;
         (*b)[j] /= work_get(lu + j * BLOCK + j);
         let xj = (*b)[j];
-        for (var i = 0u; i < j; i++) {
-            (*b)[i] -= work_get(lu + j * BLOCK + i) * xj;
+        for (var i = 0u; i < BLOCK; i++) {
+            if i < j {
+                (*b)[i] -= work_get(lu + j * BLOCK + i) * xj;
+            }
         }
     }
 }

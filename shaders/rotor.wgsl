@@ -13,7 +13,8 @@
 // component c of request j at `(j·COMPONENTS + c)·lanes + l`). The layouts are fixed by
 // src/batch/gpu/rotor.rs, which packs and unpacks them.
 
-@group(0) @binding(0) var<uniform> params: vec4<u32>; // x: lanes, y: beam elements N, z: requests per lane
+// x: lanes, y: beam elements N, z: requests per lane, w: iterations of the loop-budget sentinel
+@group(0) @binding(0) var<uniform> params: vec4<u32>;
 @group(0) @binding(1) var<storage, read> model: array<f64>;
 @group(0) @binding(2) var<storage, read> lane_consts: array<f64>;
 @group(0) @binding(3) var<storage, read> requests: array<f64>;
@@ -69,8 +70,9 @@ const REQUEST_VOLTAGE: u32 = 25u;
 const REQUEST_WEIGHTS: u32 = 27u;
 
 // Outputs.
-const OUTPUT_COMPONENTS: u32 = 18u;
+const OUTPUT_COMPONENTS: u32 = 19u;
 const OUTPUT_SAMPLE: u32 = 4u;
+const OUTPUT_SENTINEL: u32 = 18u;
 
 const REFRESH_RATIO: f64 = 0.1lf;
 
@@ -881,6 +883,15 @@ fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
             break;
         }
         let outcome = try_step(j);
+        // A driver that caps the loop iterations of an invocation (llvmpipe: 65 535 for all
+        // loops together) ends every later loop after one pass once the budget is spent; a
+        // sentinel loop of params.w passes (not a constant: it must stay a loop) then comes
+        // back short, and the host fails the lane instead of taking garbage.
+        var sentinel = 0.0lf;
+        for (var i = 0u; i < params.w; i++) {
+            sentinel += 1.0lf;
+        }
+        output_set(j, OUTPUT_SENTINEL, sentinel);
         output_set(j, 0u, f64(outcome.iterations));
         output_set(j, 1u, outcome.residual);
         output_set(j, 2u, outcome.increment);

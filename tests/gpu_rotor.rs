@@ -31,34 +31,125 @@ fn gpu() -> Option<&'static Mutex<GpuBackend>> {
     .as_ref()
 }
 
-/// lavapipe stops every loop of a shader invocation once all of them together have run
-/// 65 535 iterations; the backend must say so instead of stepping lanes wrongly. On an adapter
-/// without the cap the backend builds.
+/// lavapipe ends every loop of a shader invocation once all of them together have run 65 535
+/// iterations. The backend then takes one step per dispatch: a blade of one elastic element
+/// fits that budget and steps as the CPU does (also cut into dispatches of three lanes); the
+/// IATR's 22 do not, and the lane fails with that reason instead of giving garbage.
 #[test]
-fn an_adapter_that_caps_loop_iterations_is_refused_with_the_reason() {
-    let Some(ctx) = GpuContext::for_tests() else {
+fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_the_reason() {
+    let Some(gpu) = gpu() else { return };
+    let mut backend = gpu.lock().unwrap();
+    let Some(cap) = backend.loop_cap() else {
+        eprintln!(
+            "no loop cap on {}: the ignored end-to-end checks cover it",
+            backend.name()
+        );
         return;
     };
-    let name = ctx.adapter_info().name.clone();
-    let limit = ctx.loop_iteration_limit().expect("the probe runs");
-    if name.contains("llvmpipe") {
+    if backend.context().adapter_info().name.contains("llvmpipe") {
         // gallivm's LP_MAX_TGSI_LOOP_ITERATIONS (Mesa src/gallium/auxiliary/gallivm/lp_bld_limits.h).
-        assert_eq!(limit, Some(65_535), "llvmpipe's loop budget");
+        assert_eq!(cap, 65_535, "llvmpipe's loop budget");
     }
-    match (limit, GpuBackend::new(ctx)) {
-        (Some(l), Err(e)) => {
-            let text = e.to_string();
-            assert!(
-                text.contains(&l.to_string()) && text.contains("CPU backend"),
-                "the refusal names the cap and the way out: {text}"
-            );
-        }
-        (None, Ok(_)) => {}
-        (limit, built) => panic!(
-            "adapter {name}, loop cap {limit:?}: backend {}",
-            if built.is_ok() { "built" } else { "refused" }
+    assert_eq!(backend.chunking.requests_per_dispatch, 1);
+
+    let small = small_blade_cases();
+    let lanes = jobs(&small);
+    let cpu: Vec<LaneResult> = CpuBackend
+        .run(&lanes)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect();
+    let start = std::time::Instant::now();
+    let on_gpu: Vec<LaneResult> = backend
+        .run(&lanes)
+        .into_iter()
+        .map(|r| r.expect("a one-element elastic blade fits the loop budget"))
+        .collect();
+    eprintln!(
+        "{} small-blade lanes × {} steps on {} in {:.1} s",
+        lanes.len(),
+        small[0].steps(),
+        backend.name(),
+        start.elapsed().as_secs_f64()
+    );
+    for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
+        let label = format!("{} blade {}", job.case.name, job.blade);
+        assert_lane_matches(&label, g, c);
+        eprintln!(
+            "{label}: tip_down {:.6} %R (CPU {:.6}), Newton {} (CPU {})",
+            g.accumulator.metrics.tip_down_pct_r,
+            c.accumulator.metrics.tip_down_pct_r,
+            g.statistics.newton_iterations,
+            c.statistics.newton_iterations
+        );
+    }
+
+    // Cut into dispatches of three lanes: the same numbers, bit for bit.
+    backend.chunking.max_lanes = 3;
+    let chunked: Vec<LaneResult> = backend
+        .run(&lanes)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect();
+    backend.chunking.max_lanes = Chunking::default().max_lanes;
+    for (c, g) in chunked.iter().zip(&on_gpu) {
+        assert_eq!(c.accumulator, g.accumulator, "chunked batch differs");
+        assert_eq!(c.samples, g.samples, "chunked batch samples differ");
+        assert_eq!(c.statistics, g.statistics);
+    }
+
+    let mut iatr = vacuum_cases().swap_remove(0);
+    iatr.t_end_s = 3.0 * iatr.dt_s;
+    let failed = backend
+        .run(&[LaneJob {
+            case: &iatr,
+            blade: 0,
+        }])
+        .pop()
+        .unwrap();
+    match failed {
+        Err(e) => assert!(e.to_string().contains("loop budget"), "{e}"),
+        Ok(_) => panic!("the IATR step cannot fit a budget of {cap} loop iterations"),
+    }
+}
+
+/// The IATR with its elastic blade cut to one element (and one blade): small enough for
+/// lavapipe's loop budget per step.
+fn small_blade_cases() -> Vec<Case> {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
+    let small = rotor
+        .replace("elements = 22", "elements = 1")
+        .replace("blades = 3 ", "blades = 2 ");
+    assert_ne!(small, rotor);
+    let path =
+        std::env::temp_dir().join(format!("bladesail-gpu-small-{}.toml", std::process::id()));
+    std::fs::write(&path, small).unwrap();
+    let with = |name: &str, body: &str| {
+        let text = format!(
+            "name = \"{name}\"\nrotor = {:?}\n{body}",
+            path.display().to_string()
+        );
+        Case::parse(Path::new("gpu_rotor_small.toml"), &text).expect("small-blade case parses")
+    };
+    vec![
+        // At rest on the droop stops as the run-up begins, the deck rolling.
+        with(
+            "small-engage-dc-harmonic",
+            "[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.05\n\
+             [actuation]\nstrategy = \"dc\"\n\
+             [ship_motion]\nsource = \"harmonic\"\n\
+             roll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n\
+             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
         ),
-    }
+        // Slowing down from full speed with the dynamic twist schedule.
+        with(
+            "small-disengage-dynamic",
+            "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
+             [actuation]\nstrategy = \"dynamic\"\n\
+             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
+        ),
+    ]
 }
 
 fn case(name: &str, body: &str) -> Case {

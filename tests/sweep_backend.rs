@@ -3,11 +3,17 @@
 //! no adapter here can run (a sweep with aerodynamics; lavapipe's loop cap; no adapter).
 
 use bladesail::batch::gpu::GpuContext;
+use bladesail::output::cases::read_cases;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// A folder with a two-case sweep of short one-blade IATR engagements, in vacuum or in wind.
 fn setup(tag: &str, aero: bool) -> PathBuf {
+    setup_with(tag, aero, 22, "\"manoeuvre.start_s\" = [0.05, 0.1]")
+}
+
+/// As [`setup`], with `elastic` elements in the elastic blade and the given sweep axes.
+fn setup_with(tag: &str, aero: bool, elastic: usize, axes: &str) -> PathBuf {
     let root = env!("CARGO_MANIFEST_DIR");
     let dir = std::env::temp_dir().join(format!("bladesail-backend-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -15,7 +21,9 @@ fn setup(tag: &str, aero: bool) -> PathBuf {
     let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
     std::fs::write(
         dir.join("rotor.toml"),
-        rotor.replace("blades = 3 ", "blades = 1 "),
+        rotor
+            .replace("blades = 3 ", "blades = 1 ")
+            .replace("elements = 22", &format!("elements = {elastic}")),
     )
     .unwrap();
     let environment = if aero {
@@ -33,7 +41,7 @@ fn setup(tag: &str, aero: bool) -> PathBuf {
     .unwrap();
     std::fs::write(
         dir.join("sweep.toml"),
-        "name = \"backend-test\"\nbase = \"base.toml\"\n[axes]\n\"manoeuvre.start_s\" = [0.05, 0.1]\n",
+        format!("name = \"backend-test\"\nbase = \"base.toml\"\n[axes]\n{axes}\n"),
     )
     .unwrap();
     dir
@@ -87,7 +95,8 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
     );
     assert!(!dir.join("out").exists(), "no output before the refusal");
 
-    // In vacuum: refused for lavapipe's loop cap, or for having no adapter at all.
+    // The IATR in vacuum: refused by the self-check for lavapipe's loop budget, or for
+    // having no adapter at all.
     let dir = setup("gpu-vacuum", false);
     let cap = GpuContext::new(false)
         .ok()
@@ -100,12 +109,94 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success());
     let reason = match cap {
-        Some(Some(limit)) => format!("after {limit} iterations"),
-        _ => "no adapter".to_string(),
+        Some(Some(_)) => "loop budget",
+        _ => "no adapter",
     };
     assert!(
-        stderr.contains("--backend gpu: ") && stderr.contains(&reason),
+        stderr.contains("--backend gpu: ") && stderr.contains(reason),
         "{stderr}"
     );
     assert!(!dir.join("out").exists(), "no output before the refusal");
+}
+
+/// A vacuum sweep of a one-element elastic blade (small enough for lavapipe's loop budget):
+/// engagements and disengagements with and without dynamic twist, under deck roll, give the
+/// same per-case metrics on `--backend gpu` as on `cpu`, within 1e-6 relative.
+#[test]
+fn a_sweep_gives_the_same_metrics_on_the_gpu_as_on_the_cpu() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = setup_with(
+        "gpu-vs-cpu",
+        false,
+        1,
+        "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]\n\
+         \"actuation.strategy\" = [\"none\", \"dynamic\"]",
+    );
+    let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
+    let base = base.replace("duration_s = 0.2\n", "")
+        + "[ship_motion]\nsource = \"harmonic\"\nroll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n";
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    let run = |backend: &str| {
+        let out = dir.join(backend);
+        let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
+            .args(["sweep", "--backend", backend, "--out"])
+            .arg(&out)
+            .arg(dir.join("sweep.toml"))
+            .output()
+            .expect("bladesail runs");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "--backend {backend}: {stderr}");
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
+                .unwrap();
+        assert_eq!(manifest["backend"], backend);
+        assert_eq!(manifest["cases_ok"], 4);
+        read_cases(&out.join("cases.parquet")).unwrap()
+    };
+    let cpu = run("cpu");
+    let gpu = run("gpu");
+    assert_eq!(cpu.len(), 4);
+    for (c, g) in cpu.iter().zip(&gpu) {
+        assert_eq!(c.id, g.id);
+        assert_eq!(c.status, g.status);
+        let (c, g) = (&c.metrics, &g.metrics);
+        for (what, cv, gv) in [
+            ("tip_down_pct_r", c.tip_down_pct_r, g.tip_down_pct_r),
+            ("tip_up_pct_r", c.tip_up_pct_r, g.tip_up_pct_r),
+            (
+                "flap_angle_max_deg",
+                c.flap_angle_max_deg,
+                g.flap_angle_max_deg,
+            ),
+            (
+                "flap_angle_min_deg",
+                c.flap_angle_min_deg,
+                g.flap_angle_min_deg,
+            ),
+            (
+                "lag_angle_max_deg",
+                c.lag_angle_max_deg,
+                g.lag_angle_max_deg,
+            ),
+            (
+                "flap_link_force_max_n",
+                c.flap_link_force_max_n,
+                g.flap_link_force_max_n,
+            ),
+            (
+                "stop_penetration_max_m",
+                c.stop_penetration_max_m,
+                g.stop_penetration_max_m,
+            ),
+        ] {
+            assert!(
+                (gv - cv).abs() <= 1e-6 * cv.abs().max(1e-9),
+                "{what}: GPU {gv} vs CPU {cv}"
+            );
+        }
+        assert_eq!(c.stop_impacts, g.stop_impacts);
+        assert_eq!(c.tip_down_time_s, g.tip_down_time_s);
+    }
 }

@@ -54,29 +54,33 @@ pub struct GpuBackend {
     ctx: GpuContext,
     kernel: RotorKernel,
     pub chunking: Chunking,
+    loop_cap: Option<u64>,
 }
 
 impl GpuBackend {
-    /// Builds the rotor kernel on `ctx`. Refuses an adapter that caps the loop iterations of
-    /// an invocation (lavapipe: 65 535 for all loops together): one invocation runs a lane's
-    /// whole step, whose block factorization alone loops ~4 000 times per beam block, and a
-    /// capped loop ends silently.
+    /// Builds the rotor kernel on `ctx`. On an adapter that caps the loop iterations of an
+    /// invocation (lavapipe: 65 535 for all loops together, see [`GpuContext::loop_iteration_limit`])
+    /// each dispatch takes one step per lane, so that the budget covers one step; a step that
+    /// still spends it (one factorization loops ~4 000 times per beam block: models of more
+    /// than a few elements) fails its lane with that reason instead of giving garbage.
     pub fn new(ctx: GpuContext) -> Result<GpuBackend> {
-        if let Some(limit) = ctx.loop_iteration_limit()? {
-            return Err(Error::Gpu(format!(
-                "adapter {} ends every shader invocation's loops after {limit} iterations in \
-                 all (Mesa llvmpipe: gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); one rotor step \
-                 needs far more, so the rotor kernel cannot run on it: use a hardware GPU or \
-                 the CPU backend",
-                ctx.adapter_info().name
-            )));
-        }
+        let loop_cap = ctx.loop_iteration_limit()?;
         let kernel = RotorKernel::new(&ctx)?;
+        let mut chunking = Chunking::default();
+        if loop_cap.is_some() {
+            chunking.requests_per_dispatch = 1;
+        }
         Ok(GpuBackend {
             ctx,
             kernel,
-            chunking: Chunking::default(),
+            chunking,
+            loop_cap,
         })
+    }
+
+    /// The adapter's cap on the loop iterations of one invocation, if it has one.
+    pub fn loop_cap(&self) -> Option<u64> {
+        self.loop_cap
     }
 
     pub fn context(&self) -> &GpuContext {

@@ -54,8 +54,12 @@ const MODEL_ELEMENTS: usize = 45;
 const ELEMENT_STRIDE: usize = 355;
 const LANE_COMPONENTS: usize = 101;
 pub(crate) const REQUEST_COMPONENTS: usize = 31;
-pub(crate) const OUTPUT_COMPONENTS: usize = 18;
+pub(crate) const OUTPUT_COMPONENTS: usize = 19;
 const OUTPUT_SAMPLE: usize = 4;
+const OUTPUT_SENTINEL: usize = 18;
+/// Passes of the kernel's loop-budget sentinel (`params.w`); fewer come back when the step
+/// spent the adapter's loop budget.
+const SENTINEL_PASSES: u32 = 2;
 /// Values ≥ this come back from the kernel as +∞ (WGSL has no infinity literal).
 const BIG: f64 = 1.0e300;
 
@@ -324,6 +328,7 @@ impl Schedule {
 struct LaneRun<'c> {
     lane: BladeLane<'c>,
     case: &'c Case,
+    blade: usize,
     scheme: GenAlpha,
     schedule: Schedule,
     run: BladeRun,
@@ -385,9 +390,18 @@ impl LaneRun<'_> {
                 residual: infinite(output(j, 1)),
                 increment: infinite(output(j, 2)),
             };
+            let t = self.schedule.time_s + p.dt;
+            if output(j, OUTPUT_SENTINEL) != f64::from(SENTINEL_PASSES) {
+                return Err(Error::Gpu(format!(
+                    "case {}, blade {}: the rotor step to t = {t:.6} s ran past the adapter's \
+                     loop budget (llvmpipe: 65535 loop iterations per invocation, all loops \
+                     together), so its results are void; this rotor model is too large for this \
+                     adapter: use a hardware GPU or the CPU backend",
+                    self.case.name, self.blade
+                )));
+            }
             let statistics: &mut StepStatistics = &mut self.run.statistics;
             statistics.newton_iterations += outcome.iterations;
-            let t = self.schedule.time_s + p.dt;
             if !outcome.converged {
                 if p.depth < self.case.max_halvings {
                     statistics.halvings += 1;
@@ -531,6 +545,7 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
             scheme: GenAlpha::new(case.inputs.rho_inf, case.inputs.averaging),
             lane,
             case,
+            blade,
             schedule: Schedule {
                 queue: VecDeque::new(),
                 time_s: initial.time_s,
@@ -587,7 +602,10 @@ fn run_chunk(
         .map(|(_, _, r)| lane_constants(&r.lane, r.case))
         .collect();
     let states: Vec<Vec<f64>> = running.iter().map(|(_, s, _)| s.clone()).collect();
-    let params = ctx.upload_params("rotor params", [lanes as u32, n as u32, count as u32, 0]);
+    let params = ctx.upload_params(
+        "rotor params",
+        [lanes as u32, n as u32, count as u32, SENTINEL_PASSES],
+    );
     let lane_buffer = ctx.upload_f64("rotor lanes", &soa(&constants, LANE_COMPONENTS));
     let state = storage(ctx, "rotor state", &soa(&states, state_components(n)));
     let work = storage(ctx, "rotor work", &vec![0.0; work_components(n) * lanes]);
