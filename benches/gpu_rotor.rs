@@ -3,8 +3,9 @@
 //! actuation under harmonic ship motions of different amplitudes, one case per three lanes.
 //!
 //! `BLADESAIL_BENCH_LANES` lists the lane counts (default `64`; `64,1024,8192` on a real GPU),
-//! `BLADESAIL_BENCH_STEPS` the steps per lane (default 100, Δt = 1 ms), `BLADESAIL_BENCH_OUT`
-//! a file the table is appended to. The kernel is compiled before timing. Run with
+//! `BLADESAIL_BENCH_STEPS` the steps per lane (default 100, Δt = 1 ms),
+//! `BLADESAIL_BENCH_ELASTIC_ELEMENTS` the elastic blade's elements (22 as built; 1 fits
+//! lavapipe's loop budget per step), `BLADESAIL_BENCH_OUT` a file the table is appended to. The kernel is compiled before timing. Run with
 //! `cargo bench --bench gpu_rotor`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob};
@@ -14,8 +15,23 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
-fn cases(lanes: usize, steps: usize) -> Vec<Case> {
-    let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
+/// The IATR with `elastic` elements in its elastic blade (22 as built), written where the
+/// cases can read it.
+fn rotor_file(elastic: usize) -> std::path::PathBuf {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml"))
+        .expect("the IATR rotor file");
+    let path = std::env::temp_dir().join(format!("bladesail-bench-iatr-{elastic}.toml"));
+    std::fs::write(
+        &path,
+        text.replace("elements = 22", &format!("elements = {elastic}")),
+    )
+    .expect("bench rotor written");
+    path
+}
+
+fn cases(lanes: usize, steps: usize, elastic: usize) -> Vec<Case> {
+    let rotor = rotor_file(elastic);
     (0..lanes.div_ceil(3))
         .map(|i| {
             let roll = 0.5 + 4.0 * (i as f64 / lanes as f64);
@@ -53,6 +69,13 @@ fn main() {
     let steps: usize = std::env::var("BLADESAIL_BENCH_STEPS")
         .map(|s| s.parse().expect("BLADESAIL_BENCH_STEPS: a count"))
         .unwrap_or(100);
+    // Elastic elements of the blade: 22 as built; 1 fits lavapipe's loop budget per step.
+    let elastic: usize = std::env::var("BLADESAIL_BENCH_ELASTIC_ELEMENTS")
+        .map(|s| {
+            s.parse()
+                .expect("BLADESAIL_BENCH_ELASTIC_ELEMENTS: a count")
+        })
+        .unwrap_or(22);
     let Some(ctx) = GpuContext::new(false).ok().filter(|c| c.has_shader_f64()) else {
         eprintln!("gpu_rotor bench: no adapter with SHADER_F64; nothing to compare");
         return;
@@ -66,7 +89,7 @@ fn main() {
         }
     };
     let mut report = format!(
-        "gpu_rotor bench: {steps} steps per lane, Δt = 1 ms, IATR vacuum disengagements\n\
+        "gpu_rotor bench: {steps} steps per lane, Δt = 1 ms, IATR vacuum disengagements, {elastic} elastic elements\n\
          GPU: {}\nCPU: {}\nkernel built in {:.1} s\n\
          lanes   GPU lane-steps/s   CPU lane-steps/s   GPU/CPU\n",
         gpu.name(),
@@ -74,7 +97,7 @@ fn main() {
         start.elapsed().as_secs_f64()
     );
     // The first dispatch JIT-compiles on some drivers: warm up outside the timing.
-    let warm = cases(3, 2);
+    let warm = cases(3, 2, elastic);
     let warm_jobs: Vec<LaneJob> = (0..3)
         .map(|b| LaneJob {
             case: &warm[0],
@@ -83,7 +106,7 @@ fn main() {
         .collect();
     gpu.run(&warm_jobs);
     for &n in &counts {
-        let batch = cases(n, steps);
+        let batch = cases(n, steps, elastic);
         let jobs: Vec<LaneJob> = batch
             .iter()
             .flat_map(|c| (0..c.rotor.blades).map(move |blade| LaneJob { case: c, blade }))
