@@ -200,3 +200,49 @@ fn a_sweep_gives_the_same_metrics_on_the_gpu_as_on_the_cpu() {
         assert_eq!(c.tip_down_time_s, g.tip_down_time_s);
     }
 }
+
+/// A case whose Newton iterations cannot converge (one iteration allowed, no halving) fails on
+/// the GPU as on the CPU, at the same time and iteration, while its neighbour runs.
+#[test]
+fn a_failing_case_fails_on_the_gpu_with_the_cpu_reason() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = setup_with(
+        "gpu-fail",
+        false,
+        1,
+        "[[zip]]\n\"numerics.newton_max_iterations\" = [20, 1]\n\"numerics.max_halvings\" = [6, 0]",
+    );
+    let run = |backend: &str| {
+        let out = dir.join(backend);
+        let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
+            .args(["sweep", "--backend", backend, "--out"])
+            .arg(&out)
+            .arg(dir.join("sweep.toml"))
+            .output()
+            .expect("bladesail runs");
+        assert!(
+            run.status.success(),
+            "--backend {backend}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        read_cases(&out.join("cases.parquet")).unwrap()
+    };
+    let (cpu, gpu) = (run("cpu"), run("gpu"));
+    assert_eq!(cpu.len(), 2);
+    assert_eq!(cpu[0].status, bladesail::batch::metrics::CaseStatus::Ok);
+    assert_eq!(gpu[0].status, cpu[0].status);
+    let reason = |row: &bladesail::output::cases::CaseRow| match &row.status {
+        bladesail::batch::metrics::CaseStatus::Failed(text) => text.clone(),
+        other => panic!("case {} should fail: {other:?}", row.id),
+    };
+    let (c, g) = (reason(&cpu[1]), reason(&gpu[1]));
+    assert!(c.contains("Newton") && c.contains("t = "), "{c}");
+    eprintln!("CPU: {c}\nGPU: {g}");
+    // The norms in the text may differ in their last digits; the rest must be the same.
+    let head = |t: &str| t.split(" (scaled residual").next().unwrap().to_string();
+    let tail = |t: &str| t.rsplit(") ").next().unwrap().to_string();
+    assert_eq!(head(&g), head(&c), "GPU: {g}\nCPU: {c}");
+    assert_eq!(tail(&g), tail(&c), "GPU: {g}\nCPU: {c}");
+}
