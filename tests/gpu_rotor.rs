@@ -54,35 +54,7 @@ fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_
 
     let small = small_blade_cases();
     let lanes = jobs(&small);
-    let cpu: Vec<LaneResult> = CpuBackend
-        .run(&lanes)
-        .into_iter()
-        .map(|r| r.unwrap())
-        .collect();
-    let start = std::time::Instant::now();
-    let on_gpu: Vec<LaneResult> = backend
-        .run(&lanes)
-        .into_iter()
-        .map(|r| r.expect("a one-element elastic blade fits the loop budget"))
-        .collect();
-    eprintln!(
-        "{} small-blade lanes × {} steps on {} in {:.1} s",
-        lanes.len(),
-        small[0].steps(),
-        backend.name(),
-        start.elapsed().as_secs_f64()
-    );
-    for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
-        let label = format!("{} blade {}", job.case.name, job.blade);
-        assert_lane_matches(&label, g, c);
-        eprintln!(
-            "{label}: tip_down {:.6} %R (CPU {:.6}), Newton {} (CPU {})",
-            g.accumulator.metrics.tip_down_pct_r,
-            c.accumulator.metrics.tip_down_pct_r,
-            g.statistics.newton_iterations,
-            c.statistics.newton_iterations
-        );
-    }
+    let on_gpu = run_and_compare(&backend, &lanes);
 
     // Cut into dispatches of three lanes: the same numbers, bit for bit.
     backend.chunking.max_lanes = 3;
@@ -150,6 +122,42 @@ fn small_blade_cases() -> Vec<Case> {
              [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
         ),
     ]
+}
+
+/// The lanes on the CPU and on `backend`; every GPU lane must succeed and match its CPU twin
+/// (samples and metrics within 1e-6). Returns the GPU results.
+fn run_and_compare(backend: &GpuBackend, lanes: &[LaneJob]) -> Vec<LaneResult> {
+    let cpu: Vec<LaneResult> = CpuBackend
+        .run(lanes)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect();
+    let start = std::time::Instant::now();
+    let on_gpu: Vec<LaneResult> = backend
+        .run(lanes)
+        .into_iter()
+        .map(|r| r.expect("the GPU lane runs"))
+        .collect();
+    eprintln!(
+        "{} lanes × {} steps on {} in {:.1} s",
+        lanes.len(),
+        lanes[0].case.steps(),
+        backend.name(),
+        start.elapsed().as_secs_f64()
+    );
+    for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
+        let label = format!("{} blade {}", job.case.name, job.blade);
+        assert_lane_matches(&label, g, c);
+        eprintln!(
+            "{label}: tip_down {:.6} %R, {} steps, {} halvings, Newton {} (CPU {})",
+            g.accumulator.metrics.tip_down_pct_r,
+            g.statistics.steps,
+            g.statistics.halvings,
+            g.statistics.newton_iterations,
+            c.statistics.newton_iterations
+        );
+    }
+    on_gpu
 }
 
 fn case(name: &str, body: &str) -> Case {
@@ -290,38 +298,9 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let Some(gpu) = gpu() else { return };
     let cases = vacuum_cases();
     let lanes = jobs(&cases);
-    let cpu: Vec<LaneResult> = CpuBackend
-        .run(&lanes)
-        .into_iter()
-        .map(|r| r.unwrap())
-        .collect();
     let mut backend = gpu.lock().unwrap();
     backend.chunking = Chunking::default();
-    let start = std::time::Instant::now();
-    let on_gpu: Vec<LaneResult> = backend
-        .run(&lanes)
-        .into_iter()
-        .map(|r| r.unwrap())
-        .collect();
-    eprintln!(
-        "{} lanes × {} steps on {} in {:.1} s",
-        lanes.len(),
-        cases[0].steps(),
-        backend.name(),
-        start.elapsed().as_secs_f64()
-    );
-    for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
-        let label = format!("{} blade {}", job.case.name, job.blade);
-        assert_lane_matches(&label, g, c);
-        eprintln!(
-            "{label}: tip_down {:.6} %R, {} steps, {} halvings, Newton {} (CPU {})",
-            g.accumulator.metrics.tip_down_pct_r,
-            g.statistics.steps,
-            g.statistics.halvings,
-            g.statistics.newton_iterations,
-            c.statistics.newton_iterations
-        );
-    }
+    let on_gpu = run_and_compare(&backend, &lanes);
     // More lanes than one dispatch takes, and fewer steps per dispatch: the same numbers.
     backend.chunking = Chunking {
         max_lanes: 4,

@@ -3,7 +3,7 @@
 //! no adapter here can run (a sweep with aerodynamics; lavapipe's loop cap; no adapter).
 
 use bladesail::batch::gpu::GpuContext;
-use bladesail::output::cases::read_cases;
+use bladesail::output::cases::{read_cases, CaseRow};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -47,13 +47,29 @@ fn setup_with(tag: &str, aero: bool, elastic: usize, axes: &str) -> PathBuf {
     dir
 }
 
+/// `bladesail sweep --backend BACKEND` on the folder's sweep, into `dir/out`.
 fn sweep(dir: &Path, backend: &str) -> Output {
+    sweep_into(dir, backend, "out")
+}
+
+fn sweep_into(dir: &Path, backend: &str, out: &str) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bladesail"))
         .args(["sweep", "--backend", backend, "--out"])
-        .arg(dir.join("out"))
+        .arg(dir.join(out))
         .arg(dir.join("sweep.toml"))
         .output()
         .expect("bladesail runs")
+}
+
+/// The sweep on `backend` into `dir/BACKEND`, which must succeed; its cases table and manifest.
+fn sweep_table(dir: &Path, backend: &str) -> (Vec<CaseRow>, serde_json::Value) {
+    let run = sweep_into(dir, backend, backend);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "--backend {backend}: {stderr}");
+    let out = dir.join(backend);
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    let cases = read_cases(&out.join("cases.parquet")).unwrap();
+    (cases, serde_json::from_str(&manifest).unwrap())
 }
 
 #[test]
@@ -139,21 +155,10 @@ fn a_sweep_gives_the_same_metrics_on_the_gpu_as_on_the_cpu() {
         + "[ship_motion]\nsource = \"harmonic\"\nroll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n";
     std::fs::write(dir.join("base.toml"), base).unwrap();
     let run = |backend: &str| {
-        let out = dir.join(backend);
-        let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
-            .args(["sweep", "--backend", backend, "--out"])
-            .arg(&out)
-            .arg(dir.join("sweep.toml"))
-            .output()
-            .expect("bladesail runs");
-        let stderr = String::from_utf8_lossy(&run.stderr);
-        assert!(run.status.success(), "--backend {backend}: {stderr}");
-        let manifest: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
-                .unwrap();
+        let (cases, manifest) = sweep_table(&dir, backend);
         assert_eq!(manifest["backend"], backend);
         assert_eq!(manifest["cases_ok"], 4);
-        read_cases(&out.join("cases.parquet")).unwrap()
+        cases
     };
     let cpu = run("cpu");
     let gpu = run("gpu");
@@ -214,26 +219,12 @@ fn a_failing_case_fails_on_the_gpu_with_the_cpu_reason() {
         1,
         "[[zip]]\n\"numerics.newton_max_iterations\" = [20, 1]\n\"numerics.max_halvings\" = [6, 0]",
     );
-    let run = |backend: &str| {
-        let out = dir.join(backend);
-        let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
-            .args(["sweep", "--backend", backend, "--out"])
-            .arg(&out)
-            .arg(dir.join("sweep.toml"))
-            .output()
-            .expect("bladesail runs");
-        assert!(
-            run.status.success(),
-            "--backend {backend}: {}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-        read_cases(&out.join("cases.parquet")).unwrap()
-    };
+    let run = |backend: &str| sweep_table(&dir, backend).0;
     let (cpu, gpu) = (run("cpu"), run("gpu"));
     assert_eq!(cpu.len(), 2);
     assert_eq!(cpu[0].status, bladesail::batch::metrics::CaseStatus::Ok);
     assert_eq!(gpu[0].status, cpu[0].status);
-    let reason = |row: &bladesail::output::cases::CaseRow| match &row.status {
+    let reason = |row: &CaseRow| match &row.status {
         bladesail::batch::metrics::CaseStatus::Failed(text) => text.clone(),
         other => panic!("case {} should fail: {other:?}", row.id),
     };
