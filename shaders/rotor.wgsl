@@ -21,6 +21,9 @@
 @group(0) @binding(4) var<storage, read_write> state: array<f64>;
 @group(0) @binding(5) var<storage, read_write> work: array<f64>;
 @group(0) @binding(6) var<storage, read_write> outputs: array<f64>;
+// Per case: the aerodynamic blocks of batch::gpu::aero (config, airfoil, section geometry,
+// airwake) and the blade's loaded flags and node positions; a lane names its blocks by offset.
+@group(0) @binding(9) var<storage, read> aero_data: array<f64>;
 
 var<private> lane: u32;
 
@@ -52,9 +55,17 @@ const LANE_ALPHA_F: u32 = 97u;
 const LANE_GAMMA: u32 = 98u;
 const LANE_STATE_AVERAGED: u32 = 99u;
 const LANE_END_NODE_RULE: u32 = 100u;
+// 1 with aerodynamics, then the offsets of the lane's blocks in aero_data.
+const LANE_AERO: u32 = 101u;
+const LANE_AERO_CONFIG: u32 = 102u;
+const LANE_AERO_AIRFOIL: u32 = 103u;
+const LANE_AERO_GEOMETRY: u32 = 104u;
+const LANE_AERO_AIRWAKE: u32 = 105u;
+const LANE_AERO_LOADED: u32 = 106u; // N flags
+const LANE_AERO_NODES: u32 = 107u; // (N + 1) node positions
 
 // Requests.
-const REQUEST_COMPONENTS: u32 = 31u;
+const REQUEST_COMPONENTS: u32 = 47u;
 const REQUEST_ACTIVE: u32 = 0u;
 const REQUEST_DT: u32 = 1u;
 const REQUEST_TIME: u32 = 2u;
@@ -68,6 +79,11 @@ const REQUEST_PSI: u32 = 23u;
 const REQUEST_STOPS_ENGAGED: u32 = 24u;
 const REQUEST_VOLTAGE: u32 = 25u;
 const REQUEST_WEIGHTS: u32 = 27u;
+// The ship at the previous level's time (the aerodynamics are explicit from it).
+const REQUEST_PREV_TIME: u32 = 31u;
+const REQUEST_PREV_ROTATION_SI: u32 = 32u; // row-major
+const REQUEST_PREV_ATTITUDE: u32 = 41u;
+const REQUEST_PREV_TRANSLATION: u32 = 44u; // C^SI·velocity
 
 // Outputs.
 const OUTPUT_COMPONENTS: u32 = 19u;
@@ -139,9 +155,21 @@ fn work_upper() -> u32 {
 fn work_pivots() -> u32 {
     return work_upper() + blocks_count() * BLOCK_ENTRIES;
 }
+// Recovered shape: per node its frame (column-major) and displacement.
+fn work_shape() -> u32 {
+    return work_pivots() + blocks_count() * NODE_DOF;
+}
+// Per element: the aerodynamic load (6), its slope (36, row-major) and reference [V; Ω] (6),
+// the advanced aerodynamic state (17).
+const WORK_AERO_STRIDE: u32 = 65u;
+fn work_aero() -> u32 {
+    return work_shape() + 12u * blocks_count();
+}
 
 // State layout: unknowns, per element [midpoint, difference, rate, spatial], the hub step
-// [angle rates 2, link state 12, link rate 12, inertia part 2, rest 2], voltage and its rate.
+// [angle rates 2, link state 12, link rate 12, inertia part 2, rest 2], voltage and its rate,
+// per element [aerodynamic state 17, aerodynamic force and moment per length 6], the root frame
+// in ship axes (row-major) and the root position in ship axes.
 fn state_elements() -> u32 {
     return blocks_count() * NODE_DOF;
 }
@@ -150,6 +178,13 @@ fn state_hub() -> u32 {
 }
 fn state_voltage() -> u32 {
     return state_hub() + 30u;
+}
+const STATE_AERO_STRIDE: u32 = 23u;
+fn state_aero() -> u32 {
+    return state_voltage() + 2u;
+}
+fn state_root() -> u32 {
+    return state_aero() + STATE_AERO_STRIDE * elements();
 }
 
 fn model_mat3(at: u32) -> Mat3 {
@@ -198,6 +233,185 @@ fn element_load(k: u32, v: f64, v_dot: f64) -> ElementLoad {
         load.actuation_rate[i] = v_dot * model[b + i];
     }
     return load;
+}
+
+fn aero_u32(c: u32) -> u32 {
+    return u32(lane_const(c));
+}
+
+// Whether element k carries aerodynamic loads (BladeAero::loaded, in a case with aerodynamics).
+fn aero_loaded(k: u32) -> bool {
+    return lane_const(LANE_AERO) != 0.0lf && aero_data[aero_u32(LANE_AERO_LOADED) + k] != 0.0lf;
+}
+
+fn state_mat3(at: u32) -> Mat3 {
+    var m: Mat3;
+    for (var r = 0u; r < 3u; r++) {
+        for (var c = 0u; c < 3u; c++) {
+            m[c][r] = state_get(at + 3u * r + c);
+        }
+    }
+    return m;
+}
+
+fn state_vec3(at: u32) -> Vec3 {
+    return Vec3(state_get(at), state_get(at + 1u), state_get(at + 2u));
+}
+
+fn work_vec3(at: u32) -> Vec3 {
+    return Vec3(work_get(at), work_get(at + 1u), work_get(at + 2u));
+}
+
+// The 17 AeroState fields in order, from the state at `at`.
+fn load_aero_state(at: u32) -> AeroState {
+    var v: array<f64, 17>;
+    for (var i = 0u; i < 17u; i++) {
+        v[i] = state_get(at + i);
+    }
+    return AeroState(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11],
+        v[12], v[13], v[14], v[15], v[16]);
+}
+
+fn aero_state_values(a: AeroState) -> array<f64, 17> {
+    return array<f64, 17>(a.started, a.v_flow_prev, a.w_prev, a.x_lag, a.y_lag, a.w0_prev,
+        a.pitch_rate_prev, a.alpha_prev, a.cn_prev, a.d_p, a.f_prev, a.d_f, a.cv_prev, a.cn_vortex,
+        a.tau_v, a.le_separated, a.fully_separated);
+}
+
+// The loads of element k at the new level: the actuation at v, v̇ and the aerodynamic load of
+// this step (`BladeLane::element_loads`; zero where the element carries none).
+fn level_load(k: u32, v: f64, v_dot: f64) -> ElementLoad {
+    var load = element_load(k, v, v_dot);
+    let w = work_aero() + WORK_AERO_STRIDE * k;
+    load.force_per_length = work_vec3(w);
+    load.moment_per_length = work_vec3(w + 3u);
+    return load;
+}
+
+// LoadSlope::increment at the midpoint values `mid` (element k's slope in the work).
+fn slope_increment(k: u32, mid: ptr<function, NodeValues>) -> Vec6 {
+    let w = work_aero() + WORK_AERO_STRIDE * k;
+    var out: Vec6;
+    for (var r = 0u; r < 6u; r++) {
+        var sum = 0.0lf;
+        for (var c = 0u; c < 6u; c++) {
+            sum += work_get(w + 6u + 6u * r + c) * ((*mid)[VELOCITY + c] - work_get(w + 42u + c));
+        }
+        out[r] = sum;
+    }
+    return out;
+}
+
+// BladeLane::element_loads, the aerodynamic part, for a step of `dt` (request j) from the
+// converged level in the state: per loaded element, the shape recovered at every node, the
+// midpoint frame by half a Cayley step (Eq. C.3), the section in ship axes, the airwake and ship
+// translation there at the previous time, the relative velocity in the section frame, then
+// `section_loads` with the element's state and the 6×6 slope by forward differences in (V, Ω).
+// Writes the loads, slopes, references and advanced states to work_aero().
+fn element_loads(j: u32, dt: f64) {
+    let n = elements();
+    for (var e = 0u; e < n; e++) {
+        let w = work_aero() + WORK_AERO_STRIDE * e;
+        let s = state_aero() + STATE_AERO_STRIDE * e;
+        for (var i = 0u; i < 48u; i++) {
+            work_set(w + i, 0.0lf);
+        }
+        for (var i = 0u; i < 17u; i++) {
+            work_set(w + 48u + i, state_get(s + i));
+        }
+    }
+    if lane_const(LANE_AERO) == 0.0lf {
+        return;
+    }
+    let v_prev = state_get(state_voltage());
+    let v_dot_prev = state_get(state_voltage() + 1u);
+    recover_shape(model_mat3(MODEL_ROOT_SECTION), lane_const(LANE_END_NODE_RULE) != 0.0lf, v_prev,
+        v_dot_prev);
+    let to_ship = state_mat3(state_root());
+    let root_in_ship = state_vec3(state_root() + 9u);
+    var rotation_si: Mat3;
+    for (var r = 0u; r < 3u; r++) {
+        for (var c = 0u; c < 3u; c++) {
+            rotation_si[c][r] = request(j, REQUEST_PREV_ROTATION_SI + 3u * r + c);
+        }
+    }
+    let attitude = Vec3(request(j, REQUEST_PREV_ATTITUDE), request(j, REQUEST_PREV_ATTITUDE + 1u),
+        request(j, REQUEST_PREV_ATTITUDE + 2u));
+    let translation = Vec3(request(j, REQUEST_PREV_TRANSLATION),
+        request(j, REQUEST_PREV_TRANSLATION + 1u), request(j, REQUEST_PREV_TRANSLATION + 2u));
+    let t_prev = request(j, REQUEST_PREV_TIME);
+    let config = aero_u32(LANE_AERO_CONFIG);
+    let airfoil = aero_u32(LANE_AERO_AIRFOIL);
+    let geometry = load_section_geometry(aero_u32(LANE_AERO_GEOMETRY));
+    let nodes = aero_u32(LANE_AERO_NODES);
+    for (var e = 0u; e < n; e++) {
+        if !aero_loaded(e) {
+            continue;
+        }
+        let w = work_aero() + WORK_AERO_STRIDE * e;
+        var el: ElementConstants;
+        load_element(e, &el);
+        var mid: NodeValues;
+        let sm = state_elements() + 60u * e;
+        for (var i = 0u; i < NODE_DOF; i++) {
+            mid[i] = state_get(sm + i);
+        }
+        var load = element_load(e, v_prev, v_dot_prev);
+        let strain = section_strains(&el, &mid, &load);
+        let big_k = el.curvature + vec6_tail(strain);
+        let frame_m = shape_frame(e) * transpose(cayley(skew(big_k) * (0.5lf * el.length_m)));
+        let node_left = Vec3(aero_data[nodes + 3u * e], aero_data[nodes + 3u * e + 1u],
+            aero_data[nodes + 3u * e + 2u]);
+        let node_right = Vec3(aero_data[nodes + 3u * e + 3u], aero_data[nodes + 3u * e + 4u],
+            aero_data[nodes + 3u * e + 5u]);
+        let position = 0.5lf * (node_left + shape_displacement(e) + node_right
+            + shape_displacement(e + 1u));
+        let point_s = root_in_ship + to_ship * position;
+        let air_s = airwake_velocity(aero_u32(LANE_AERO_AIRWAKE), t_prev, point_s, rotation_si,
+            attitude) + translation;
+        let to_b = transpose(to_ship * frame_m);
+        let v_rel = Vec3(mid[VELOCITY], mid[VELOCITY + 1u], mid[VELOCITY + 2u]) - to_b * air_s;
+        let omega = Vec3(mid[ANGULAR_VELOCITY], mid[ANGULAR_VELOCITY + 1u], mid[ANGULAR_VELOCITY + 2u]);
+        let before = load_aero_state(state_aero() + STATE_AERO_STRIDE * e);
+        var base: Vec6;
+        // One call site of section_loads: pass 0 the load (advancing the state), pass c + 1 the
+        // slope's column c from a copy of the state before.
+        for (var p = 0u; p < 7u; p++) {
+            var v = v_rel;
+            var om = omega;
+            var h = 0.0lf;
+            if p > 0u {
+                let c = p - 1u;
+                let x = select(omega, v_rel, c < 3u);
+                h = 1e-6lf * (1.0lf + sqrt(x.x * x.x + x.y * x.y + x.z * x.z));
+                if c < 3u {
+                    v[c] += h;
+                } else {
+                    om[c - 3u] += h;
+                }
+            }
+            var state = before;
+            let l = section_loads(config, airfoil, geometry, v, om, &state, dt);
+            let fm = array<f64, 6>(l.force_per_length_n_m.x, l.force_per_length_n_m.y,
+                l.force_per_length_n_m.z, l.moment_per_length_nm_m.x, l.moment_per_length_nm_m.y,
+                l.moment_per_length_nm_m.z);
+            if p == 0u {
+                base = fm;
+                let advanced = aero_state_values(state);
+                for (var i = 0u; i < 17u; i++) {
+                    work_set(w + 48u + i, advanced[i]);
+                }
+            } else {
+                for (var r = 0u; r < 6u; r++) {
+                    work_set(w + 6u + 6u * r + (p - 1u), (fm[r] - base[r]) / h);
+                }
+            }
+        }
+        for (var i = 0u; i < 6u; i++) {
+            work_set(w + i, base[i]);
+            work_set(w + 42u + i, mid[VELOCITY + i]);
+        }
+    }
 }
 
 struct HubModel {
@@ -401,13 +615,18 @@ fn node_values(k: u32, out: ptr<function, NodeValues>) {
 }
 
 fn blended_load(level: ptr<function, RotorLevel>, k: u32) -> ElementLoad {
-    let new_load = element_load(k, (*level).voltage, (*level).voltage_rate);
+    let new_load = level_load(k, (*level).voltage, (*level).voltage_rate);
     if !(*level).state_averaged {
         return new_load;
     }
-    let old = element_load(k, (*level).voltage_prev, (*level).voltage_rate_prev);
+    var old = element_load(k, (*level).voltage_prev, (*level).voltage_rate_prev);
+    let a = state_aero() + STATE_AERO_STRIDE * k + 17u;
+    old.force_per_length = state_vec3(a);
+    old.moment_per_length = state_vec3(a + 3u);
     let w = (*level).blend;
     var out: ElementLoad;
+    out.force_per_length = old.force_per_length * (1.0lf - w) + new_load.force_per_length * w;
+    out.moment_per_length = old.moment_per_length * (1.0lf - w) + new_load.moment_per_length * w;
     for (var i = 0u; i < 6u; i++) {
         out.actuation[i] = old.actuation[i] * (1.0lf - w) + new_load.actuation[i] * w;
         out.actuation_rate[i] = old.actuation_rate[i] * (1.0lf - w) + new_load.actuation_rate[i] * w;
@@ -443,12 +662,28 @@ fn assemble(level: ptr<function, RotorLevel>, jacobian: bool) {
         load_element(k, &e);
         var a: ElementMatrix;
         load_rate_matrix(k, &a);
-        var load = element_load(k, (*level).voltage, (*level).voltage_rate);
+        var load = level_load(k, (*level).voltage, (*level).voltage_rate);
         var load_eval = blended_load(level, k);
         var history: ElementHistory;
         load_history(k, &history);
         var r: NodeValues;
         element_residual(&e, &a, &left, &right, &load, &load_eval, &weights, &history, &r);
+        // The aerodynamic load's slope enters the force and moment rows as −Δ·w·[f; m] (Eq.
+        // 4.4's Z) with the weight of the new level (BeamSystem::assemble_blocks).
+        let loaded = aero_loaded(k);
+        let load_weight = e.length_m * weights.spatial * (1.0lf - weights.state_average);
+        if loaded {
+            var right_local: NodeValues;
+            rotate_node(e.frame_break, &right, &right_local);
+            var mid: NodeValues;
+            for (var i = 0u; i < NODE_DOF; i++) {
+                mid[i] = 0.5lf * (left[i] + right_local[i]);
+            }
+            let extra = slope_increment(k, &mid);
+            for (var i = 0u; i < 6u; i++) {
+                r[i] -= extra[i] * load_weight;
+            }
+        }
         let b = k + 1u;
         for (var i = 0u; i < NODE_DOF; i++) {
             work_set(work_residual() + b * NODE_DOF + i, r[i]);
@@ -457,6 +692,26 @@ fn assemble(level: ptr<function, RotorLevel>, jacobian: bool) {
             var d_left: ElementMatrix;
             var d_right: ElementMatrix;
             element_jacobian(&e, &a, &left, &right, &load, &load_eval, &weights, &history, &d_left, &d_right);
+            if loaded {
+                // The right node enters the midpoint through C^k.
+                let wa = work_aero() + WORK_AERO_STRIDE * k + 6u;
+                for (var row = 0u; row < 6u; row++) {
+                    var half: Vec6;
+                    for (var c = 0u; c < 6u; c++) {
+                        half[c] = work_get(wa + 6u * row + c) * (0.5lf * load_weight);
+                        d_left[NODE_DOF * row + VELOCITY + c] -= half[c];
+                    }
+                    for (var c = 0u; c < 6u; c++) {
+                        let at = c - c % 3u;
+                        let j = c % 3u;
+                        var rotated = 0.0lf;
+                        for (var m = 0u; m < 3u; m++) {
+                            rotated += half[at + m] * e.frame_break[j][m];
+                        }
+                        d_right[NODE_DOF * row + VELOCITY + c] -= rotated;
+                    }
+                }
+            }
             for (var row = 0u; row < NODE_DOF; row++) {
                 for (var col = 0u; col < NODE_DOF; col++) {
                     let dl = d_left[NODE_DOF * row + col];
@@ -679,11 +934,12 @@ fn cayley(w: Mat3) -> Mat3 {
     return (1.0lf / (1.0lf + aa)) * ((1.0lf - aa) * identity - 2.0lf * skew(a) + 2.0lf * outer);
 }
 
-// recover_shape (Eq. C.2–C.8) for the tip alone: the deformed tip frame and tip displacement,
+// recover_shape (Eq. C.2–C.8): every node's deformed frame and displacement into work_shape(),
 // from the element midpoints in the state and the loads at voltage v.
-fn recover_shape(root_frame: Mat3, end_node_rule: bool, v: f64, v_dot: f64, tip_frame: ptr<function, Mat3>, tip_displacement: ptr<function, Vec3>) {
+fn recover_shape(root_frame: Mat3, end_node_rule: bool, v: f64, v_dot: f64) {
     var frame = root_frame;
     var u = Vec3(0.0lf, 0.0lf, 0.0lf);
+    shape_set(0u, frame, u);
     for (var k = 0u; k < elements(); k++) {
         var e: ElementConstants;
         load_element(k, &e);
@@ -707,9 +963,27 @@ fn recover_shape(root_frame: Mat3, end_node_rule: bool, v: f64, v_dot: f64, tip_
         let r0_step = model_vec3(element_base(k) + ELEMENT_STEP);
         u += carrying * (E1 + gamma) * e.length_m - r0_step;
         frame = frame * step;
+        shape_set(k + 1u, frame, u);
     }
-    *tip_frame = frame;
-    *tip_displacement = u;
+}
+
+fn shape_set(node: u32, frame: Mat3, u: Vec3) {
+    let at = work_shape() + 12u * node;
+    for (var c = 0u; c < 3u; c++) {
+        for (var r = 0u; r < 3u; r++) {
+            work_set(at + 3u * c + r, frame[c][r]);
+        }
+        work_set(at + 9u + c, u[c]);
+    }
+}
+
+fn shape_frame(node: u32) -> Mat3 {
+    let at = work_shape() + 12u * node;
+    return Mat3(work_vec3(at), work_vec3(at + 3u), work_vec3(at + 6u));
+}
+
+fn shape_displacement(node: u32) -> Vec3 {
+    return work_vec3(work_shape() + 12u * node + 9u);
 }
 
 fn load_inputs(j: u32) -> HubInputs {
@@ -788,6 +1062,7 @@ fn try_step(j: u32) -> NewtonOutcome {
     for (var c = 0u; c < nb * NODE_DOF; c++) {
         work_set(c, state_get(c));
     }
+    element_loads(j, dt);
 
     let outcome = newton_solve(&level);
     if !outcome.converged {
@@ -810,7 +1085,22 @@ fn try_step(j: u32) -> NewtonOutcome {
             mid[i] = 0.5lf * (left[i] + right_local[i]);
             diff[i] = right_local[i] - left[i];
         }
-        var load = element_load(k, level.voltage, level.voltage_rate);
+        // The converged level keeps the aerodynamic loads at its own velocities.
+        var load = level_load(k, level.voltage, level.voltage_rate);
+        let wa = work_aero() + WORK_AERO_STRIDE * k;
+        if aero_loaded(k) {
+            let extra = slope_increment(k, &mid);
+            load.force_per_length += Vec3(extra[0], extra[1], extra[2]);
+            load.moment_per_length += Vec3(extra[3], extra[4], extra[5]);
+        }
+        let sa = state_aero() + STATE_AERO_STRIDE * k;
+        for (var i = 0u; i < 17u; i++) {
+            state_set(sa + i, work_get(wa + 48u + i));
+        }
+        for (var i = 0u; i < 3u; i++) {
+            state_set(sa + 17u + i, load.force_per_length[i]);
+            state_set(sa + 20u + i, load.moment_per_length[i]);
+        }
         var spatial: NodeValues;
         element_spatial_residual(&e, &mid, &diff, &load, &spatial);
         let s = state_elements() + 60u * k;
@@ -850,15 +1140,23 @@ fn try_step(j: u32) -> NewtonOutcome {
 
     // The sample (BladeLane::sample, less what the host adds: time, hub speed and azimuth,
     // degrees, the twist's atan2 and the voltage).
-    var tip_frame: Mat3;
-    var tip_displacement: Vec3;
     recover_shape(level.section, lane_const(LANE_END_NODE_RULE) != 0.0lf, level.voltage,
-        level.voltage_rate, &tip_frame, &tip_displacement);
+        level.voltage_rate);
+    let tip_frame = shape_frame(n);
+    let tip_displacement = shape_displacement(n);
     var k = eval.kinematics;
     let to_ship = root_in_ship(&k);
     let elastic = to_ship * tip_displacement;
     var geometry = hub.geometry;
-    let total = root_position_in_ship(&k, &geometry) + to_ship * model_vec3(MODEL_TIP_POSITION) + elastic;
+    let root_position = root_position_in_ship(&k, &geometry);
+    // What the next step's aerodynamics take from this level.
+    for (var r = 0u; r < 3u; r++) {
+        for (var c = 0u; c < 3u; c++) {
+            state_set(state_root() + 3u * r + c, to_ship[c][r]);
+        }
+        state_set(state_root() + 9u + r, root_position[r]);
+    }
+    let total = root_position + to_ship * model_vec3(MODEL_TIP_POSITION) + elastic;
     var link_rate = eval.link_rate;
     var loads = eval.loads;
     let reaction = flap_hinge_reaction(&k, hub.flap_link, hub.lag_link, &link_rate, &loads);

@@ -47,9 +47,8 @@ impl Backend for CpuBackend {
 }
 
 /// Lanes stepped in lockstep on a wgpu adapter with `SHADER_F64`, one dispatch per chunk of
-/// steps; see `docs/gpu.md`. Aerodynamic loads are not on the GPU yet: a lane of a case with
-/// `inputs.aero` fails with "aerodynamic cases are not on the GPU backend yet" (actuation, ship
-/// motion and any manoeuvre are on the GPU).
+/// steps; see `docs/gpu.md`. Everything a case prescribes runs on the GPU: manoeuvre, ship
+/// motion, actuation and the aerodynamic loads in an airwake.
 pub struct GpuBackend {
     ctx: GpuContext,
     kernel: RotorKernel,
@@ -113,13 +112,6 @@ impl Backend for GpuBackend {
         let mut groups: Vec<(u64, Vec<usize>)> = Vec::new();
         let mut results: Vec<Option<Result<LaneResult>>> = (0..lanes.len()).map(|_| None).collect();
         for (i, job) in lanes.iter().enumerate() {
-            if job.case.inputs.aero.is_some() {
-                results[i] = Some(Err(Error::Gpu(format!(
-                    "case {}: aerodynamic cases are not on the GPU backend yet",
-                    job.case.name
-                ))));
-                continue;
-            }
             let ptr: *const Case = job.case;
             let key = match keys.iter().find(|(p, _)| *p == ptr) {
                 Some(&(_, k)) => k,
@@ -252,12 +244,6 @@ impl SweepBackend {
     /// taken only after it repeats the first steps of the first case ([`self_check`]).
     pub fn select(choice: BackendChoice, cases: &[Case]) -> Result<(SweepBackend, Option<String>)> {
         let gpu = |require_hardware: bool| -> Result<GpuBackend> {
-            if let Some(case) = cases.iter().find(|c| c.inputs.aero.is_some()) {
-                return Err(Error::Gpu(format!(
-                    "case {} has aerodynamics, which the GPU rotor kernel does not have yet",
-                    case.name
-                )));
-            }
             let ctx = GpuContext::new(require_hardware)?;
             if !ctx.has_shader_f64() {
                 return Err(Error::Gpu(format!(

@@ -19,8 +19,11 @@ use crate::batch::gpu::beam::BEAM_WGSL;
 use crate::batch::metrics::MetricAccumulator;
 use crate::error::{Error, Result};
 use crate::model::rotor::RotorModel;
+use crate::physics::aero::AeroState;
+use crate::physics::articulation::HubGeometry;
 use crate::physics::beam::NODE_DOF;
 use crate::physics::recovery::DisplacementRule;
+use crate::physics::ship_motion::ShipState;
 use crate::solver::beam_solver::StepStatistics;
 use crate::solver::gen_alpha::{Averaging, GenAlpha};
 use crate::solver::newton::NewtonOutcome;
@@ -41,6 +44,8 @@ pub fn rotor_source() -> String {
     shader_source(&[
         LINALG_WGSL,
         super::aero::MATH_WGSL,
+        super::aero::AERO_WGSL,
+        super::aero::AIRWAKE_WGSL,
         BEAM_WGSL,
         ARTICULATION_WGSL,
         STOPS_WGSL,
@@ -52,8 +57,8 @@ pub fn rotor_source() -> String {
 // Layouts shared with rotor.wgsl (its constants of the same names).
 const MODEL_ELEMENTS: usize = 45;
 const ELEMENT_STRIDE: usize = 355;
-const LANE_COMPONENTS: usize = 101;
-pub(crate) const REQUEST_COMPONENTS: usize = 31;
+const LANE_COMPONENTS: usize = 108;
+pub(crate) const REQUEST_COMPONENTS: usize = 47;
 pub(crate) const OUTPUT_COMPONENTS: usize = 19;
 const OUTPUT_SAMPLE: usize = 4;
 const OUTPUT_SENTINEL: usize = 18;
@@ -65,14 +70,20 @@ const BIG: f64 = 1.0e300;
 
 /// f64 components per lane of the state buffer for a beam of `n` elements.
 fn state_components(n: usize) -> usize {
-    (n + 1) * NODE_DOF + 60 * n + 32
+    (n + 1) * NODE_DOF + 60 * n + 32 + 23 * n + 12
 }
 
 /// f64 components per lane of the work buffer: y, residual, increment, histories, the three
-/// Jacobian bands, pivots.
+/// Jacobian bands, pivots, the recovered shape (12 per node), the aerodynamic loads, slopes,
+/// references and advanced states (65 per element).
 pub(crate) fn work_components(n: usize) -> usize {
     let blocks = n + 1;
-    3 * blocks * NODE_DOF + 30 * n + 3 * blocks * NODE_DOF * NODE_DOF + blocks * NODE_DOF
+    3 * blocks * NODE_DOF
+        + 30 * n
+        + 3 * blocks * NODE_DOF * NODE_DOF
+        + blocks * NODE_DOF
+        + 12 * blocks
+        + 65 * n
 }
 
 fn push_row_major<const R: usize, const C: usize>(
@@ -144,8 +155,80 @@ pub fn model_values(rotor: &RotorModel) -> Vec<f64> {
     out
 }
 
-/// The lane-constant components of one blade: scales, Newton options, scheme, recovery rule.
-fn lane_constants(lane: &BladeLane, case: &Case) -> Vec<f64> {
+/// Where a case's blocks lie in `aero_data` (`shaders/rotor.wgsl`'s `LANE_AERO_*`).
+#[derive(Clone, Copy, Debug, Default)]
+struct AeroOffsets {
+    config: usize,
+    airfoil: usize,
+    geometry: usize,
+    airwake: usize,
+    loaded: usize,
+    nodes: usize,
+}
+
+/// The `aero_data` of a chunk: per case with aerodynamics its config, airfoil, section
+/// geometry, airwake, loaded flags and node positions (each case once); per lane its offsets
+/// (None in vacuum).
+fn aero_data(cases: &[&Case]) -> Result<(Vec<f64>, Vec<Option<AeroOffsets>>)> {
+    use super::aero::{pack_aero_config, pack_airfoil, pack_airwake, pack_section_geometry};
+    // Never empty: the binding needs a buffer even when no lane has aerodynamics.
+    let mut data = vec![0.0];
+    let mut packed: Vec<(*const Case, AeroOffsets)> = Vec::new();
+    let mut offsets = Vec::with_capacity(cases.len());
+    for case in cases {
+        let Some(aero) = &case.inputs.aero else {
+            offsets.push(None);
+            continue;
+        };
+        let key = *case as *const Case;
+        if let Some((_, o)) = packed.iter().find(|(k, _)| *k == key) {
+            offsets.push(Some(*o));
+            continue;
+        }
+        let mut block = |values: &[f64]| {
+            let at = data.len();
+            data.extend_from_slice(values);
+            at
+        };
+        let blade = &case.rotor.blade;
+        let o = AeroOffsets {
+            config: block(&pack_aero_config(&aero.config)),
+            airfoil: block(&pack_airfoil(&aero.blade.airfoil)?),
+            geometry: block(&pack_section_geometry(&aero.section)),
+            airwake: block(&pack_airwake(&aero.airwake)?),
+            loaded: block(
+                &aero
+                    .blade
+                    .loaded
+                    .iter()
+                    .map(|l| f64::from(u8::from(*l)))
+                    .collect::<Vec<_>>(),
+            ),
+            nodes: block(
+                &blade
+                    .node_position_m
+                    .iter()
+                    .flat_map(|p| p.iter().copied())
+                    .collect::<Vec<_>>(),
+            ),
+        };
+        if data.len() > u32::MAX as usize {
+            return Err(Error::Gpu(format!(
+                "case {}: the aerodynamic blocks of this batch pack to {} values, more than \
+                 the rotor kernel's u32 offsets reach",
+                case.name,
+                data.len()
+            )));
+        }
+        packed.push((key, o));
+        offsets.push(Some(o));
+    }
+    Ok((data, offsets))
+}
+
+/// The lane-constant components of one blade: scales, Newton options, scheme, recovery rule,
+/// the aerodynamic blocks.
+fn lane_constants(lane: &BladeLane, case: &Case, aero: Option<AeroOffsets>) -> Vec<f64> {
     let mut out = Vec::with_capacity(LANE_COMPONENTS);
     for s in &lane.scales {
         out.extend(s.unknown.iter());
@@ -173,12 +256,21 @@ fn lane_constants(lane: &BladeLane, case: &Case) -> Vec<f64> {
             case.inputs.displacement_rule == DisplacementRule::EndNode,
         )),
     ]);
+    let o = aero.unwrap_or_default();
+    out.push(f64::from(u8::from(aero.is_some())));
+    out.extend(
+        [
+            o.config, o.airfoil, o.geometry, o.airwake, o.loaded, o.nodes,
+        ]
+        .map(|x| x as f64),
+    );
     debug_assert_eq!(out.len(), LANE_COMPONENTS);
     out
 }
 
-/// The state components of a converged level whose loads came from voltage `v`, `v_dot`.
-fn state_values(state: &RotorState, v: f64, v_dot: f64) -> Vec<f64> {
+/// The state components of a converged level whose loads came from voltage `v`, `v_dot`, of a
+/// blade on a hub of `geometry`.
+fn state_values(state: &RotorState, v: f64, v_dot: f64, geometry: &HubGeometry) -> Vec<f64> {
     let mut out = Vec::new();
     for block in &state.unknowns {
         out.extend(block.iter());
@@ -195,11 +287,28 @@ fn state_values(state: &RotorState, v: f64, v_dot: f64) -> Vec<f64> {
     out.extend(hub.eval.inertia_part);
     out.extend(hub.eval.rest);
     out.extend([v, v_dot]);
+    for (aero, load) in state.aero.iter().zip(&state.loads) {
+        out.extend(bytemuck::cast_slice::<AeroState, f64>(
+            std::slice::from_ref(aero),
+        ));
+        out.extend(load.force_per_length.iter());
+        out.extend(load.moment_per_length.iter());
+    }
+    let k = &hub.eval.kinematics;
+    push_row_major(&mut out, &k.root_in_ship());
+    out.extend(k.root_position_in_ship(geometry).iter());
     out
 }
 
-/// The request components of one step of `dt` to time `inputs.time_s`.
-fn request_values(dt: f64, inputs: &HubInputs, voltage: (f64, f64), scheme: &GenAlpha) -> Vec<f64> {
+/// The request components of one step of `dt` to time `inputs.time_s`, from a level where the
+/// ship was at `ship_prev` (time `t_prev`).
+fn request_values(
+    dt: f64,
+    inputs: &HubInputs,
+    voltage: (f64, f64),
+    scheme: &GenAlpha,
+    (t_prev, ship_prev): (f64, &ShipState),
+) -> Vec<f64> {
     let mut out = vec![1.0, dt, inputs.time_s];
     push_row_major(&mut out, &inputs.ship.orientation);
     out.extend(inputs.ship.angular_velocity.iter());
@@ -215,6 +324,11 @@ fn request_values(dt: f64, inputs: &HubInputs, voltage: (f64, f64), scheme: &Gen
     ]);
     let w = scheme.weights(dt);
     out.extend([w.rate, w.rate_gain, w.spatial, w.state_average]);
+    out.push(t_prev);
+    let c_si = ship_prev.rotation_si();
+    push_row_major(&mut out, &c_si);
+    out.extend(ship_prev.attitude_rad.iter());
+    out.extend((c_si * ship_prev.velocity_m_s).iter());
     debug_assert_eq!(out.len(), REQUEST_COMPONENTS);
     out
 }
@@ -306,6 +420,8 @@ struct Planned {
     completes: Option<usize>,
     inputs: HubInputs,
     voltage_v: f64,
+    /// Time of the level the step starts from.
+    t_prev: f64,
 }
 
 impl Schedule {
@@ -356,6 +472,7 @@ impl LaneRun<'_> {
                 completes,
                 inputs,
                 voltage_v: voltage.v,
+                t_prev: schedule.time_s,
             });
             schedule.time_s = t;
         }
@@ -370,7 +487,14 @@ impl LaneRun<'_> {
                 .actuation
                 .at(p.inputs.time_s, &p.inputs.hub)
                 .v_dot_v_s;
-            let values = request_values(p.dt, &p.inputs, (p.voltage_v, v_dot), &self.scheme);
+            let ship_prev = self.case.inputs.ship.at(p.t_prev);
+            let values = request_values(
+                p.dt,
+                &p.inputs,
+                (p.voltage_v, v_dot),
+                &self.scheme,
+                (p.t_prev, &ship_prev),
+            );
             out[j * REQUEST_COMPONENTS..(j + 1) * REQUEST_COMPONENTS].copy_from_slice(&values);
         }
         out
@@ -538,7 +662,12 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
     run.accumulator.add(&first_sample);
     run.samples.push(first_sample);
     let voltage = case.inputs.actuation.at(0.0, &initial.inputs.hub);
-    let state = state_values(&initial, voltage.v, voltage.v_dot_v_s);
+    let state = state_values(
+        &initial,
+        voltage.v,
+        voltage.v_dot_v_s,
+        &case.rotor.hub.geometry,
+    );
     Ok((
         state,
         LaneRun {
@@ -597,10 +726,14 @@ fn run_chunk(
 ) -> Result<wgpu::Buffer> {
     let lanes = running.len();
     let count = chunking.requests_per_dispatch;
+    let cases: Vec<&Case> = running.iter().map(|(_, _, r)| r.case).collect();
+    let (aero_values, offsets) = aero_data(&cases)?;
     let constants: Vec<Vec<f64>> = running
         .iter()
-        .map(|(_, _, r)| lane_constants(&r.lane, r.case))
+        .zip(offsets)
+        .map(|((_, _, r), o)| lane_constants(&r.lane, r.case, o))
         .collect();
+    let aero = ctx.upload_f64("rotor aero data", &aero_values);
     let states: Vec<Vec<f64>> = running.iter().map(|(_, s, _)| s.clone()).collect();
     let params = ctx.upload_params(
         "rotor params",
@@ -626,6 +759,7 @@ fn run_chunk(
             (4, &state),
             (5, &work),
             (6, &outputs),
+            (9, &aero),
         ],
     );
     loop {
