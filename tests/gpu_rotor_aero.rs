@@ -30,8 +30,9 @@ fn gpu() -> Option<&'static GpuBackend> {
     .as_ref()
 }
 
-/// The IATR with its elastic blade cut to one element and two blades, in the Ch. 9 airwake.
-fn aero_cases() -> Vec<Case> {
+/// The IATR with its elastic blade cut to one element and two blades, 300 steps of 2 ms;
+/// `body` holds the manoeuvre, actuation, environment and aerodynamics.
+fn small_case(name: &str, body: &str) -> Case {
     let root = env!("CARGO_MANIFEST_DIR");
     let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
     let small = rotor
@@ -43,27 +44,32 @@ fn aero_cases() -> Vec<Case> {
         std::process::id()
     ));
     std::fs::write(&path, small).unwrap();
-    let airwake = "[environment]\nmodel = \"linear\"\nwind_kn = 45.0\nwod_deg = 90.0\n\
-                   gust_factor = 0.25\n";
-    let with = |name: &str, body: &str| {
-        let text = format!(
-            "name = \"{name}\"\nrotor = {:?}\n{airwake}{body}\
-             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
-            path.display().to_string()
-        );
-        Case::parse(Path::new("gpu_rotor_aero.toml"), &text).expect("aero case parses")
-    };
+    let text = format!(
+        "name = \"{name}\"\nrotor = {:?}\n{body}\
+         [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
+        path.display().to_string()
+    );
+    Case::parse(Path::new("gpu_rotor_aero.toml"), &text).expect("small-blade case parses")
+}
+
+/// The linear deterministic airwake of Ch. 9 (§9.3: 45 kn beam wind, K = 0.25).
+const AIRWAKE: &str =
+    "[environment]\nmodel = \"linear\"\nwind_kn = 45.0\nwod_deg = 90.0\ngust_factor = 0.25\n";
+const ENGAGE: &str = "[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.05\n\
+                      [actuation]\nstrategy = \"dc\"\n";
+
+fn aero_cases() -> Vec<Case> {
     vec![
-        with(
+        small_case(
             "small-engage-quasi-steady",
-            "[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.05\n\
-             [actuation]\nstrategy = \"dc\"\n\
-             [aero]\nkind = \"quasi-steady\"\ndensity_factor = 1.28\n",
+            &format!("{ENGAGE}{AIRWAKE}[aero]\nkind = \"quasi-steady\"\ndensity_factor = 1.28\n"),
         ),
-        with(
+        small_case(
             "small-disengage-leishman-beddoes",
-            "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
-             [aero]\nkind = \"leishman-beddoes\"\ndensity_factor = 1.28\n",
+            &format!(
+                "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n{AIRWAKE}\
+                 [aero]\nkind = \"leishman-beddoes\"\ndensity_factor = 1.28\n"
+            ),
         ),
     ]
 }
@@ -193,6 +199,24 @@ fn aerodynamic_lanes_match_the_cpu() {
         cases[0].steps(),
         backend.name(),
         start.elapsed().as_secs_f64()
+    );
+    // The wind matters: in vacuum the same engagement's flap link force peak differs.
+    let vacuum = small_case("small-engage-vacuum", ENGAGE);
+    let in_vacuum = CpuBackend
+        .run(&[LaneJob {
+            case: &vacuum,
+            blade: 0,
+        }])
+        .pop()
+        .unwrap()
+        .unwrap();
+    let (wind, still) = (
+        cpu[0].accumulator.metrics.flap_link_force_max_n,
+        in_vacuum.accumulator.metrics.flap_link_force_max_n,
+    );
+    assert!(
+        (wind - still).abs() > 1e-3 * still.abs(),
+        "aerodynamics change the engagement: {wind} N in wind vs {still} N in vacuum"
     );
     for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
         let label = format!("{} blade {}", job.case.name, job.blade);

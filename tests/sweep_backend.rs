@@ -1,6 +1,6 @@
 //! `bladesail sweep --backend`: `auto` without a hardware GPU runs on the CPU with a one-line
 //! notice and says so in the manifest; `gpu` refuses, before any work and with the reason, what
-//! no adapter here can run (a sweep with aerodynamics; lavapipe's loop cap; no adapter).
+//! no adapter here can run (lavapipe's loop cap, in vacuum or in wind; no adapter).
 
 use bladesail::batch::gpu::GpuContext;
 use bladesail::output::cases::read_cases;
@@ -84,20 +84,8 @@ fn auto_without_a_hardware_gpu_runs_on_the_cpu_with_a_notice() {
 
 #[test]
 fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
-    // Aerodynamics is not in the GPU rotor kernel yet.
-    let dir = setup("gpu-aero", true);
-    let run = sweep(&dir, "gpu");
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(!run.status.success());
-    assert!(
-        stderr.contains("--backend gpu: case") && stderr.contains("aerodynamics"),
-        "{stderr}"
-    );
-    assert!(!dir.join("out").exists(), "no output before the refusal");
-
-    // The IATR in vacuum: refused by the self-check for lavapipe's loop budget, or for
-    // having no adapter at all.
-    let dir = setup("gpu-vacuum", false);
+    // The IATR in vacuum and in wind: refused by the self-check for lavapipe's loop budget,
+    // or for having no adapter at all.
     let cap = GpuContext::new(false)
         .ok()
         .map(|ctx| ctx.loop_iteration_limit().unwrap());
@@ -105,18 +93,24 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
         eprintln!("an adapter without a loop cap: --backend gpu may run here; not checked");
         return;
     }
-    let run = sweep(&dir, "gpu");
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(!run.status.success());
     let reason = match cap {
         Some(Some(_)) => "loop budget",
         _ => "no adapter",
     };
-    assert!(
-        stderr.contains("--backend gpu: ") && stderr.contains(reason),
-        "{stderr}"
-    );
-    assert!(!dir.join("out").exists(), "no output before the refusal");
+    for (tag, aero) in [("gpu-vacuum", false), ("gpu-aero", true)] {
+        let dir = setup(tag, aero);
+        let run = sweep(&dir, "gpu");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success(), "{tag}");
+        assert!(
+            stderr.contains("--backend gpu: ") && stderr.contains(reason),
+            "{tag}: {stderr}"
+        );
+        assert!(
+            !dir.join("out").exists(),
+            "{tag}: no output before the refusal"
+        );
+    }
 }
 
 /// A vacuum sweep of a one-element elastic blade (small enough for lavapipe's loop budget):
