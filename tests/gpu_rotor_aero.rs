@@ -177,11 +177,47 @@ fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) -> f64 {
 fn aerodynamic_lanes_match_the_cpu() {
     let Some(backend) = gpu() else { return };
     let cases = aero_cases();
+    assert_eq!(cases.iter().map(|c| c.rotor.blades).sum::<usize>(), 4);
+    lanes_match_the_cpu(backend, &cases);
+    // The wind matters: in vacuum the same engagement's flap link force peak differs.
+    let vacuum = small_case("small-engage-vacuum", ENGAGE);
+    let [wind, still] = [&cases[0], &vacuum].map(|case| {
+        let run = CpuBackend
+            .run(&[LaneJob { case, blade: 0 }])
+            .pop()
+            .unwrap()
+            .unwrap();
+        run.accumulator.metrics.flap_link_force_max_n
+    });
+    assert!(
+        (wind - still).abs() > 1e-3 * still.abs(),
+        "aerodynamics change the engagement: {wind} N in wind vs {still} N in vacuum"
+    );
+}
+
+/// The IATR as built (22 elastic elements, three blades) engaging in the Ch. 9 airwake, 0.3 s at
+/// Δt = 1 ms.
+#[test]
+#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
+fn the_iatr_in_wind_matches_the_cpu() {
+    let Some(backend) = gpu() else { return };
+    let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
+    let text = format!(
+        "name = \"iatr-engage-wind\"\nrotor = {:?}\n{ENGAGE}{AIRWAKE}\
+         [aero]\nkind = \"quasi-steady\"\ndensity_factor = 1.28\n\
+         [numerics]\ndt_s = 1.0e-3\nt_end_s = 0.3\n[output]\nhistory_every = 25\n",
+        rotor.display().to_string()
+    );
+    let case = Case::parse(Path::new("gpu_rotor_aero.toml"), &text).expect("IATR case parses");
+    lanes_match_the_cpu(backend, &[case]);
+}
+
+/// Every blade of `cases` on the GPU and the CPU: samples, metrics and counts agree.
+fn lanes_match_the_cpu(backend: &GpuBackend, cases: &[Case]) {
     let lanes: Vec<LaneJob> = cases
         .iter()
         .flat_map(|c| (0..c.rotor.blades).map(move |blade| LaneJob { case: c, blade }))
         .collect();
-    assert_eq!(lanes.len(), 4);
     let cpu: Vec<LaneResult> = CpuBackend
         .run(&lanes)
         .into_iter()
@@ -191,7 +227,7 @@ fn aerodynamic_lanes_match_the_cpu() {
     let on_gpu: Vec<LaneResult> = backend
         .run(&lanes)
         .into_iter()
-        .map(|r| r.expect("a one-element elastic blade with aerodynamics runs on the GPU"))
+        .map(|r| r.expect("the lanes run on the GPU"))
         .collect();
     eprintln!(
         "{} aero lanes × {} steps on {} in {:.1} s",
@@ -199,24 +235,6 @@ fn aerodynamic_lanes_match_the_cpu() {
         cases[0].steps(),
         backend.name(),
         start.elapsed().as_secs_f64()
-    );
-    // The wind matters: in vacuum the same engagement's flap link force peak differs.
-    let vacuum = small_case("small-engage-vacuum", ENGAGE);
-    let in_vacuum = CpuBackend
-        .run(&[LaneJob {
-            case: &vacuum,
-            blade: 0,
-        }])
-        .pop()
-        .unwrap()
-        .unwrap();
-    let (wind, still) = (
-        cpu[0].accumulator.metrics.flap_link_force_max_n,
-        in_vacuum.accumulator.metrics.flap_link_force_max_n,
-    );
-    assert!(
-        (wind - still).abs() > 1e-3 * still.abs(),
-        "aerodynamics change the engagement: {wind} N in wind vs {still} N in vacuum"
     );
     for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
         let label = format!("{} blade {}", job.case.name, job.blade);
