@@ -10,9 +10,11 @@ use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneRe
 use bladesail::batch::case::Case;
 use bladesail::batch::gpu::rotor::Chunking;
 use bladesail::batch::gpu::GpuContext;
-use bladesail::solver::rotor_solver::BladeSample;
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
+
+mod common;
+use common::gpu_lanes::{close, iatr_rotor_file, jobs, run_and_compare};
 
 /// The backend, once per test binary (lavapipe compiles the rotor kernel for minutes). The
 /// mutex keeps tests from changing each other's chunking.
@@ -54,7 +56,7 @@ fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_
 
     let small = small_blade_cases();
     let lanes = jobs(&small);
-    let on_gpu = run_and_compare(&backend, &lanes);
+    let (on_gpu, _) = run_and_compare(&backend, &lanes);
 
     // Cut into dispatches of three lanes: the same numbers, bit for bit.
     backend.chunking.max_lanes = 3;
@@ -88,15 +90,7 @@ fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_
 /// The IATR with its elastic blade cut to one element (and one blade): small enough for
 /// lavapipe's loop budget per step.
 fn small_blade_cases() -> Vec<Case> {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
-    let small = rotor
-        .replace("elements = 22", "elements = 1")
-        .replace("blades = 3 ", "blades = 2 ");
-    assert_ne!(small, rotor);
-    let path =
-        std::env::temp_dir().join(format!("bladesail-gpu-small-{}.toml", std::process::id()));
-    std::fs::write(&path, small).unwrap();
+    let path = iatr_rotor_file("gpu-small", 1, 2);
     let with = |name: &str, body: &str| {
         let text = format!(
             "name = \"{name}\"\nrotor = {:?}\n{body}",
@@ -122,42 +116,6 @@ fn small_blade_cases() -> Vec<Case> {
              [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
         ),
     ]
-}
-
-/// The lanes on the CPU and on `backend`; every GPU lane must succeed and match its CPU twin
-/// (samples and metrics within 1e-6). Returns the GPU results.
-fn run_and_compare(backend: &GpuBackend, lanes: &[LaneJob]) -> Vec<LaneResult> {
-    let cpu: Vec<LaneResult> = CpuBackend
-        .run(lanes)
-        .into_iter()
-        .map(|r| r.unwrap())
-        .collect();
-    let start = std::time::Instant::now();
-    let on_gpu: Vec<LaneResult> = backend
-        .run(lanes)
-        .into_iter()
-        .map(|r| r.expect("the GPU lane runs"))
-        .collect();
-    eprintln!(
-        "{} lanes × {} steps on {} in {:.1} s",
-        lanes.len(),
-        lanes[0].case.steps(),
-        backend.name(),
-        start.elapsed().as_secs_f64()
-    );
-    for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
-        let label = format!("{} blade {}", job.case.name, job.blade);
-        assert_lane_matches(&label, g, c);
-        eprintln!(
-            "{label}: tip_down {:.6} %R, {} steps, {} halvings, Newton {} (CPU {})",
-            g.accumulator.metrics.tip_down_pct_r,
-            g.statistics.steps,
-            g.statistics.halvings,
-            g.statistics.newton_iterations,
-            c.statistics.newton_iterations
-        );
-    }
-    on_gpu
 }
 
 fn case(name: &str, body: &str) -> Case {
@@ -190,108 +148,6 @@ fn vacuum_cases() -> Vec<Case> {
     ]
 }
 
-fn jobs(cases: &[Case]) -> Vec<LaneJob<'_>> {
-    cases
-        .iter()
-        .flat_map(|c| (0..c.rotor.blades).map(move |blade| LaneJob { case: c, blade }))
-        .collect()
-}
-
-fn close(what: &str, gpu: f64, cpu: f64, scale: f64) {
-    let tolerance = 1e-6 * cpu.abs().max(scale);
-    assert!(
-        (gpu - cpu).abs() <= tolerance || gpu == cpu,
-        "{what}: GPU {gpu} vs CPU {cpu} (tolerance {tolerance:e})"
-    );
-}
-
-fn sample_values(s: &BladeSample) -> Vec<(&'static str, f64)> {
-    let mut v = vec![
-        ("time_s", s.time_s),
-        ("tip_total_pct_r", s.tip_total_pct_r),
-        ("tip_elastic_pct_r", s.tip_elastic_pct_r),
-        ("flap_angle_deg", s.flap_angle_deg),
-        ("lag_angle_deg", s.lag_angle_deg),
-        ("flap_link_force_n", s.flap_link_force_n),
-        ("tip_twist_deg", s.tip_twist_deg),
-        ("voltage_v", s.voltage_v),
-        ("stop_penetration_m", s.stop_penetration_m),
-    ];
-    for i in 0..3 {
-        v.push(("root_force_n", s.root_force_n[i]));
-        v.push(("root_moment_nm", s.root_moment_nm[i]));
-    }
-    v
-}
-
-/// Metrics and kept samples within 1e-6 relative (of the value, or of the largest |value| of
-/// that quantity over the run where the value passes through zero); step counts equal.
-fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) {
-    let (g, c) = (&gpu.accumulator.metrics, &cpu.accumulator.metrics);
-    for (what, a, b) in [
-        ("tip_down_pct_r", g.tip_down_pct_r, c.tip_down_pct_r),
-        ("tip_down_time_s", g.tip_down_time_s, c.tip_down_time_s),
-        ("tip_up_pct_r", g.tip_up_pct_r, c.tip_up_pct_r),
-        ("tip_up_time_s", g.tip_up_time_s, c.tip_up_time_s),
-        (
-            "flap_angle_max_deg",
-            g.flap_angle_max_deg,
-            c.flap_angle_max_deg,
-        ),
-        (
-            "flap_angle_min_deg",
-            g.flap_angle_min_deg,
-            c.flap_angle_min_deg,
-        ),
-        (
-            "lag_angle_max_deg",
-            g.lag_angle_max_deg,
-            c.lag_angle_max_deg,
-        ),
-        (
-            "flap_link_force_max_n",
-            g.flap_link_force_max_n,
-            c.flap_link_force_max_n,
-        ),
-        (
-            "stop_penetration_max_m",
-            g.stop_penetration_max_m,
-            c.stop_penetration_max_m,
-        ),
-    ] {
-        close(&format!("{label} {what}"), a, b, 1e-9);
-    }
-    assert_eq!(g.stop_impacts, c.stop_impacts, "{label} stop impacts");
-    assert_eq!(gpu.statistics.steps, cpu.statistics.steps, "{label} steps");
-    assert_eq!(
-        gpu.statistics.halvings, cpu.statistics.halvings,
-        "{label} halvings"
-    );
-    assert_eq!(gpu.samples.len(), cpu.samples.len(), "{label} kept samples");
-    let scales: Vec<f64> = (0..sample_values(&cpu.samples[0]).len())
-        .map(|i| {
-            cpu.samples
-                .iter()
-                .map(|s| sample_values(s)[i].1.abs())
-                .fold(1e-12, f64::max)
-        })
-        .collect();
-    for (sg, sc) in gpu.samples.iter().zip(&cpu.samples) {
-        for (i, ((what, a), (_, b))) in sample_values(sg)
-            .into_iter()
-            .zip(sample_values(sc))
-            .enumerate()
-        {
-            close(
-                &format!("{label} t = {} {what}", sc.time_s),
-                a,
-                b,
-                scales[i],
-            );
-        }
-    }
-}
-
 #[test]
 #[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
@@ -300,7 +156,7 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let lanes = jobs(&cases);
     let mut backend = gpu.lock().unwrap();
     backend.chunking = Chunking::default();
-    let on_gpu = run_and_compare(&backend, &lanes);
+    let (on_gpu, _) = run_and_compare(&backend, &lanes);
     // More lanes than one dispatch takes, and fewer steps per dispatch: the same numbers.
     backend.chunking = Chunking {
         max_lanes: 4,

@@ -1,6 +1,8 @@
 //! Shared builders for the validation tests.
 #![allow(dead_code)]
 
+pub mod gpu_lanes;
+
 use bladesail::model::beam::{kink_frame, BeamModel, ElementSpec, StructuralDamping};
 use bladesail::model::section::{MassProperties, SectionConstants, Stiffness};
 use bladesail::physics::linalg::{Mat3, Vec3, Vec6};

@@ -1,0 +1,165 @@
+//! Running lanes on the GPU and the CPU backend and comparing them, for the GPU rotor tests.
+
+use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
+use bladesail::batch::case::Case;
+use bladesail::solver::rotor_solver::BladeSample;
+use std::path::PathBuf;
+
+/// The IATR rotor file with `elastic` elements in its elastic blade and `blades` blades,
+/// written to a temporary file named after `tag`.
+pub fn iatr_rotor_file(tag: &str, elastic: usize, blades: usize) -> PathBuf {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
+    let changed = rotor
+        .replace("elements = 22", &format!("elements = {elastic}"))
+        .replace("blades = 3 ", &format!("blades = {blades} "));
+    let path = std::env::temp_dir().join(format!("bladesail-{tag}-{}.toml", std::process::id()));
+    std::fs::write(&path, changed).unwrap();
+    path
+}
+
+pub fn jobs(cases: &[Case]) -> Vec<LaneJob<'_>> {
+    cases
+        .iter()
+        .flat_map(|c| (0..c.rotor.blades).map(move |blade| LaneJob { case: c, blade }))
+        .collect()
+}
+
+pub fn close(what: &str, gpu: f64, cpu: f64, scale: f64) {
+    let tolerance = 1e-6 * cpu.abs().max(scale);
+    assert!(
+        (gpu - cpu).abs() <= tolerance || gpu == cpu,
+        "{what}: GPU {gpu} vs CPU {cpu} (tolerance {tolerance:e})"
+    );
+}
+
+pub fn sample_values(s: &BladeSample) -> Vec<(&'static str, f64)> {
+    let mut v = vec![
+        ("time_s", s.time_s),
+        ("tip_total_pct_r", s.tip_total_pct_r),
+        ("tip_elastic_pct_r", s.tip_elastic_pct_r),
+        ("flap_angle_deg", s.flap_angle_deg),
+        ("lag_angle_deg", s.lag_angle_deg),
+        ("flap_link_force_n", s.flap_link_force_n),
+        ("tip_twist_deg", s.tip_twist_deg),
+        ("voltage_v", s.voltage_v),
+        ("stop_penetration_m", s.stop_penetration_m),
+    ];
+    for i in 0..3 {
+        v.push(("root_force_n", s.root_force_n[i]));
+        v.push(("root_moment_nm", s.root_moment_nm[i]));
+    }
+    v
+}
+
+/// Metrics and kept samples within 1e-6 relative (of the value, or of the largest |value| of
+/// that quantity over the run where the value passes through zero); step and halving counts
+/// equal. Returns the largest relative difference seen.
+pub fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) -> f64 {
+    let mut worst = 0.0f64;
+    let (g, c) = (&gpu.accumulator.metrics, &cpu.accumulator.metrics);
+    for (what, a, b) in [
+        ("tip_down_pct_r", g.tip_down_pct_r, c.tip_down_pct_r),
+        ("tip_down_time_s", g.tip_down_time_s, c.tip_down_time_s),
+        ("tip_up_pct_r", g.tip_up_pct_r, c.tip_up_pct_r),
+        ("tip_up_time_s", g.tip_up_time_s, c.tip_up_time_s),
+        (
+            "flap_angle_max_deg",
+            g.flap_angle_max_deg,
+            c.flap_angle_max_deg,
+        ),
+        (
+            "flap_angle_min_deg",
+            g.flap_angle_min_deg,
+            c.flap_angle_min_deg,
+        ),
+        (
+            "lag_angle_max_deg",
+            g.lag_angle_max_deg,
+            c.lag_angle_max_deg,
+        ),
+        (
+            "flap_link_force_max_n",
+            g.flap_link_force_max_n,
+            c.flap_link_force_max_n,
+        ),
+        (
+            "stop_penetration_max_m",
+            g.stop_penetration_max_m,
+            c.stop_penetration_max_m,
+        ),
+    ] {
+        close(&format!("{label} {what}"), a, b, 1e-9);
+        worst = worst.max((a - b).abs() / b.abs().max(1e-9));
+    }
+    assert_eq!(g.stop_impacts, c.stop_impacts, "{label} stop impacts");
+    assert_eq!(gpu.statistics.steps, cpu.statistics.steps, "{label} steps");
+    assert_eq!(
+        gpu.statistics.halvings, cpu.statistics.halvings,
+        "{label} halvings"
+    );
+    assert_eq!(gpu.samples.len(), cpu.samples.len(), "{label} kept samples");
+    let scales: Vec<f64> = (0..sample_values(&cpu.samples[0]).len())
+        .map(|i| {
+            cpu.samples
+                .iter()
+                .map(|s| sample_values(s)[i].1.abs())
+                .fold(1e-12, f64::max)
+        })
+        .collect();
+    for (sg, sc) in gpu.samples.iter().zip(&cpu.samples) {
+        for (i, ((what, a), (_, b))) in sample_values(sg)
+            .into_iter()
+            .zip(sample_values(sc))
+            .enumerate()
+        {
+            close(
+                &format!("{label} t = {} {what}", sc.time_s),
+                a,
+                b,
+                scales[i],
+            );
+            worst = worst.max((a - b).abs() / b.abs().max(scales[i]));
+        }
+    }
+    worst
+}
+
+/// The lanes on the CPU and on `backend`; every GPU lane must succeed and match its CPU twin
+/// (samples and metrics within 1e-6). Returns the GPU's and the CPU's results.
+pub fn run_and_compare(
+    backend: &GpuBackend,
+    lanes: &[LaneJob],
+) -> (Vec<LaneResult>, Vec<LaneResult>) {
+    let cpu: Vec<LaneResult> = CpuBackend
+        .run(lanes)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect();
+    let start = std::time::Instant::now();
+    let on_gpu: Vec<LaneResult> = backend
+        .run(lanes)
+        .into_iter()
+        .map(|r| r.expect("the GPU lane runs"))
+        .collect();
+    eprintln!(
+        "{} lanes × {} steps on {} in {:.1} s",
+        lanes.len(),
+        lanes[0].case.steps(),
+        backend.name(),
+        start.elapsed().as_secs_f64()
+    );
+    for ((job, g), c) in lanes.iter().zip(&on_gpu).zip(&cpu) {
+        let label = format!("{} blade {}", job.case.name, job.blade);
+        let worst = assert_lane_matches(&label, g, c);
+        eprintln!(
+            "{label}: tip_down {:.6} %R, {} steps, {} halvings, Newton {} (CPU {}), worst relative {worst:.1e}",
+            g.accumulator.metrics.tip_down_pct_r,
+            g.statistics.steps,
+            g.statistics.halvings,
+            g.statistics.newton_iterations,
+            c.statistics.newton_iterations
+        );
+    }
+    (on_gpu, cpu)
+}
