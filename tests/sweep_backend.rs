@@ -129,24 +129,42 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
     }
 }
 
-/// A vacuum sweep of a one-element elastic blade (small enough for lavapipe's loop budget):
-/// engagements and disengagements with and without dynamic twist, under deck roll, give the
-/// same per-case metrics on `--backend gpu` as on `cpu`, within 1e-6 relative.
+/// Sweeps of a one-element elastic blade (small enough for lavapipe's loop budget), in vacuum
+/// and in the Ch. 9 linear airwake with von Kármán turbulence: engagements and disengagements
+/// with and without dynamic twist, under deck roll, give the same per-case metrics on
+/// `--backend gpu` as on `cpu`, within 1e-6 relative.
 #[test]
 fn a_sweep_gives_the_same_metrics_on_the_gpu_as_on_the_cpu() {
     if GpuContext::for_tests().is_none() {
         return;
     }
+    for wind in [false, true] {
+        sweep_on_both_backends_agrees(wind);
+    }
+}
+
+fn sweep_on_both_backends_agrees(wind: bool) {
     let dir = setup_with(
-        "gpu-vs-cpu",
-        false,
+        if wind {
+            "gpu-vs-cpu-wind"
+        } else {
+            "gpu-vs-cpu"
+        },
+        wind,
         1,
         "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]\n\
          \"actuation.strategy\" = [\"none\", \"dynamic\"]",
     );
     let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
-    let base = base.replace("duration_s = 0.2\n", "")
+    let mut base = base.replace("duration_s = 0.2\n", "")
         + "[ship_motion]\nsource = \"harmonic\"\nroll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n";
+    if wind {
+        base = base.replace(
+            "wod_deg = 90.0\n",
+            "wod_deg = 90.0\nturbulence = { seed = 1, intensity = 0.1 }\n",
+        ) + "[aero]\ndensity_factor = 1.28\n";
+        assert!(base.contains("turbulence"));
+    }
     std::fs::write(dir.join("base.toml"), base).unwrap();
     let run = |backend: &str| {
         let (cases, manifest) = sweep_table(&dir, backend);
