@@ -44,8 +44,8 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// auto: a hardware GPU when every case can run on it, else the CPU (with a notice);
-        /// gpu: any adapter with f64, or an error; cpu: the reference on all cores.
+        /// auto: a hardware GPU that passes a self-check on the first case, else the CPU (with
+        /// a notice); gpu: any adapter with f64, or an error; cpu: the reference on all cores.
         #[arg(long, value_enum, default_value_t)]
         backend: bladesail::batch::backend::BackendChoice,
         /// Print the outcome as JSON.

@@ -147,7 +147,7 @@ impl Backend for GpuBackend {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BackendChoice {
-    /// A hardware GPU when there is one and every case can run on it; else the CPU, with a
+    /// A hardware GPU when there is one and it passes the self-check; else the CPU, with a
     /// one-line notice saying why.
     #[default]
     Auto,
