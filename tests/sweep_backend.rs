@@ -249,3 +249,44 @@ fn a_failing_case_fails_on_the_gpu_with_the_cpu_reason() {
     assert_eq!(head(&g), head(&c), "GPU: {g}\nCPU: {c}");
     assert_eq!(tail(&g), tail(&c), "GPU: {g}\nCPU: {c}");
 }
+
+/// With no adapter at all (here: wgpu limited to a backend this platform lacks), `auto` runs on
+/// the CPU with one notice line and `gpu` exits with a clear error before any output.
+#[test]
+fn with_no_adapter_auto_falls_back_and_gpu_says_so() {
+    if cfg!(target_os = "macos") {
+        return; // Metal exists there; the Linux/Windows CI lacks it.
+    }
+    let dir = setup("no-adapter", false);
+    let run = |backend: &str| {
+        Command::new(env!("CARGO_BIN_EXE_bladesail"))
+            .env("WGPU_BACKEND", "metal")
+            .args(["sweep", "--backend", backend, "--out"])
+            .arg(dir.join(backend))
+            .arg(dir.join("sweep.toml"))
+            .output()
+            .expect("bladesail runs")
+    };
+    let auto = run("auto");
+    let stderr = String::from_utf8_lossy(&auto.stderr);
+    assert!(auto.status.success(), "{stderr}");
+    let notices: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("backend auto:"))
+        .collect();
+    assert_eq!(notices.len(), 1, "{stderr}");
+    assert!(
+        notices[0].contains("no hardware adapter found")
+            && notices[0].ends_with("running on the CPU"),
+        "{}",
+        notices[0]
+    );
+    let gpu = run("gpu");
+    let stderr = String::from_utf8_lossy(&gpu.stderr);
+    assert!(!gpu.status.success());
+    assert!(
+        stderr.contains("--backend gpu: no adapter found"),
+        "{stderr}"
+    );
+    assert!(!dir.join("gpu").exists(), "no output before the refusal");
+}
