@@ -56,11 +56,14 @@ impl GpuContext {
             .filter(|a| !require_hardware || a.get_info().device_type != wgpu::DeviceType::Cpu)
             .max_by_key(|a| preference(&a.get_info(), a.features()))
             .ok_or_else(|| {
-                Error::Gpu(format!(
-                    "no {}adapter found on backends {backends:?} (install a Vulkan driver, e.g. \
-                     mesa-vulkan-drivers for lavapipe)",
-                    if require_hardware { "hardware " } else { "" }
-                ))
+                Error::Gpu(if require_hardware {
+                    format!("no hardware adapter found on backends {backends:?}")
+                } else {
+                    format!(
+                        "no adapter found on backends {backends:?} (install a Vulkan driver, \
+                         e.g. mesa-vulkan-drivers for lavapipe)"
+                    )
+                })
             })?;
         let info = adapter.get_info();
         let shader_f64 = adapter.features().contains(wgpu::Features::SHADER_F64);
