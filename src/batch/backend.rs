@@ -4,7 +4,7 @@
 
 use super::case::{BladeRun, Case};
 use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
-use super::gpu::GpuContext;
+use super::gpu::{GpuContext, Precision};
 use crate::error::{Error, Result};
 use crate::solver::rotor_solver::BladeSample;
 use rayon::prelude::*;
@@ -61,10 +61,22 @@ impl GpuBackend {
     /// invocation (lavapipe: 65 535 for all loops together, see [`GpuContext::loop_iteration_limit`])
     /// each dispatch takes one step per lane, so that the budget covers one step; a step that
     /// still spends it (one factorization loops ~4 000 times per beam block: models of more
-    /// than a few elements) fails its lane with that reason instead of giving garbage.
+    /// than a few elements) fails its lane with that reason instead of giving garbage. The
+    /// kernel is f64 where the adapter has `SHADER_F64`, f32 otherwise (docs/gpu.md, "f32 mode").
     pub fn new(ctx: GpuContext) -> Result<GpuBackend> {
+        let precision = if ctx.has_shader_f64() {
+            Precision::F64
+        } else {
+            Precision::F32
+        };
+        GpuBackend::in_precision(ctx, precision)
+    }
+
+    /// [`GpuBackend::new`] with the kernel in `precision` (F32 also runs on f64 adapters, to
+    /// measure its error).
+    pub fn in_precision(ctx: GpuContext, precision: Precision) -> Result<GpuBackend> {
         let loop_cap = ctx.loop_iteration_limit()?;
-        let kernel = RotorKernel::new(&ctx)?;
+        let kernel = RotorKernel::in_precision(&ctx, precision)?;
         let mut chunking = Chunking::default();
         if loop_cap.is_some() {
             chunking.requests_per_dispatch = 1;
@@ -88,6 +100,11 @@ impl GpuBackend {
 
     pub fn kernel(&self) -> &RotorKernel {
         &self.kernel
+    }
+
+    /// The kernel, to set its f32 Newton tolerances.
+    pub fn kernel_mut(&mut self) -> &mut RotorKernel {
+        &mut self.kernel
     }
 }
 

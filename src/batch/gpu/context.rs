@@ -14,6 +14,79 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// Loop iterations [`GpuContext::loop_iteration_limit`] asks one invocation for.
 pub const LOOP_PROBE_ITERATIONS: u32 = 1 << 20;
 
+/// The float type of a kernel's arithmetic and buffers. The host always packs and reads f64;
+/// [`Precision::F32`] kernels get their buffers converted at upload and read-back and their
+/// source from [`to_f32`] (docs/gpu.md, "f32 mode").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    F64,
+    F32,
+}
+
+impl Precision {
+    /// Bytes of one value.
+    pub fn bytes(self) -> usize {
+        match self {
+            Precision::F64 => 8,
+            Precision::F32 => 4,
+        }
+    }
+
+    /// `data` as this precision's bytes (f32: rounded to nearest).
+    pub fn encode(self, data: &[f64]) -> Vec<u8> {
+        match self {
+            Precision::F64 => bytemuck::cast_slice(data).to_vec(),
+            Precision::F32 => {
+                let narrow: Vec<f32> = data.iter().map(|&x| x as f32).collect();
+                bytemuck::cast_slice(&narrow).to_vec()
+            }
+        }
+    }
+
+    /// Values of this precision in `bytes`, widened to f64.
+    pub fn decode(self, bytes: &[u8]) -> Vec<f64> {
+        match self {
+            Precision::F64 => {
+                let mut values = vec![0.0f64; bytes.len() / 8];
+                bytemuck::cast_slice_mut(&mut values).copy_from_slice(bytes);
+                values
+            }
+            Precision::F32 => {
+                let mut values = vec![0.0f32; bytes.len() / 4];
+                bytemuck::cast_slice_mut(&mut values).copy_from_slice(bytes);
+                values.into_iter().map(f64::from).collect()
+            }
+        }
+    }
+}
+
+/// The f32 twin of an f64 kernel source: every `f64` (types and the names made of it) becomes
+/// `f32` and every `lf` literal suffix `f`. Literals beyond f32's range must be replaced by the
+/// caller first (see `rotor_source_f32`).
+pub fn to_f32(source: &str) -> String {
+    let renamed = source.replace("f64", "f32");
+    let bytes = renamed.as_bytes();
+    let mut out = String::with_capacity(renamed.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let suffix = bytes[i] == b'l'
+            && bytes.get(i + 1) == Some(&b'f')
+            && i > 0
+            && (bytes[i - 1].is_ascii_digit() || bytes[i - 1] == b'.')
+            && !bytes
+                .get(i + 2)
+                .is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_');
+        if suffix {
+            out.push('f');
+            i += 2;
+        } else {
+            out.push(bytes[i] as char);
+            i += 1;
+        }
+    }
+    out
+}
+
 /// A headless wgpu device with the adapter it came from.
 pub struct GpuContext {
     pub device: wgpu::Device,
@@ -168,7 +241,18 @@ impl GpuContext {
         source: &str,
         entry: &str,
     ) -> Result<wgpu::ComputePipeline> {
-        if !self.shader_f64 {
+        self.compute_pipeline_in(Precision::F64, label, source, entry)
+    }
+
+    /// [`GpuContext::compute_pipeline`] of a kernel in `precision` (F32 needs no `SHADER_F64`).
+    pub fn compute_pipeline_in(
+        &self,
+        precision: Precision,
+        label: &str,
+        source: &str,
+        entry: &str,
+    ) -> Result<wgpu::ComputePipeline> {
+        if precision == Precision::F64 && !self.shader_f64 {
             return Err(Error::Gpu(format!(
                 "{label}: adapter {} lacks SHADER_F64",
                 self.info.name
@@ -202,24 +286,36 @@ impl GpuContext {
     /// loop of an invocation, silently, once all its loops together have run 65 535 iterations
     /// (gallivm's `LP_MAX_TGSI_LOOP_ITERATIONS`); a kernel past that budget computes garbage.
     pub fn loop_iteration_limit(&self) -> Result<Option<u64>> {
-        let pipeline = self.compute_pipeline(
-            "loop_probe",
-            include_str!("../../../shaders/loop_probe.wgsl"),
-            "loop_probe",
-        )?;
+        // Counts to 2^20 are exact in f32 too: adapters without f64 run the f32 twin.
+        let precision = if self.shader_f64 {
+            Precision::F64
+        } else {
+            Precision::F32
+        };
+        let source = include_str!("../../../shaders/loop_probe.wgsl");
+        let source = match precision {
+            Precision::F64 => source.to_string(),
+            Precision::F32 => to_f32(source),
+        };
+        let pipeline = self.compute_pipeline_in(precision, "loop_probe", &source, "loop_probe")?;
         let params = self.upload_params("loop probe", [LOOP_PROBE_ITERATIONS, 0, 0, 0]);
-        let completed = self.output_f64("loop probe count", 1);
+        let completed = self.output_in(precision, "loop probe count", 1);
         self.dispatch(&pipeline, &[&params, &completed], 1)?;
-        let count = self.read_f64(&completed)?[0] as u64;
+        let count = self.read_in(precision, &completed)?[0] as u64;
         Ok((count < u64::from(LOOP_PROBE_ITERATIONS)).then_some(count))
     }
 
     /// A read-only storage buffer holding `data`.
     pub fn upload_f64(&self, label: &str, data: &[f64]) -> wgpu::Buffer {
+        self.upload_in(Precision::F64, label, data)
+    }
+
+    /// A read-only storage buffer holding `data` in `precision`.
+    pub fn upload_in(&self, precision: Precision, label: &str, data: &[f64]) -> wgpu::Buffer {
         self.device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
-                contents: bytemuck::cast_slice(data),
+                contents: &precision.encode(data),
                 usage: wgpu::BufferUsages::STORAGE,
             })
     }
@@ -236,9 +332,14 @@ impl GpuContext {
 
     /// A zeroed read-write storage buffer of `len` f64s that can be read back.
     pub fn output_f64(&self, label: &str, len: usize) -> wgpu::Buffer {
+        self.output_in(Precision::F64, label, len)
+    }
+
+    /// A zeroed read-write storage buffer of `len` values of `precision` that can be read back.
+    pub fn output_in(&self, precision: Precision, label: &str, len: usize) -> wgpu::Buffer {
         self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
-            size: (8 * len) as u64,
+            size: (precision.bytes() * len) as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         })
@@ -281,6 +382,11 @@ impl GpuContext {
 
     /// Copies a storage buffer of f64s back to the host (waits for the queue).
     pub fn read_f64(&self, buffer: &wgpu::Buffer) -> Result<Vec<f64>> {
+        self.read_in(Precision::F64, buffer)
+    }
+
+    /// Copies a storage buffer of `precision` values back to the host, widened to f64.
+    pub fn read_in(&self, precision: Precision, buffer: &wgpu::Buffer) -> Result<Vec<f64>> {
         let size = buffer.size();
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -306,9 +412,7 @@ impl GpuContext {
             let view = staging
                 .get_mapped_range(..)
                 .map_err(|e| Error::Gpu(format!("readback: {e}")))?;
-            let mut values = vec![0.0f64; view.len() / 8];
-            bytemuck::cast_slice_mut(&mut values).copy_from_slice(&view);
-            values
+            precision.decode(&view)
         };
         staging.unmap();
         Ok(values)

@@ -10,7 +10,9 @@ pub mod beam;
 mod context;
 pub mod rotor;
 
-pub use context::{GpuContext, LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV, WORKGROUP_SIZE};
+pub use context::{
+    to_f32, GpuContext, Precision, LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV, WORKGROUP_SIZE,
+};
 
 /// `shaders/linalg.wgsl`: twins of `physics::linalg`, needed by every physics shader.
 pub const LINALG_WGSL: &str = include_str!("../../../shaders/linalg.wgsl");

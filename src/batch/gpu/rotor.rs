@@ -13,7 +13,7 @@
 //!
 //! [`RotorTransient`]: crate::solver::rotor_solver::RotorTransient
 
-use super::{shader_source, GpuContext, LINALG_WGSL};
+use super::{shader_source, to_f32, GpuContext, Precision, LINALG_WGSL};
 use crate::batch::case::{BladeRun, Case};
 use crate::batch::gpu::beam::BEAM_WGSL;
 use crate::batch::metrics::MetricAccumulator;
@@ -54,6 +54,74 @@ pub fn rotor_source() -> String {
     ])
 }
 
+/// math.wgsl's functions for f32 kernels: the WGSL built-ins (f32 ones are exact enough on every
+/// adapter; math.wgsl's f64 scalings by 2^±512 do not fit f32). Spelled in f64 for [`to_f32`].
+const MATH_F32_WGSL: &str = "
+fn sin_cos(x: f64) -> vec2<f64> { return vec2<f64>(sin(x), cos(x)); }
+fn exp_f64(x: f64) -> f64 { return exp(x); }
+fn log_f64(x: f64) -> f64 { return log(x); }
+fn pow_f64(x: f64, y: f64) -> f64 {
+    let p = exp_f64(y * log_f64(select(x, 1.0lf, x <= 0.0lf)));
+    return select(select(p, 0.0lf, x <= 0.0lf), 1.0lf, y == 0.0lf);
+}
+fn atan_f64(x: f64) -> f64 { return atan(x); }
+fn atan2_f64(y: f64, x: f64) -> f64 {
+    if y == 0.0lf {
+        return select(y, 3.14159265358979lf, x < 0.0lf);
+    }
+    return atan2(y, x);
+}
+";
+
+/// rotor.wgsl's constants beyond f32's range and their f32 values.
+const F32_CONSTANTS: [(&str, &str); 2] = [
+    (
+        "const F64_MAX: f64 = 1.7976931348623157e308lf;",
+        "const F64_MAX: f64 = 3.4028234663852886e38lf;",
+    ),
+    ("const BIG: f64 = 1.0e300lf;", "const BIG: f64 = 1.0e30lf;"),
+];
+
+/// The rotor kernel's module in f32 ([`Precision::F32`]): [`rotor_source`] with math.wgsl's
+/// functions replaced by the built-ins ([`MATH_F32_WGSL`]), the constants beyond f32's range by
+/// f32 ones ([`F32_CONSTANTS`]), then every `f64` as `f32` ([`to_f32`]).
+pub fn rotor_source_f32() -> String {
+    let mut source = rotor_source().replace(super::aero::MATH_WGSL, MATH_F32_WGSL);
+    for (f64_line, f32_line) in F32_CONSTANTS {
+        debug_assert!(source.contains(f64_line), "rotor.wgsl lacks {f64_line}");
+        source = source.replace(f64_line, f32_line);
+    }
+    to_f32(&source)
+}
+
+/// The kernel source of `precision`.
+fn rotor_source_in(precision: Precision) -> String {
+    match precision {
+        Precision::F64 => rotor_source(),
+        Precision::F32 => rotor_source_f32(),
+    }
+}
+
+/// Newton tolerances f32 kernels use where a case asks for less (f32 cannot reach the f64
+/// defaults of 1e-10 and 1e-8 on the scaled increment and residual). The default is the value
+/// docs/gpu.md ("f32 mode") reports as measured to converge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct F32Newton {
+    /// Least tolerance on the scaled increment norm.
+    pub tolerance: f64,
+    /// Least tolerance on the scaled residual norm.
+    pub residual_tolerance: f64,
+}
+
+impl Default for F32Newton {
+    fn default() -> Self {
+        F32Newton {
+            tolerance: 1e-5,
+            residual_tolerance: 1e-4,
+        }
+    }
+}
+
 // Layouts shared with rotor.wgsl (its constants of the same names).
 const MODEL_ELEMENTS: usize = 45;
 const ELEMENT_STRIDE: usize = 355;
@@ -65,8 +133,14 @@ const OUTPUT_SENTINEL: usize = 18;
 /// Passes of the kernel's loop-budget sentinel (`params.w`); fewer come back when the step
 /// spent the adapter's loop budget.
 const SENTINEL_PASSES: u32 = 2;
-/// Values ≥ this come back from the kernel as +∞ (WGSL has no infinity literal).
-const BIG: f64 = 1.0e300;
+/// Values ≥ this come back from the kernel as +∞ (WGSL has no infinity literal): rotor.wgsl's
+/// `BIG` of each precision.
+fn big(precision: Precision) -> f64 {
+    match precision {
+        Precision::F64 => 1.0e300,
+        Precision::F32 => 1.0e30,
+    }
+}
 
 /// f64 components per lane of the state buffer for a beam of `n` elements.
 fn state_components(n: usize) -> usize {
@@ -169,7 +243,15 @@ struct AeroOffsets {
 /// The `aero_data` of a chunk: per case with aerodynamics its config, airfoil, section
 /// geometry, airwake, loaded flags and node positions (each case once); per lane its offsets
 /// (None in vacuum).
-fn aero_data(cases: &[&Case]) -> Result<(Vec<f64>, Vec<Option<AeroOffsets>>)> {
+fn aero_data(
+    cases: &[&Case],
+    precision: Precision,
+) -> Result<(Vec<f64>, Vec<Option<AeroOffsets>>)> {
+    // Offsets travel as floats: f32 holds integers exactly up to 2^24.
+    let max_offset = match precision {
+        Precision::F64 => u32::MAX as usize,
+        Precision::F32 => 1 << 24,
+    };
     use super::aero::{pack_aero_config, pack_airfoil, pack_airwake, pack_section_geometry};
     // Never empty: the binding needs a buffer even when no lane has aerodynamics.
     let mut data = vec![0.0];
@@ -212,10 +294,10 @@ fn aero_data(cases: &[&Case]) -> Result<(Vec<f64>, Vec<Option<AeroOffsets>>)> {
                     .collect::<Vec<_>>(),
             ),
         };
-        if data.len() > u32::MAX as usize {
+        if data.len() > max_offset {
             return Err(Error::Gpu(format!(
                 "case {}: the aerodynamic blocks of this batch pack to {} values, more than \
-                 the rotor kernel's u32 offsets reach",
+                 the rotor kernel's offsets reach",
                 case.name,
                 data.len()
             )));
@@ -226,9 +308,14 @@ fn aero_data(cases: &[&Case]) -> Result<(Vec<f64>, Vec<Option<AeroOffsets>>)> {
     Ok((data, offsets))
 }
 
-/// The lane-constant components of one blade: scales, Newton options, scheme, recovery rule,
-/// the aerodynamic blocks.
-fn lane_constants(lane: &BladeLane, case: &Case, aero: Option<AeroOffsets>) -> Vec<f64> {
+/// The lane-constant components of one blade: scales, Newton options (tolerances at least
+/// `least`, the f32 kernel's), scheme, recovery rule, the aerodynamic blocks.
+fn lane_constants(
+    lane: &BladeLane,
+    case: &Case,
+    aero: Option<AeroOffsets>,
+    least: Option<F32Newton>,
+) -> Vec<f64> {
     let mut out = Vec::with_capacity(LANE_COMPONENTS);
     for s in &lane.scales {
         out.extend(s.unknown.iter());
@@ -244,8 +331,10 @@ fn lane_constants(lane: &BladeLane, case: &Case, aero: Option<AeroOffsets>) -> V
     out.extend([
         lane.root_load_scale.0,
         lane.root_load_scale.1,
-        newton.tolerance,
-        newton.residual_tolerance,
+        least.map_or(newton.tolerance, |l| newton.tolerance.max(l.tolerance)),
+        least.map_or(newton.residual_tolerance, |l| {
+            newton.residual_tolerance.max(l.residual_tolerance)
+        }),
         newton.max_iterations as f64,
         f64::from(u8::from(newton.reuse_jacobian)),
         scheme.alpha_m,
@@ -337,22 +426,47 @@ fn request_values(
 /// minutes.
 pub struct RotorKernel {
     pipeline: wgpu::ComputePipeline,
+    precision: Precision,
+    /// In f32, the least Newton tolerances the lanes get.
+    pub f32_newton: F32Newton,
 }
 
 impl RotorKernel {
+    /// The f64 kernel.
     pub fn new(ctx: &GpuContext) -> Result<RotorKernel> {
+        RotorKernel::in_precision(ctx, Precision::F64)
+    }
+
+    /// The kernel in `precision` (F32 runs on adapters without `SHADER_F64`).
+    pub fn in_precision(ctx: &GpuContext, precision: Precision) -> Result<RotorKernel> {
         Ok(RotorKernel {
-            pipeline: ctx.compute_pipeline("rotor_step", &rotor_source(), "rotor_step")?,
+            pipeline: ctx.compute_pipeline_in(
+                precision,
+                "rotor_step",
+                &rotor_source_in(precision),
+                "rotor_step",
+            )?,
+            precision,
+            f32_newton: F32Newton::default(),
         })
+    }
+
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// The tolerance floor of its lanes (`None` in f64).
+    fn least_tolerances(&self) -> Option<F32Newton> {
+        (self.precision == Precision::F32).then_some(self.f32_newton)
     }
 }
 
 /// A storage buffer the host rewrites between dispatches.
-fn storage(ctx: &GpuContext, label: &str, data: &[f64]) -> wgpu::Buffer {
+fn storage(ctx: &GpuContext, precision: Precision, label: &str, data: &[f64]) -> wgpu::Buffer {
     ctx.device
         .create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
-            contents: bytemuck::cast_slice(data),
+            contents: &precision.encode(data),
             usage: wgpu::BufferUsages::STORAGE
                 | wgpu::BufferUsages::COPY_DST
                 | wgpu::BufferUsages::COPY_SRC,
@@ -502,12 +616,13 @@ impl LaneRun<'_> {
 
     /// Takes the outputs of the planned requests in order (`output(j, c)`): converged ones
     /// advance the schedule and give samples; the first failure is halved, or fails the lane.
-    fn absorb(&mut self, output: impl Fn(usize, usize) -> f64) -> Result<()> {
+    fn absorb(&mut self, output: impl Fn(usize, usize) -> f64, precision: Precision) -> Result<()> {
         let steps = self.case.steps();
+        let big = big(precision);
         for (j, p) in self.planned.iter().enumerate() {
             let next = self.schedule.next(steps, self.case.dt_s);
             debug_assert_eq!(next.map(|n| n.0), Some(p.dt));
-            let infinite = |x: f64| if x >= BIG { f64::INFINITY } else { x };
+            let infinite = |x: f64| if x >= big { f64::INFINITY } else { x };
             let outcome = NewtonOutcome {
                 converged: output(j, 3) != 0.0,
                 iterations: output(j, 0) as usize,
@@ -616,7 +731,7 @@ pub fn run_lanes(
     let per_lane = work_components(n)
         .max(chunking.requests_per_dispatch * REQUEST_COMPONENTS.max(OUTPUT_COMPONENTS));
     let max_lanes = ctx.max_lanes(per_lane).min(chunking.max_lanes).max(1);
-    let model = ctx.upload_f64("rotor model", &model_values(&first.rotor));
+    let model = ctx.upload_in(kernel.precision, "rotor model", &model_values(&first.rotor));
     let indices: Vec<usize> = (0..lanes.len()).collect();
     for chunk in indices.chunks(max_lanes) {
         let mut running = Vec::new();
@@ -699,11 +814,11 @@ pub fn lane_work(
     blade: usize,
 ) -> Result<(Result<BladeRun>, Vec<f64>)> {
     let n = case.rotor.blade.element_count();
-    let model = ctx.upload_f64("rotor model", &model_values(&case.rotor));
+    let model = ctx.upload_in(kernel.precision, "rotor model", &model_values(&case.rotor));
     let (state, run) = start_lane(case, blade)?;
     let mut running = vec![(0, state, run)];
     let work = run_chunk(ctx, kernel, &model, n, &mut running, Chunking::default())?;
-    let work = ctx.read_f64(&work)?;
+    let work = ctx.read_in(kernel.precision, &work)?;
     let (_, _, lane) = running.pop().expect("one lane");
     let result = match lane.failure {
         Some(e) => Err(e),
@@ -727,27 +842,44 @@ fn run_chunk(
     let lanes = running.len();
     let count = chunking.requests_per_dispatch;
     let cases: Vec<&Case> = running.iter().map(|(_, _, r)| r.case).collect();
-    let (aero_values, offsets) = aero_data(&cases)?;
+    let precision = kernel.precision;
+    let (aero_values, offsets) = aero_data(&cases, precision)?;
+    let least = kernel.least_tolerances();
     let constants: Vec<Vec<f64>> = running
         .iter()
         .zip(offsets)
-        .map(|((_, _, r), o)| lane_constants(&r.lane, r.case, o))
+        .map(|((_, _, r), o)| lane_constants(&r.lane, r.case, o, least))
         .collect();
-    let aero = ctx.upload_f64("rotor aero data", &aero_values);
+    let aero = ctx.upload_in(precision, "rotor aero data", &aero_values);
     let states: Vec<Vec<f64>> = running.iter().map(|(_, s, _)| s.clone()).collect();
     let params = ctx.upload_params(
         "rotor params",
         [lanes as u32, n as u32, count as u32, SENTINEL_PASSES],
     );
-    let lane_buffer = ctx.upload_f64("rotor lanes", &soa(&constants, LANE_COMPONENTS));
-    let state = storage(ctx, "rotor state", &soa(&states, state_components(n)));
-    let work = storage(ctx, "rotor work", &vec![0.0; work_components(n) * lanes]);
+    let lane_buffer = ctx.upload_in(precision, "rotor lanes", &soa(&constants, LANE_COMPONENTS));
+    let state = storage(
+        ctx,
+        precision,
+        "rotor state",
+        &soa(&states, state_components(n)),
+    );
+    let work = storage(
+        ctx,
+        precision,
+        "rotor work",
+        &vec![0.0; work_components(n) * lanes],
+    );
     let requests = storage(
         ctx,
+        precision,
         "rotor requests",
         &vec![0.0; count * REQUEST_COMPONENTS * lanes],
     );
-    let outputs = ctx.output_f64("rotor outputs", count * OUTPUT_COMPONENTS * lanes);
+    let outputs = ctx.output_in(
+        precision,
+        "rotor outputs",
+        count * OUTPUT_COMPONENTS * lanes,
+    );
     let group = bind(
         ctx,
         &kernel.pipeline,
@@ -780,16 +912,16 @@ fn run_chunk(
         ctx.queue.write_buffer(
             &requests,
             0,
-            bytemuck::cast_slice(&soa(&packed, count * REQUEST_COMPONENTS)),
+            &precision.encode(&soa(&packed, count * REQUEST_COMPONENTS)),
         );
         run_pipeline(ctx, &kernel.pipeline, &group, lanes)?;
-        let out = ctx.read_f64(&outputs)?;
+        let out = ctx.read_in(precision, &outputs)?;
         for (l, (_, _, run)) in running.iter_mut().enumerate() {
             if run.planned.is_empty() {
                 continue;
             }
             let at = |j: usize, c: usize| out[(j * OUTPUT_COMPONENTS + c) * lanes + l];
-            if let Err(e) = run.absorb(at) {
+            if let Err(e) = run.absorb(at, precision) {
                 run.failure = Some(e);
             }
         }
@@ -833,7 +965,7 @@ impl RotorTwinKernel {
         let params = ctx.upload_params("twin params", [lanes as u32, 0, 0, 0]);
         let model = ctx.upload_f64("twin model", model);
         let input = ctx.upload_f64("twin inputs", &soa(inputs, TWIN_INPUTS));
-        let work_buffer = storage(ctx, "twin work", &soa(work, TWIN_WORK));
+        let work_buffer = storage(ctx, Precision::F64, "twin work", &soa(work, TWIN_WORK));
         let output = ctx.output_f64("twin outputs", TWIN_OUTPUTS * lanes);
         let group = bind(
             ctx,
