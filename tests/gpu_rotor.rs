@@ -14,7 +14,7 @@ use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 mod common;
-use common::gpu_lanes::{close, iatr_rotor_file, jobs, run_and_compare};
+use common::gpu_lanes::{close, jobs, run_and_compare, small_blade_cases};
 
 /// The backend, once per test binary (lavapipe compiles the rotor kernel for minutes). The
 /// mutex keeps tests from changing each other's chunking.
@@ -85,37 +85,6 @@ fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_
         Err(e) => assert!(e.to_string().contains("loop budget"), "{e}"),
         Ok(_) => panic!("the IATR step cannot fit a budget of {cap} loop iterations"),
     }
-}
-
-/// The IATR with its elastic blade cut to one element (and one blade): small enough for
-/// lavapipe's loop budget per step.
-fn small_blade_cases() -> Vec<Case> {
-    let path = iatr_rotor_file("gpu-small", 1, 2);
-    let with = |name: &str, body: &str| {
-        let text = format!(
-            "name = \"{name}\"\nrotor = {:?}\n{body}",
-            path.display().to_string()
-        );
-        Case::parse(Path::new("gpu_rotor_small.toml"), &text).expect("small-blade case parses")
-    };
-    vec![
-        // At rest on the droop stops as the run-up begins, the deck rolling.
-        with(
-            "small-engage-dc-harmonic",
-            "[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.05\n\
-             [actuation]\nstrategy = \"dc\"\n\
-             [ship_motion]\nsource = \"harmonic\"\n\
-             roll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n\
-             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
-        ),
-        // Slowing down from full speed with the dynamic twist schedule.
-        with(
-            "small-disengage-dynamic",
-            "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
-             [actuation]\nstrategy = \"dynamic\"\n\
-             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
-        ),
-    ]
 }
 
 fn case(name: &str, body: &str) -> Case {

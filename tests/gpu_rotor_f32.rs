@@ -5,12 +5,10 @@
 //! `BLADESAIL_REQUIRE_GPU=1`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneResult};
-use bladesail::batch::case::Case;
 use bladesail::batch::gpu::{GpuContext, Precision, REQUIRE_GPU_ENV};
-use std::path::Path;
 
 mod common;
-use common::gpu_lanes::{iatr_rotor_file, jobs, sample_values};
+use common::gpu_lanes::{jobs, sample_values, small_blade_cases};
 
 /// The worst relative error of an f32 lane's metric against the f64 CPU allowed here (measured on
 /// lavapipe: 1.9e-4, lag_angle_max_deg of the disengagement; docs/gpu.md, "f32 mode").
@@ -18,37 +16,6 @@ const METRIC_BOUND: f64 = 1e-3;
 /// The same for kept samples, relative to the largest |value| of each quantity over the run
 /// (measured: 1.2e-3).
 const SAMPLE_BOUND: f64 = 5e-3;
-
-/// The IATR with its elastic blade cut to one element (and two blades), as in tests/gpu_rotor.rs:
-/// small enough for lavapipe's loop budget per step.
-fn small_blade_cases() -> Vec<Case> {
-    let path = iatr_rotor_file("gpu-f32-small", 1, 2);
-    let with = |name: &str, body: &str| {
-        let text = format!(
-            "name = \"{name}\"\nrotor = {:?}\n{body}",
-            path.display().to_string()
-        );
-        Case::parse(Path::new("gpu_rotor_f32.toml"), &text).expect("small-blade case parses")
-    };
-    vec![
-        // At rest on the droop stops as the run-up begins, the deck rolling.
-        with(
-            "small-engage-dc-harmonic",
-            "[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.05\n\
-             [actuation]\nstrategy = \"dc\"\n\
-             [ship_motion]\nsource = \"harmonic\"\n\
-             roll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n\
-             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
-        ),
-        // Slowing down from full speed with the dynamic twist schedule.
-        with(
-            "small-disengage-dynamic",
-            "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
-             [actuation]\nstrategy = \"dynamic\"\n\
-             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
-        ),
-    ]
-}
 
 /// Any adapter (f32 needs no `SHADER_F64`), or `None` with a notice.
 fn context() -> Option<GpuContext> {

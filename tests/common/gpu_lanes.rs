@@ -163,3 +163,35 @@ pub fn run_and_compare(
     }
     (on_gpu, cpu)
 }
+
+/// The IATR with its elastic blade cut to one element (two blades): small enough for
+/// lavapipe's loop budget per step.
+pub fn small_blade_cases() -> Vec<Case> {
+    let path = iatr_rotor_file("gpu-small", 1, 2);
+    let with = |name: &str, body: &str| {
+        let text = format!(
+            "name = \"{name}\"\nrotor = {:?}\n{body}",
+            path.display().to_string()
+        );
+        Case::parse(std::path::Path::new("gpu_rotor_small.toml"), &text)
+            .expect("small-blade case parses")
+    };
+    vec![
+        // At rest on the droop stops as the run-up begins, the deck rolling.
+        with(
+            "small-engage-dc-harmonic",
+            "[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.05\n\
+             [actuation]\nstrategy = \"dc\"\n\
+             [ship_motion]\nsource = \"harmonic\"\n\
+             roll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n\
+             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
+        ),
+        // Slowing down from full speed with the dynamic twist schedule.
+        with(
+            "small-disengage-dynamic",
+            "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
+             [actuation]\nstrategy = \"dynamic\"\n\
+             [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
+        ),
+    ]
+}
