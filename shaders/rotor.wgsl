@@ -6,9 +6,13 @@
 // Needs linalg.wgsl, beam.wgsl, articulation.wgsl, stops.wgsl and block_tridiagonal.wgsl before it.
 //
 // One invocation is one lane (one blade of one case). It works through the lane's step requests
-// of this dispatch in order — each a step of its own Δt, the host having turned the CPU's
+// of this batch in order — each a step of its own Δt, the host having turned the CPU's
 // recursive halving into the same sequence of requests — and stops at the first one Newton
-// fails (the host then halves it or fails the lane). Every buffer but `model` is structure of
+// fails (the host then halves it or fails the lane). A step is a sequence of stages (its start,
+// one Newton pass per assembly, its end); an invocation runs at most `pacing.x` of them and
+// leaves its place in the outputs, so that a batch can be cut into dispatches that each stay
+// within a driver's loop budget (llvmpipe) and go on where the last one stopped, with no
+// read-back in between. Every buffer but `model` is structure of
 // arrays with the lane fastest: component c of lane l at `c·lanes + l` (requests and outputs:
 // component c of request j at `(j·COMPONENTS + c)·lanes + l`). The layouts are fixed by
 // src/batch/gpu/rotor.rs, which packs and unpacks them.
@@ -24,6 +28,8 @@
 // Per case: the aerodynamic blocks of batch::gpu::aero (config, airfoil, section geometry,
 // airwake) and the blade's loaded flags and node positions; a lane names its blocks by offset.
 @group(0) @binding(9) var<storage, read> aero_data: array<f64>;
+// x: the most stages one invocation runs (u32 max: the whole batch).
+@group(0) @binding(10) var<uniform> pacing: vec4<u32>;
 
 var<private> lane: u32;
 
@@ -130,6 +136,16 @@ fn request(j: u32, c: u32) -> f64 {
 
 fn output_set(j: u32, c: u32, v: f64) {
     outputs[(j * OUTPUT_COMPONENTS + c) * params.x + lane] = v;
+}
+
+// Where the lane stands in its batch (CONTROL_*), after the requests' outputs: the host reads it
+// back with them, and writes it before the next batch (zero: the start of the first request).
+fn control_get(c: u32) -> f64 {
+    return outputs[(params.z * OUTPUT_COMPONENTS + c) * params.x + lane];
+}
+
+fn control_set(c: u32, v: f64) {
+    outputs[(params.z * OUTPUT_COMPONENTS + c) * params.x + lane] = v;
 }
 
 // Work layout (rotor.rs `WorkLayout`): y, residual, increment, element histories, the three
@@ -839,89 +855,132 @@ fn newton_met(o: NewtonOutcome) -> bool {
     return o.increment <= lane_const(LANE_TOLERANCE) && o.residual <= lane_const(LANE_RESIDUAL_TOLERANCE);
 }
 
-// newton::solve on the lane's work memory, from the y there. Written around one call of
-// `assemble` (Mesa inlines every call, and the assembly is most of the kernel): `phase` 0 is an
-// iteration's first assembly, 1 the Jacobian the iteration then needs, 2 the final residual.
-fn newton_solve(level: ptr<function, RotorLevel>) -> NewtonOutcome {
+// newton::solve between two assemblies. `phase` 0 is an iteration's first assembly, 1 the
+// Jacobian the iteration then needs, 2 the final residual.
+struct NewtonProgress {
+    outcome: NewtonOutcome,
+    factored: bool,
+    previous_increment: f64,
+    it: u32,
+    phase: u32,
+    stale: bool,
+    assembled: bool,
+}
+
+fn newton_start() -> NewtonProgress {
+    let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
+    return NewtonProgress(NewtonOutcome(false, 0u, BIG, BIG), false, BIG, 1u,
+        select(0u, 2u, max_iterations < 1u), false, false);
+}
+
+// One pass of newton::solve on the lane's work memory: one assembly and what follows it up to
+// the next (the factorization, the solve and the update). True when the solve has ended, with
+// its outcome in `p`. Written around one call of `assemble` (Mesa inlines every call, and the
+// assembly is most of the kernel).
+fn newton_pass(level: ptr<function, RotorLevel>, p: ptr<function, NewtonProgress>) -> bool {
     let nb = blocks_count();
-    var outcome = NewtonOutcome(false, 0u, BIG, BIG);
-    var factored = false;
-    var previous_increment = BIG;
     let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
     let reuse = lane_const(LANE_REUSE_JACOBIAN) != 0.0lf;
     let tolerance = lane_const(LANE_TOLERANCE);
-    var it = 1u;
-    var phase = select(0u, 2u, max_iterations < 1u);
-    var stale = false;
-    var assembled = false;
-    loop {
-        if phase == 0u {
-            stale = !factored || !reuse
-                || (previous_increment < BIG && outcome.increment > REFRESH_RATIO * previous_increment);
-            assembled = stale && outcome.increment > tolerance;
+    if (*p).phase == 0u {
+        (*p).stale = !(*p).factored || !reuse
+            || ((*p).previous_increment < BIG
+                && (*p).outcome.increment > REFRESH_RATIO * (*p).previous_increment);
+        (*p).assembled = (*p).stale && (*p).outcome.increment > tolerance;
+    }
+    assemble(level, (*p).phase == 1u || ((*p).phase == 0u && (*p).assembled));
+    if (*p).phase == 2u {
+        (*p).outcome.residual = residual_norm();
+        (*p).outcome.converged = newton_met((*p).outcome);
+        return true;
+    }
+    if (*p).phase == 0u {
+        (*p).outcome.residual = residual_norm();
+        if !((*p).outcome.residual < BIG) {
+            return true;
         }
-        assemble(level, phase == 1u || (phase == 0u && assembled));
-        if phase == 2u {
-            outcome.residual = residual_norm();
-            outcome.converged = newton_met(outcome);
-            return outcome;
+        if newton_met((*p).outcome) {
+            (*p).outcome.converged = true;
+            return true;
         }
-        if phase == 0u {
-            outcome.residual = residual_norm();
-            if !(outcome.residual < BIG) {
-                return outcome;
-            }
-            if newton_met(outcome) {
-                outcome.converged = true;
-                return outcome;
-            }
-            outcome.iterations = it;
-            if stale && !assembled {
-                phase = 1u;
-                assembled = true;
-                continue;
-            }
-        }
-        phase = 0u;
-        if stale {
-            scale_jacobian();
-            if !block_factor(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb) {
-                outcome.increment = BIG;
-                return outcome;
-            }
-            factored = true;
-        }
-        for (var k = 0u; k < nb; k++) {
-            for (var i = 0u; i < NODE_DOF; i++) {
-                work_set(work_delta() + k * NODE_DOF + i,
-                    -(work_get(work_residual() + k * NODE_DOF + i) * scale_of(LANE_ROWS, k, i)));
-            }
-        }
-        block_solve_factored(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb, work_delta());
-        previous_increment = select(outcome.increment, BIG, assembled);
-        var increment = 0.0lf;
-        for (var k = 0u; k < nb; k++) {
-            for (var i = 0u; i < NODE_DOF; i++) {
-                let d = work_get(work_delta() + k * NODE_DOF + i);
-                if !(abs(d) <= F64_MAX) {
-                    increment = BIG;
-                } else {
-                    increment = min(max(increment, abs(d)), BIG);
-                }
-                work_set(k * NODE_DOF + i, work_get(k * NODE_DOF + i) + d * scale_of(LANE_UNKNOWN, k, i));
-            }
-        }
-        outcome.increment = increment;
-        if !(increment < BIG) {
-            return outcome;
-        }
-        it += 1u;
-        if it > max_iterations {
-            phase = 2u;
+        (*p).outcome.iterations = (*p).it;
+        if (*p).stale && !(*p).assembled {
+            (*p).phase = 1u;
+            (*p).assembled = true;
+            return false;
         }
     }
-    // Not reached (every path out of the loop returns); naga wants a final return.
-    return outcome;
+    (*p).phase = 0u;
+    if (*p).stale {
+        scale_jacobian();
+        if !block_factor(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb) {
+            (*p).outcome.increment = BIG;
+            return true;
+        }
+        (*p).factored = true;
+    }
+    for (var k = 0u; k < nb; k++) {
+        for (var i = 0u; i < NODE_DOF; i++) {
+            work_set(work_delta() + k * NODE_DOF + i,
+                -(work_get(work_residual() + k * NODE_DOF + i) * scale_of(LANE_ROWS, k, i)));
+        }
+    }
+    block_solve_factored(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb, work_delta());
+    (*p).previous_increment = select((*p).outcome.increment, BIG, (*p).assembled);
+    var increment = 0.0lf;
+    for (var k = 0u; k < nb; k++) {
+        for (var i = 0u; i < NODE_DOF; i++) {
+            let d = work_get(work_delta() + k * NODE_DOF + i);
+            if !(abs(d) <= F64_MAX) {
+                increment = BIG;
+            } else {
+                increment = min(max(increment, abs(d)), BIG);
+            }
+            work_set(k * NODE_DOF + i, work_get(k * NODE_DOF + i) + d * scale_of(LANE_UNKNOWN, k, i));
+        }
+    }
+    (*p).outcome.increment = increment;
+    if !(increment < BIG) {
+        return true;
+    }
+    (*p).it += 1u;
+    if (*p).it > max_iterations {
+        (*p).phase = 2u;
+    }
+    return false;
+}
+
+// Control components (control_get).
+const CONTROL_STAGE: u32 = 0u;
+const CONTROL_REQUEST: u32 = 1u;
+const CONTROL_PROGRESS: u32 = 2u; // 10 values, NewtonProgress's fields in order
+
+const STAGE_START: u32 = 0u;
+const STAGE_NEWTON: u32 = 1u;
+const STAGE_END: u32 = 2u;
+// Nothing left in this batch: the requests are done, or one failed.
+const STAGE_IDLE: u32 = 3u;
+
+fn flag(b: bool) -> f64 {
+    return select(0.0lf, 1.0lf, b);
+}
+
+fn save_progress(p: NewtonProgress) {
+    var v = array<f64, 10>(flag(p.outcome.converged), f64(p.outcome.iterations), p.outcome.residual,
+        p.outcome.increment, flag(p.factored), p.previous_increment, f64(p.it), f64(p.phase),
+        flag(p.stale), flag(p.assembled));
+    for (var i = 0u; i < 10u; i++) {
+        control_set(CONTROL_PROGRESS + i, v[i]);
+    }
+}
+
+fn load_progress() -> NewtonProgress {
+    var v: array<f64, 10>;
+    for (var i = 0u; i < 10u; i++) {
+        v[i] = control_get(CONTROL_PROGRESS + i);
+    }
+    return NewtonProgress(NewtonOutcome(v[0] != 0.0lf, u32(v[1]), v[2], v[3]), v[4] != 0.0lf, v[5],
+        u32(v[6]), u32(v[7]), v[8] != 0.0lf, v[9] != 0.0lf);
 }
 
 // The Cayley map (I + W/2)⁻¹(I − W/2) of a skew W, in closed form:
@@ -1003,16 +1062,13 @@ fn load_inputs(j: u32) -> HubInputs {
         request(j, REQUEST_STOPS_ENGAGED));
 }
 
-// RotorTransient::try_step for request j; on convergence the state becomes the new level
-// (RotorLane::converged) and the sample quantities are written.
-fn try_step(j: u32) -> NewtonOutcome {
-    let n = elements();
-    let nb = blocks_count();
+// Everything request j's level holds fixed over its Newton iterations (the hub's history
+// included: it depends on the converged level in the state only).
+fn load_level(j: u32) -> RotorLevel {
     let dt = request(j, REQUEST_DT);
     let alpha_m = lane_const(LANE_ALPHA_M);
     let alpha_f = lane_const(LANE_ALPHA_F);
     let gamma = lane_const(LANE_GAMMA);
-    let state_averaged = lane_const(LANE_STATE_AVERAGED) != 0.0lf;
     var level: RotorLevel;
     level.hub = load_hub_model();
     level.section = model_mat3(MODEL_ROOT_SECTION);
@@ -1024,8 +1080,33 @@ fn try_step(j: u32) -> NewtonOutcome {
     level.voltage_prev = state_get(state_voltage());
     level.voltage_rate_prev = state_get(state_voltage() + 1u);
     level.blend = 1.0lf - alpha_f;
-    level.state_averaged = state_averaged;
+    level.state_averaged = lane_const(LANE_STATE_AVERAGED) != 0.0lf;
+    // hub_history.
+    let hs = state_hub();
+    let carry = dt * (1.0lf - gamma);
+    let gain = 1.0lf / (gamma * dt);
+    for (var q = 0u; q < 2u; q++) {
+        let angle_rate = state_get(hs + q);
+        level.history.angle_rate_offset[q] = -(state_get(q) + carry * angle_rate) * gain;
+        level.history.kinematic_offset[q] = alpha_m * angle_rate - alpha_f * state_get(2u + q);
+        level.history.dynamic_offset[q] = alpha_m * state_get(hs + 26u + q) + alpha_f * state_get(hs + 28u + q);
+    }
+    for (var i = 0u; i < 12u; i++) {
+        level.history.link_rate_offset[i] = -(state_get(hs + 2u + i) + carry * state_get(hs + 14u + i)) * gain;
+    }
+    return level;
+}
 
+// The start of RotorTransient::try_step for request j: the element histories, the converged
+// level as Newton's first guess, the loads of the step.
+fn start_step(j: u32) {
+    let n = elements();
+    let nb = blocks_count();
+    let dt = request(j, REQUEST_DT);
+    let alpha_m = lane_const(LANE_ALPHA_M);
+    let alpha_f = lane_const(LANE_ALPHA_F);
+    let gamma = lane_const(LANE_GAMMA);
+    let state_averaged = lane_const(LANE_STATE_AVERAGED) != 0.0lf;
     // GenAlpha::history of every element.
     let carry = dt * (1.0lf - gamma);
     for (var k = 0u; k < n; k++) {
@@ -1047,28 +1128,21 @@ fn try_step(j: u32) -> NewtonOutcome {
             work_set(h + r, -(state_get(s + r) + carry * state_get(s + 30u + r)) / (gamma * dt));
         }
     }
-    // hub_history.
-    let hs = state_hub();
-    let gain = 1.0lf / (gamma * dt);
-    for (var q = 0u; q < 2u; q++) {
-        let angle_rate = state_get(hs + q);
-        level.history.angle_rate_offset[q] = -(state_get(q) + carry * angle_rate) * gain;
-        level.history.kinematic_offset[q] = alpha_m * angle_rate - alpha_f * state_get(2u + q);
-        level.history.dynamic_offset[q] = alpha_m * state_get(hs + 26u + q) + alpha_f * state_get(hs + 28u + q);
-    }
-    for (var i = 0u; i < 12u; i++) {
-        level.history.link_rate_offset[i] = -(state_get(hs + 2u + i) + carry * state_get(hs + 14u + i)) * gain;
-    }
     for (var c = 0u; c < nb * NODE_DOF; c++) {
         work_set(c, state_get(c));
     }
     element_loads(j, dt);
+}
 
-    let outcome = newton_solve(&level);
-    if !outcome.converged {
-        return outcome;
-    }
-
+// The end of RotorTransient::try_step once request j's Newton solve converged: the state
+// becomes the new level (RotorLane::converged) and the sample quantities are written.
+fn end_step(j: u32, level: RotorLevel) {
+    let n = elements();
+    let nb = blocks_count();
+    let dt = request(j, REQUEST_DT);
+    let gamma = lane_const(LANE_GAMMA);
+    let carry = dt * (1.0lf - gamma);
+    let hs = state_hub();
     // converged(): element steps at the new level (spatial residuals with the new loads).
     var left: NodeValues;
     node_values(0u, &left);
@@ -1167,7 +1241,15 @@ fn try_step(j: u32) -> NewtonOutcome {
     for (var i = 0u; i < 14u; i++) {
         output_set(j, OUTPUT_SAMPLE + i, sample[i]);
     }
-    return outcome;
+}
+
+// Newton's outcome for request j (the host halves the step or fails the lane when it did not
+// converge).
+fn output_outcome(j: u32, o: NewtonOutcome) {
+    output_set(j, 0u, f64(o.iterations));
+    output_set(j, 1u, o.residual);
+    output_set(j, 2u, o.increment);
+    output_set(j, 3u, flag(o.converged));
 }
 
 @compute @workgroup_size(64)
@@ -1176,11 +1258,36 @@ fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
     if lane >= params.x {
         return;
     }
-    for (var j = 0u; j < params.z; j++) {
-        if request(j, REQUEST_ACTIVE) == 0.0lf {
-            break;
+    var stage = u32(control_get(CONTROL_STAGE));
+    var j = u32(control_get(CONTROL_REQUEST));
+    if stage == STAGE_IDLE {
+        return;
+    }
+    var progress = load_progress();
+    for (var done = 0u; done < pacing.x; done++) {
+        if stage == STAGE_START {
+            if j >= params.z || request(j, REQUEST_ACTIVE) == 0.0lf {
+                stage = STAGE_IDLE;
+                break;
+            }
+            output_set(j, OUTPUT_SENTINEL, f64(params.w));
         }
-        let outcome = try_step(j);
+        let at = j;
+        var level = load_level(j);
+        if stage == STAGE_START {
+            start_step(j);
+            progress = newton_start();
+            stage = STAGE_NEWTON;
+        } else if stage == STAGE_NEWTON {
+            if newton_pass(&level, &progress) {
+                output_outcome(j, progress.outcome);
+                stage = select(STAGE_IDLE, STAGE_END, progress.outcome.converged);
+            }
+        } else {
+            end_step(j, level);
+            j += 1u;
+            stage = STAGE_START;
+        }
         // A driver that caps the loop iterations of an invocation (llvmpipe: 65 535 for all
         // loops together) ends every later loop after one pass once the budget is spent; a
         // sentinel loop of params.w passes (not a constant: it must stay a loop) then comes
@@ -1189,13 +1296,16 @@ fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
         for (var i = 0u; i < params.w; i++) {
             sentinel += 1.0lf;
         }
-        output_set(j, OUTPUT_SENTINEL, sentinel);
-        output_set(j, 0u, f64(outcome.iterations));
-        output_set(j, 1u, outcome.residual);
-        output_set(j, 2u, outcome.increment);
-        output_set(j, 3u, select(0.0lf, 1.0lf, outcome.converged));
-        if !outcome.converged {
+        if sentinel != f64(params.w) {
+            output_set(at, OUTPUT_SENTINEL, sentinel);
+            stage = STAGE_IDLE;
+            break;
+        }
+        if stage == STAGE_IDLE {
             break;
         }
     }
+    control_set(CONTROL_STAGE, f64(stage));
+    control_set(CONTROL_REQUEST, f64(j));
+    save_progress(progress);
 }

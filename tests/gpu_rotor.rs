@@ -1,10 +1,10 @@
 //! The GPU backend steps vacuum lanes as the CPU reference does: engage and disengage, with DC
 //! and dynamic actuation and a harmonic ship motion, give the same samples and metrics within
 //! 1e-6 relative; a lane that fails fails with the CPU's reason while the others go on; a batch
-//! cut into chunks of lanes and of steps gives the results of one batch. Those checks need an
-//! adapter without a loop cap (lavapipe has one, and the backend refuses it: the first test);
-//! `scripts/gpu-check.sh` runs them with `--include-ignored` on a hardware GPU. Skips without an
-//! f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
+//! cut into chunks of lanes and of steps gives the results of one batch. On an adapter that caps
+//! the loop iterations of an invocation (lavapipe) the backend cuts every step into stages, one
+//! per dispatch: the full IATR steps there, and a model too large for one stage fails with that
+//! reason (the first test). Skips without an f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::case::Case;
@@ -14,7 +14,7 @@ use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 mod common;
-use common::gpu_lanes::{close, jobs, run_and_compare, small_blade_cases};
+use common::gpu_lanes::{close, iatr_rotor_file, jobs, run_and_compare, small_blade_cases};
 
 /// The backend, once per test binary (lavapipe compiles the rotor kernel for minutes). The
 /// mutex keeps tests from changing each other's chunking.
@@ -34,16 +34,17 @@ fn gpu() -> Option<&'static Mutex<GpuBackend>> {
 }
 
 /// lavapipe ends every loop of a shader invocation once all of them together have run 65 535
-/// iterations. The backend then takes one step per dispatch: a blade of one elastic element
-/// fits that budget and steps as the CPU does (also cut into dispatches of three lanes); the
-/// IATR's 22 do not, and the lane fails with that reason instead of giving garbage.
+/// iterations. The backend then runs one stage of a step (its start, one Newton pass, its end)
+/// per dispatch: blades of one elastic element step as the CPU does, also cut into dispatches of
+/// three lanes; a blade of 40 elements, whose Newton pass loops more than the budget allows,
+/// fails with that reason instead of giving garbage.
 #[test]
-fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_the_reason() {
+fn on_a_loop_capped_adapter_lanes_go_stage_by_stage_and_too_large_ones_fail_with_the_reason() {
     let Some(gpu) = gpu() else { return };
     let mut backend = gpu.lock().unwrap();
     let Some(cap) = backend.loop_cap() else {
         eprintln!(
-            "no loop cap on {}: the ignored end-to-end checks cover it",
+            "no loop cap on {}: the other checks run whole steps per invocation",
             backend.name()
         );
         return;
@@ -52,7 +53,7 @@ fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_
         // gallivm's LP_MAX_TGSI_LOOP_ITERATIONS (Mesa src/gallium/auxiliary/gallivm/lp_bld_limits.h).
         assert_eq!(cap, 65_535, "llvmpipe's loop budget");
     }
-    assert_eq!(backend.chunking.requests_per_dispatch, 1);
+    assert!(backend.chunking.staged_dispatches.is_some());
 
     let small = small_blade_cases();
     let lanes = jobs(&small);
@@ -72,23 +73,33 @@ fn on_a_loop_capped_adapter_small_blades_match_the_cpu_and_large_ones_fail_with_
         assert_eq!(c.statistics, g.statistics);
     }
 
-    let mut iatr = vacuum_cases().swap_remove(0);
-    iatr.t_end_s = 3.0 * iatr.dt_s;
+    let path = iatr_rotor_file("gpu-large", 40, 1);
+    let large = case_on(
+        &path,
+        "large",
+        "[manoeuvre]\nprofile = \"disengage\"\n[numerics]\ndt_s = 1.0e-3\nt_end_s = 2.0e-3\n",
+    );
     let failed = backend
         .run(&[LaneJob {
-            case: &iatr,
+            case: &large,
             blade: 0,
         }])
         .pop()
         .unwrap();
     match failed {
         Err(e) => assert!(e.to_string().contains("loop budget"), "{e}"),
-        Ok(_) => panic!("the IATR step cannot fit a budget of {cap} loop iterations"),
+        Ok(_) => {
+            panic!("a Newton pass over 40 elements cannot fit a budget of {cap} loop iterations")
+        }
     }
 }
 
 fn case(name: &str, body: &str) -> Case {
     let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
+    case_on(&rotor, name, body)
+}
+
+fn case_on(rotor: &Path, name: &str, body: &str) -> Case {
     let text = format!(
         "name = \"{name}\"\nrotor = {:?}\n{body}",
         rotor.display().to_string()
@@ -118,37 +129,61 @@ fn vacuum_cases() -> Vec<Case> {
 }
 
 #[test]
-#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let Some(gpu) = gpu() else { return };
     let cases = vacuum_cases();
     let lanes = jobs(&cases);
     let mut backend = gpu.lock().unwrap();
-    backend.chunking = Chunking::default();
-    let (on_gpu, _) = run_and_compare(&backend, &lanes);
-    // More lanes than one dispatch takes, and fewer steps per dispatch: the same numbers.
-    backend.chunking = Chunking {
-        max_lanes: 4,
-        requests_per_dispatch: 37,
-    };
-    let chunked: Vec<LaneResult> = backend
+    run_and_compare(&backend, &lanes);
+
+    // The first 0.5 s (the engagement's first halvings included) cut other ways: fewer lanes per
+    // dispatch and fewer requests per batch, and one stage per dispatch in batches of 7
+    // dispatches, so that lanes stop inside a step, inside its Newton solve, and go on in the
+    // next batch. The same numbers, bit for bit.
+    let short: Vec<Case> = cases
+        .iter()
+        .map(|c| Case {
+            t_end_s: 0.5,
+            ..c.clone()
+        })
+        .collect();
+    let lanes = jobs(&short);
+    let default = backend.chunking;
+    let whole: Vec<LaneResult> = backend
         .run(&lanes)
         .into_iter()
         .map(|r| r.unwrap())
         .collect();
-    backend.chunking = Chunking::default();
-    for (g, c) in chunked.iter().zip(&on_gpu) {
-        assert_eq!(g.accumulator, c.accumulator, "chunked batch differs");
-        assert_eq!(g.samples, c.samples, "chunked batch samples differ");
-        assert_eq!(g.statistics, c.statistics);
+    for chunking in [
+        Chunking {
+            max_lanes: 4,
+            requests_per_batch: 37,
+            ..default
+        },
+        Chunking {
+            max_lanes: 4,
+            ..Chunking::staged(7)
+        },
+    ] {
+        backend.chunking = chunking;
+        let chunked: Vec<LaneResult> = backend
+            .run(&lanes)
+            .into_iter()
+            .map(|r| r.unwrap())
+            .collect();
+        for (g, c) in chunked.iter().zip(&whole) {
+            assert_eq!(g.accumulator, c.accumulator, "{chunking:?}: metrics differ");
+            assert_eq!(g.samples, c.samples, "{chunking:?}: samples differ");
+            assert_eq!(g.statistics, c.statistics, "{chunking:?}");
+        }
     }
+    backend.chunking = default;
 }
 
 /// The first step's Newton solve cut after 0 to 4 iterations, and whole (no halving): the GPU's
 /// outcome at each cut is the CPU's (an assembly, a Jacobian and a solve at a time, on a real
 /// IATR lane state). Norms below the Newton tolerances are round-off and need only both be small.
 #[test]
-#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn first_step_newton_iterations_match_the_cpu() {
     use bladesail::Error::Convergence;
     let Some(gpu) = gpu() else { return };
@@ -203,7 +238,6 @@ fn first_step_newton_iterations_match_the_cpu() {
 /// factored Jacobian bands of the first iteration, the unknowns and the residual) against the
 /// CPU's `RotorSystem` on the same lane.
 #[test]
-#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn first_step_jacobian_and_update_match_the_cpu() {
     use bladesail::physics::beam::{NodeValues, NODE_DOF};
     use bladesail::solver::beam_system::{BeamSystem, TipLoad};
@@ -218,9 +252,14 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     c.t_end_s = c.dt_s;
     c.max_halvings = 0;
     c.inputs.newton.max_iterations = 2;
-    let (_, work) =
-        bladesail::batch::gpu::rotor::lane_work(backend.context(), backend.kernel(), &c, 0)
-            .expect("lane runs");
+    let (_, work) = bladesail::batch::gpu::rotor::lane_work(
+        backend.context(),
+        backend.kernel(),
+        backend.chunking,
+        &c,
+        0,
+    )
+    .expect("lane runs");
 
     let lane = BladeLane::new(&c.rotor, &c.inputs, 0);
     let prev = lane.equilibrium(0.0).expect("equilibrium");

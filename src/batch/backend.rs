@@ -56,13 +56,18 @@ pub struct GpuBackend {
     loop_cap: Option<u64>,
 }
 
+/// Dispatches per batch on a loop-capped adapter (one stage of a step each); results come back
+/// once per batch.
+const CAPPED_DISPATCHES_PER_BATCH: usize = 48;
+
 impl GpuBackend {
     /// Builds the rotor kernel on `ctx`. On an adapter that caps the loop iterations of an
     /// invocation (lavapipe: 65 535 for all loops together, see [`GpuContext::loop_iteration_limit`])
-    /// each dispatch takes one step per lane, so that the budget covers one step; a step that
-    /// still spends it (one factorization loops ~4 000 times per beam block: models of more
-    /// than a few elements) fails its lane with that reason instead of giving garbage. The
-    /// kernel is f64 where the adapter has `SHADER_F64`, f32 otherwise (docs/gpu.md, "f32 mode").
+    /// each dispatch runs one stage of a step per lane (its start, one Newton pass, its end), so
+    /// that the budget covers one stage; a stage that still spends it (a model of more beam
+    /// elements than the budget allows, docs/gpu.md) fails its lane with that reason instead of
+    /// giving garbage. The kernel is f64 where the adapter has `SHADER_F64`, f32 otherwise
+    /// (docs/gpu.md, "f32 mode").
     pub fn new(ctx: GpuContext) -> Result<GpuBackend> {
         let precision = if ctx.has_shader_f64() {
             Precision::F64
@@ -79,7 +84,7 @@ impl GpuBackend {
         let kernel = RotorKernel::in_precision(&ctx, precision)?;
         let mut chunking = Chunking::default();
         if loop_cap.is_some() {
-            chunking.requests_per_dispatch = 1;
+            chunking = Chunking::staged(CAPPED_DISPATCHES_PER_BATCH);
         }
         Ok(GpuBackend {
             ctx,

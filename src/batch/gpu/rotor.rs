@@ -160,6 +160,14 @@ pub(crate) fn work_components(n: usize) -> usize {
         + 65 * n
 }
 
+/// Per lane after the requests' outputs: the stage, the request and the Newton solve's
+/// progress (rotor.wgsl's `CONTROL_*`); all zero is the start of the batch's first request.
+const CONTROL_COMPONENTS: usize = 12;
+const CONTROL_STAGE: usize = 0;
+const CONTROL_REQUEST: usize = 1;
+/// rotor.wgsl's `STAGE_IDLE`: the lane has nothing left to do in its batch.
+const STAGE_IDLE: f64 = 3.0;
+
 fn push_row_major<const R: usize, const C: usize>(
     out: &mut Vec<f64>,
     m: &nalgebra::SMatrix<f64, R, C>,
@@ -495,11 +503,13 @@ pub(crate) fn bind(
 }
 
 /// Runs `pipeline` with `group` over `lanes` threads.
+/// `dispatches` dispatches of `pipeline` over `lanes` in one submission.
 pub(crate) fn run_pipeline(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
     group: &wgpu::BindGroup,
     lanes: usize,
+    dispatches: usize,
 ) -> Result<()> {
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
@@ -507,7 +517,9 @@ pub(crate) fn run_pipeline(
         let mut pass = encoder.begin_compute_pass(&Default::default());
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, group, &[]);
-        pass.dispatch_workgroups((lanes as u32).div_ceil(super::WORKGROUP_SIZE), 1, 1);
+        for _ in 0..dispatches {
+            pass.dispatch_workgroups((lanes as u32).div_ceil(super::WORKGROUP_SIZE), 1, 1);
+        }
     }
     ctx.queue.submit([encoder.finish()]);
     match pollster::block_on(scope.pop()) {
@@ -563,6 +575,8 @@ struct LaneRun<'c> {
     schedule: Schedule,
     run: BladeRun,
     planned: Vec<Planned>,
+    /// Planned requests whose outputs have been taken.
+    absorbed: usize,
     /// Newton failed after all halvings (the CPU's error).
     failure: Option<Error>,
 }
@@ -614,12 +628,19 @@ impl LaneRun<'_> {
         out
     }
 
-    /// Takes the outputs of the planned requests in order (`output(j, c)`): converged ones
-    /// advance the schedule and give samples; the first failure is halved, or fails the lane.
-    fn absorb(&mut self, output: impl Fn(usize, usize) -> f64, precision: Precision) -> Result<()> {
+    /// Takes the outputs of planned requests `absorbed..upto` in order (`output(j, c)`):
+    /// converged ones advance the schedule and give samples; the first failure is halved, or
+    /// fails the lane.
+    fn absorb(
+        &mut self,
+        output: impl Fn(usize, usize) -> f64,
+        upto: usize,
+        precision: Precision,
+    ) -> Result<()> {
         let steps = self.case.steps();
         let big = big(precision);
-        for (j, p) in self.planned.iter().enumerate() {
+        let from = std::mem::replace(&mut self.absorbed, upto);
+        for (j, p) in self.planned.iter().enumerate().take(upto).skip(from) {
             let next = self.schedule.next(steps, self.case.dt_s);
             debug_assert_eq!(next.map(|n| n.0), Some(p.dt));
             let infinite = |x: f64| if x >= big { f64::INFINITY } else { x };
@@ -632,10 +653,10 @@ impl LaneRun<'_> {
             let t = self.schedule.time_s + p.dt;
             if output(j, OUTPUT_SENTINEL) != f64::from(SENTINEL_PASSES) {
                 return Err(Error::Gpu(format!(
-                    "case {}, blade {}: the rotor step to t = {t:.6} s ran past the adapter's \
-                     loop budget (llvmpipe: 65535 loop iterations per invocation, all loops \
-                     together), so its results are void; this rotor model is too large for this \
-                     adapter: use a hardware GPU or the CPU backend",
+                    "case {}, blade {}: a stage of the rotor step to t = {t:.6} s (one Newton \
+                     pass) ran past the adapter's loop budget (llvmpipe: 65535 loop iterations \
+                     per invocation, all loops together), so its results are void; this rotor \
+                     model is too large for this adapter: use a hardware GPU or the CPU backend",
                     self.case.name, self.blade
                 )));
             }
@@ -697,20 +718,51 @@ fn soa(per_lane: &[Vec<f64>], components: usize) -> Vec<f64> {
     out
 }
 
-/// How a group is cut into dispatches.
+/// How a group is cut into batches and dispatches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Chunking {
     /// Most lanes per dispatch (further capped by the adapter's binding limit).
     pub max_lanes: usize,
-    /// Step requests per lane per dispatch (results come back once per dispatch).
-    pub requests_per_dispatch: usize,
+    /// Step requests per lane per batch (results come back once per batch).
+    pub requests_per_batch: usize,
+    /// `None`: an invocation runs through its lane's requests, one dispatch per batch.
+    /// `Some(d)`: an invocation runs one stage of a step (its start, one Newton pass, its end)
+    /// and a batch is `d` dispatches, so that a driver's loop budget per invocation (llvmpipe)
+    /// need only cover one stage; a lane still inside its requests goes on in the next batch.
+    pub staged_dispatches: Option<usize>,
 }
 
 impl Default for Chunking {
     fn default() -> Self {
         Chunking {
             max_lanes: usize::MAX,
-            requests_per_dispatch: 200,
+            requests_per_batch: 200,
+            staged_dispatches: None,
+        }
+    }
+}
+
+impl Chunking {
+    /// One stage per dispatch, `dispatches` per batch, with enough requests that no lane runs
+    /// out of them within a batch (a step takes at least three stages).
+    pub fn staged(dispatches: usize) -> Chunking {
+        Chunking {
+            requests_per_batch: dispatches / 3 + 1,
+            staged_dispatches: Some(dispatches),
+            ..Chunking::default()
+        }
+    }
+
+    fn dispatches(&self) -> usize {
+        self.staged_dispatches.unwrap_or(1)
+    }
+
+    /// `pacing.x`: the stages one invocation may run.
+    fn pacing(&self) -> u32 {
+        if self.staged_dispatches.is_some() {
+            1
+        } else {
+            u32::MAX
         }
     }
 }
@@ -728,8 +780,10 @@ pub fn run_lanes(
         return Vec::new();
     };
     let n = first.rotor.blade.element_count();
-    let per_lane = work_components(n)
-        .max(chunking.requests_per_dispatch * REQUEST_COMPONENTS.max(OUTPUT_COMPONENTS));
+    let per_lane = work_components(n).max(
+        chunking.requests_per_batch * REQUEST_COMPONENTS.max(OUTPUT_COMPONENTS)
+            + CONTROL_COMPONENTS,
+    );
     let max_lanes = ctx.max_lanes(per_lane).min(chunking.max_lanes).max(1);
     let model = ctx.upload_in(kernel.precision, "rotor model", &model_values(&first.rotor));
     let indices: Vec<usize> = (0..lanes.len()).collect();
@@ -797,6 +851,7 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
             },
             run,
             planned: Vec::new(),
+            absorbed: 0,
             failure: None,
         },
     ))
@@ -810,6 +865,7 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
 pub fn lane_work(
     ctx: &GpuContext,
     kernel: &RotorKernel,
+    chunking: Chunking,
     case: &Case,
     blade: usize,
 ) -> Result<(Result<BladeRun>, Vec<f64>)> {
@@ -817,7 +873,7 @@ pub fn lane_work(
     let model = ctx.upload_in(kernel.precision, "rotor model", &model_values(&case.rotor));
     let (state, run) = start_lane(case, blade)?;
     let mut running = vec![(0, state, run)];
-    let work = run_chunk(ctx, kernel, &model, n, &mut running, Chunking::default())?;
+    let work = run_chunk(ctx, kernel, &model, n, &mut running, chunking)?;
     let work = ctx.read_in(kernel.precision, &work)?;
     let (_, _, lane) = running.pop().expect("one lane");
     let result = match lane.failure {
@@ -840,7 +896,7 @@ fn run_chunk(
     chunking: Chunking,
 ) -> Result<wgpu::Buffer> {
     let lanes = running.len();
-    let count = chunking.requests_per_dispatch;
+    let count = chunking.requests_per_batch;
     let cases: Vec<&Case> = running.iter().map(|(_, _, r)| r.case).collect();
     let precision = kernel.precision;
     let (aero_values, offsets) = aero_data(&cases, precision)?;
@@ -856,6 +912,7 @@ fn run_chunk(
         "rotor params",
         [lanes as u32, n as u32, count as u32, SENTINEL_PASSES],
     );
+    let pacing = ctx.upload_params("rotor pacing", [chunking.pacing(), 0, 0, 0]);
     let lane_buffer = ctx.upload_in(precision, "rotor lanes", &soa(&constants, LANE_COMPONENTS));
     let state = storage(
         ctx,
@@ -878,8 +935,10 @@ fn run_chunk(
     let outputs = ctx.output_in(
         precision,
         "rotor outputs",
-        count * OUTPUT_COMPONENTS * lanes,
+        (count * OUTPUT_COMPONENTS + CONTROL_COMPONENTS) * lanes,
     );
+    let control_at = count * OUTPUT_COMPONENTS * lanes;
+    let mut control = vec![0.0; CONTROL_COMPONENTS * lanes];
     let group = bind(
         ctx,
         &kernel.pipeline,
@@ -892,18 +951,21 @@ fn run_chunk(
             (5, &work),
             (6, &outputs),
             (9, &aero),
+            (10, &pacing),
         ],
     );
     loop {
         let mut any = false;
         let mut packed = Vec::with_capacity(lanes);
         for (_, _, run) in running.iter_mut() {
-            if run.failure.is_none() && !run.finished() {
-                run.plan(count);
-                any |= !run.planned.is_empty();
-            } else {
+            if run.absorbed == run.planned.len() {
                 run.planned.clear();
+                run.absorbed = 0;
+                if run.failure.is_none() && !run.finished() {
+                    run.plan(count);
+                }
             }
+            any |= run.absorbed < run.planned.len();
             packed.push(run.requests(count));
         }
         if !any {
@@ -914,15 +976,38 @@ fn run_chunk(
             0,
             &precision.encode(&soa(&packed, count * REQUEST_COMPONENTS)),
         );
-        run_pipeline(ctx, &kernel.pipeline, &group, lanes)?;
+        ctx.queue.write_buffer(
+            &outputs,
+            (control_at * precision.bytes()) as u64,
+            &precision.encode(&control),
+        );
+        run_pipeline(ctx, &kernel.pipeline, &group, lanes, chunking.dispatches())?;
         let out = ctx.read_in(precision, &outputs)?;
         for (l, (_, _, run)) in running.iter_mut().enumerate() {
-            if run.planned.is_empty() {
+            if run.absorbed == run.planned.len() {
                 continue;
             }
+            let lane_control = |c: usize| out[control_at + c * lanes + l];
+            let idle = lane_control(CONTROL_STAGE) == STAGE_IDLE;
+            let request = lane_control(CONTROL_REQUEST) as usize;
+            // An idle lane ended its batch at request `request`: done with all, or failed there.
+            let upto = if idle {
+                (request + 1).min(run.planned.len())
+            } else {
+                request
+            };
             let at = |j: usize, c: usize| out[(j * OUTPUT_COMPONENTS + c) * lanes + l];
-            if let Err(e) = run.absorb(at, precision) {
+            if let Err(e) = run.absorb(at, upto, precision) {
                 run.failure = Some(e);
+            }
+            // A lane that stopped right after its last request ends its batch too; the next
+            // plan starts from zero.
+            let done = idle || run.failure.is_some() || run.absorbed == run.planned.len();
+            for c in 0..CONTROL_COMPONENTS {
+                control[c * lanes + l] = if done { 0.0 } else { lane_control(c) };
+            }
+            if done {
+                run.absorbed = run.planned.len();
             }
         }
     }
@@ -978,7 +1063,7 @@ impl RotorTwinKernel {
                 (8, &output),
             ],
         );
-        run_pipeline(ctx, &self.pipeline, &group, lanes)?;
+        run_pipeline(ctx, &self.pipeline, &group, lanes, 1)?;
         let unpack = |soa: Vec<f64>, components: usize| -> Vec<Vec<f64>> {
             (0..lanes)
                 .map(|l| (0..components).map(|c| soa[c * lanes + l]).collect())
