@@ -45,9 +45,15 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
         /// auto: a hardware GPU that passes a self-check on the first case, else the CPU (with
-        /// a notice); gpu: any adapter with f64, or an error; cpu: the reference on all cores.
+        /// a notice); gpu: any adapter (lavapipe included), or an error; cpu: the reference on
+        /// all cores.
         #[arg(long, value_enum, default_value_t)]
         backend: bladesail::batch::backend::BackendChoice,
+        /// The GPU kernel's precision; f32 is for screening: per-case metrics within ~3e-5
+        /// relative of the CPU's on engagements, up to ~6e-2 on disengagements (docs/gpu.md,
+        /// "f32 mode"). Ignored with --backend cpu.
+        #[arg(long, value_enum, default_value_t)]
+        gpu_precision: bladesail::batch::backend::GpuPrecision,
         /// Print the outcome as JSON.
         #[arg(long)]
         json: bool,
@@ -115,9 +121,17 @@ fn main() -> ExitCode {
             resume,
             threads,
             backend,
+            gpu_precision,
             json,
-        } => commands::sweep::run(&file, out.as_deref(), resume, threads, backend)
-            .map(|r| emit(r, json)),
+        } => commands::sweep::run(
+            &file,
+            out.as_deref(),
+            resume,
+            threads,
+            backend,
+            gpu_precision,
+        )
+        .map(|r| emit(r, json)),
         Command::Report { dir, json } => commands::sweep::report(&dir).map(|r| emit(r, json)),
         Command::Section { file, json } => commands::section::run(&file).map(|r| emit(r, json)),
         Command::Airfoil { file, json } => commands::airfoil::run(&file).map(|r| emit(r, json)),

@@ -1,6 +1,7 @@
 //! `bladesail sweep --backend`: `auto` without a hardware GPU runs on the CPU with a one-line
 //! notice and says so in the manifest; `gpu` refuses, before any work and with the reason, what
-//! no adapter here can run (lavapipe's loop cap, in vacuum or in wind; no adapter).
+//! no adapter here can run (lavapipe's loop cap, in vacuum or in wind; no adapter);
+//! `--gpu-precision f32` runs the f32 kernel, says so and records it.
 
 use bladesail::batch::gpu::GpuContext;
 use bladesail::output::cases::{read_cases, CaseRow};
@@ -53,8 +54,15 @@ fn sweep(dir: &Path, backend: &str) -> Output {
 }
 
 fn sweep_into(dir: &Path, backend: &str, out: &str) -> Output {
+    sweep_with(dir, &["--backend", backend], out)
+}
+
+/// `bladesail sweep ARGS` on the folder's sweep, into `dir/out`.
+fn sweep_with(dir: &Path, args: &[&str], out: &str) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bladesail"))
-        .args(["sweep", "--backend", backend, "--out"])
+        .arg("sweep")
+        .args(args)
+        .arg("--out")
         .arg(dir.join(out))
         .arg(dir.join("sweep.toml"))
         .output()
@@ -63,13 +71,24 @@ fn sweep_into(dir: &Path, backend: &str, out: &str) -> Output {
 
 /// The sweep on `backend` into `dir/BACKEND`, which must succeed; its cases table and manifest.
 fn sweep_table(dir: &Path, backend: &str) -> (Vec<CaseRow>, serde_json::Value) {
-    let run = sweep_into(dir, backend, backend);
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(run.status.success(), "--backend {backend}: {stderr}");
-    let out = dir.join(backend);
+    let (cases, manifest, _) = sweep_table_with(dir, &["--backend", backend], backend);
+    (cases, manifest)
+}
+
+/// `bladesail sweep ARGS` into `dir/out`, which must succeed; its cases table, manifest and
+/// stderr.
+fn sweep_table_with(
+    dir: &Path,
+    args: &[&str],
+    out: &str,
+) -> (Vec<CaseRow>, serde_json::Value, String) {
+    let run = sweep_with(dir, args, out);
+    let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
+    assert!(run.status.success(), "{args:?}: {stderr}");
+    let out = dir.join(out);
     let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
     let cases = read_cases(&out.join("cases.parquet")).unwrap();
-    (cases, serde_json::from_str(&manifest).unwrap())
+    (cases, serde_json::from_str(&manifest).unwrap(), stderr)
 }
 
 #[test]
@@ -143,18 +162,14 @@ fn a_sweep_gives_the_same_metrics_on_the_gpu_as_on_the_cpu() {
     }
 }
 
-fn sweep_on_both_backends_agrees(wind: bool) {
-    let dir = setup_with(
-        if wind {
-            "gpu-vs-cpu-wind"
-        } else {
-            "gpu-vs-cpu"
-        },
-        wind,
-        1,
-        "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]\n\
-         \"actuation.strategy\" = [\"none\", \"dynamic\"]",
-    );
+/// Engagements and disengagements, with and without dynamic twist.
+const PROFILE_BY_STRATEGY: &str = "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]\n\
+                                   \"actuation.strategy\" = [\"none\", \"dynamic\"]";
+
+/// A sweep of the one-element blade over `axes` (by default an engagement from 0.1 s) under
+/// deck roll, in vacuum or in the linear airwake with turbulence.
+fn small_blade_sweep(tag: &str, wind: bool, axes: &str) -> PathBuf {
+    let dir = setup_with(tag, wind, 1, axes);
     let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
     let mut base = base.replace("duration_s = 0.2\n", "")
         + "[ship_motion]\nsource = \"harmonic\"\nroll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n";
@@ -166,10 +181,30 @@ fn sweep_on_both_backends_agrees(wind: bool) {
         assert!(base.contains("turbulence"));
     }
     std::fs::write(dir.join("base.toml"), base).unwrap();
+    dir
+}
+
+fn sweep_on_both_backends_agrees(wind: bool) {
+    let dir = small_blade_sweep(
+        if wind {
+            "gpu-vs-cpu-wind"
+        } else {
+            "gpu-vs-cpu"
+        },
+        wind,
+        PROFILE_BY_STRATEGY,
+    );
     let run = |backend: &str| {
         let (cases, manifest) = sweep_table(&dir, backend);
         assert_eq!(manifest["backend"], backend);
         assert_eq!(manifest["cases_ok"], 4);
+        // lavapipe has f64, which `--gpu-precision auto` takes.
+        let precision = if backend == "gpu" {
+            "f64".into()
+        } else {
+            serde_json::Value::Null
+        };
+        assert_eq!(manifest["precision"], precision, "{backend}");
         cases
     };
     let cpu = run("cpu");
@@ -289,4 +324,120 @@ fn with_no_adapter_auto_falls_back_and_gpu_says_so() {
         "{stderr}"
     );
     assert!(!dir.join("gpu").exists(), "no output before the refusal");
+}
+
+/// The per-case metrics of a sweep in f32 against the CPU's: within the bound
+/// tests/gpu_rotor_f32.rs holds f32 metrics to (measured on lavapipe: 1.9e-4 at worst; docs/gpu.md,
+/// "f32 mode").
+const F32_METRIC_BOUND: f64 = 1e-3;
+
+/// `--backend gpu --gpu-precision f32` (the f32 kernel, here on lavapipe, which has f64) on four
+/// small-blade engagements in vacuum under deck roll (with and without dynamic twist, from 0.05
+/// and 0.1 s): every per-case metric within [`F32_METRIC_BOUND`] of `--backend cpu`, the f32
+/// line on stderr, `precision: "f32"` in the manifest; on the CPU the option is ignored.
+/// Disengagements from full speed are left out: f32 misses them by up to 6e-2 (docs/gpu.md,
+/// "f32 mode").
+#[test]
+fn a_sweep_in_f32_gives_the_cpu_metrics_within_the_f32_bound() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = small_blade_sweep(
+        "gpu-f32",
+        false,
+        "\"actuation.strategy\" = [\"none\", \"dynamic\"]\n\"manoeuvre.start_s\" = [0.05, 0.1]",
+    );
+    let (cpu, manifest, stderr) =
+        sweep_table_with(&dir, &["--backend", "cpu", "--gpu-precision", "f32"], "cpu");
+    assert_eq!(manifest["backend"], "cpu");
+    assert!(manifest["precision"].is_null(), "{manifest}");
+    assert!(!stderr.contains("GPU in f32"), "{stderr}");
+    let (gpu, manifest, stderr) =
+        sweep_table_with(&dir, &["--backend", "gpu", "--gpu-precision", "f32"], "gpu");
+    assert_eq!(manifest["backend"], "gpu");
+    assert_eq!(manifest["precision"], "f32");
+    assert_eq!(manifest["cases_ok"], 4);
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("GPU in f32: "))
+        .collect();
+    assert_eq!(lines.len(), 1, "one f32 line: {stderr}");
+    assert!(
+        lines[0].contains("~3e-5 relative on engagements")
+            && lines[0].contains("(docs/gpu.md, \"f32 mode\")"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(cpu.len(), 4);
+    let mut worst = (0.0f64, String::new());
+    for (c, g) in cpu.iter().zip(&gpu) {
+        assert_eq!(c.id, g.id);
+        assert_eq!(c.status, g.status);
+        let (cm, gm) = (&c.metrics, &g.metrics);
+        for (what, cv, gv) in [
+            ("tip_down_pct_r", cm.tip_down_pct_r, gm.tip_down_pct_r),
+            ("tip_down_time_s", cm.tip_down_time_s, gm.tip_down_time_s),
+            ("tip_up_pct_r", cm.tip_up_pct_r, gm.tip_up_pct_r),
+            ("tip_up_time_s", cm.tip_up_time_s, gm.tip_up_time_s),
+            (
+                "flap_angle_max_deg",
+                cm.flap_angle_max_deg,
+                gm.flap_angle_max_deg,
+            ),
+            (
+                "flap_angle_min_deg",
+                cm.flap_angle_min_deg,
+                gm.flap_angle_min_deg,
+            ),
+            (
+                "lag_angle_max_deg",
+                cm.lag_angle_max_deg,
+                gm.lag_angle_max_deg,
+            ),
+            (
+                "flap_link_force_max_n",
+                cm.flap_link_force_max_n,
+                gm.flap_link_force_max_n,
+            ),
+            (
+                "stop_penetration_max_m",
+                cm.stop_penetration_max_m,
+                gm.stop_penetration_max_m,
+            ),
+        ] {
+            let e = if gv == cv {
+                0.0
+            } else {
+                (gv - cv).abs() / cv.abs().max(1e-9)
+            };
+            eprintln!("{} {what}: f32 {gv} vs CPU {cv} (relative {e:.1e})", c.id);
+            if e > worst.0 {
+                worst = (e, format!("{} {what}", c.id));
+            }
+        }
+        assert_eq!(cm.stop_impacts, gm.stop_impacts, "{} stop impacts", c.id);
+    }
+    eprintln!("worst f32 metric error {:.2e} ({})", worst.0, worst.1);
+    assert!(
+        worst.0 <= F32_METRIC_BOUND,
+        "f32 metric error {:.2e} at {} exceeds {F32_METRIC_BOUND:e}",
+        worst.0,
+        worst.1
+    );
+}
+
+/// `--gpu-precision` takes auto, f64 or f32 only: anything else is clap's usage error (exit
+/// status 2) naming the values, before any work.
+#[test]
+fn gpu_precision_rejects_an_unknown_value() {
+    let dir = setup("bad-precision", false);
+    let run = sweep_with(&dir, &["--gpu-precision", "f16"], "out");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("invalid value 'f16' for '--gpu-precision")
+            && stderr.contains("[possible values: auto, f64, f32]"),
+        "{stderr}"
+    );
+    assert!(!dir.join("out").exists());
 }

@@ -69,6 +69,7 @@ fn sweep(dir: &Path, out: &str, threads: usize, resume: bool) -> Vec<CaseRow> {
             threads: Some(threads),
             show_progress: false,
             backend: BackendChoice::Cpu,
+            gpu_precision: bladesail::batch::backend::GpuPrecision::Auto,
         },
     )
     .unwrap();

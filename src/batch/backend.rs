@@ -168,20 +168,89 @@ pub enum BackendChoice {
     /// one-line notice saying why.
     #[default]
     Auto,
-    /// Any wgpu adapter with `SHADER_F64` (a software one included); an error when none can
-    /// run the sweep.
+    /// Any wgpu adapter (a software one included), in the precision `--gpu-precision` gives;
+    /// an error when none can run the sweep.
     Gpu,
     /// The CPU reference on all cores.
     Cpu,
 }
 
+/// Which precision the GPU rotor kernel computes in (`bladesail sweep --gpu-precision`;
+/// docs/gpu.md, "f32 mode").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GpuPrecision {
+    /// f64 where the adapter has `SHADER_F64`, else f32.
+    #[default]
+    Auto,
+    /// f64 only: an adapter without `SHADER_F64` is refused.
+    F64,
+    /// f32, also on an adapter with f64 (consumer GPUs often run f64 at a small fraction of
+    /// their f32 rate).
+    F32,
+}
+
+impl GpuPrecision {
+    /// The kernel precision this choice gives on an adapter with (or without) `SHADER_F64`;
+    /// an error for f64 where the adapter lacks it.
+    pub fn resolve(self, adapter: &str, has_shader_f64: bool) -> Result<Precision> {
+        match (self, has_shader_f64) {
+            (GpuPrecision::F32, _) | (GpuPrecision::Auto, false) => Ok(Precision::F32),
+            (GpuPrecision::Auto | GpuPrecision::F64, true) => Ok(Precision::F64),
+            (GpuPrecision::F64, false) => Err(Error::Gpu(format!(
+                "adapter {adapter} lacks SHADER_F64, which --gpu-precision f64 requires \
+                 (--gpu-precision auto or f32 runs it in f32)"
+            ))),
+        }
+    }
+}
+
+/// `f64` or `f32`, as the manifest records it.
+pub fn precision_name(precision: Precision) -> &'static str {
+    match precision {
+        Precision::F64 => "f64",
+        Precision::F32 => "f32",
+    }
+}
+
+/// The worst relative error of a per-case metric of the f32 kernel against the f64 CPU on
+/// engagements (the rotor starting at rest), as measured on lavapipe with the IATR cut to one
+/// elastic element: 3.2e-5 (`stop_penetration_max_m`, tests/sweep_backend.rs; docs/gpu.md,
+/// "f32 mode"). A sweep in f32 says so on stderr.
+pub const F32_METRIC_ERROR_ENGAGE: f64 = 3e-5;
+
+/// The same on disengagements: 1.6e-4 to 1.9e-4 where the slow-down starts at t = 0, up to
+/// 6.4e-2 (`flap_angle_max_deg`) where the rotor first runs at full speed under deck roll, the
+/// f32 Newton iterations then failing where the CPU's converge (docs/gpu.md, "f32 mode").
+pub const F32_METRIC_ERROR_DISENGAGE: f64 = 6e-2;
+
 /// Steps of the first case that the GPU must repeat before a sweep trusts it.
 const SELF_CHECK_STEPS: usize = 20;
 
+/// How closely an f64 kernel must repeat the CPU in the self-check: rounding differences only.
+pub const SELF_CHECK_F64: f64 = 1e-6;
+
+/// How closely the f32 kernel must repeat the CPU in the self-check. The worst kept sample of
+/// the f32 kernel measured against the f64 CPU (tests/gpu_rotor_f32.rs, lavapipe, IATR cut to
+/// one elastic element, relative to the largest |value| of the quantity over the run) was
+/// 1.2e-3; 5e-3 is that test's bound for samples (docs/gpu.md, "f32 mode"). A driver that
+/// computes the kernel wrongly misses by far more.
+pub const SELF_CHECK_F32: f64 = 5e-3;
+
+/// The self-check's tolerance for a kernel in `precision`.
+pub fn self_check_tolerance(precision: Precision) -> f64 {
+    match precision {
+        Precision::F64 => SELF_CHECK_F64,
+        Precision::F32 => SELF_CHECK_F32,
+    }
+}
+
 /// The first case's first blade for [`SELF_CHECK_STEPS`] steps on the GPU and on the CPU (the
-/// reference): every sample within 1e-6 relative, or the GPU is not used. The GPU rotor kernel
-/// has not been checked end to end on every driver (docs/gpu.md); this keeps a driver that
-/// computes it wrongly from giving a sweep wrong numbers.
+/// reference): every sample within [`self_check_tolerance`] of the kernel's precision,
+/// relative to the largest |value| of its quantity over those steps (at least 1), or the GPU
+/// is not used. The GPU rotor kernel has not been checked end to end on every driver
+/// (docs/gpu.md); this keeps a driver that computes it wrongly from giving a sweep wrong
+/// numbers.
 fn self_check(gpu: &GpuBackend, case: &Case) -> Result<()> {
     let mut short = case.clone();
     short.t_end_s = short.dt_s * SELF_CHECK_STEPS as f64;
@@ -204,36 +273,53 @@ fn self_check(gpu: &GpuBackend, case: &Case) -> Result<()> {
     })?;
     let values = |s: &BladeSample| {
         let mut v = vec![
-            s.tip_total_pct_r,
-            s.tip_elastic_pct_r,
-            s.flap_angle_deg,
-            s.lag_angle_deg,
-            s.flap_link_force_n,
-            s.tip_twist_deg,
-            s.stop_penetration_m,
+            ("tip_total_pct_r", s.tip_total_pct_r),
+            ("tip_elastic_pct_r", s.tip_elastic_pct_r),
+            ("flap_angle_deg", s.flap_angle_deg),
+            ("lag_angle_deg", s.lag_angle_deg),
+            ("flap_link_force_n", s.flap_link_force_n),
+            ("tip_twist_deg", s.tip_twist_deg),
+            ("stop_penetration_m", s.stop_penetration_m),
         ];
-        v.extend(s.root_force_n.iter().chain(&s.root_moment_nm));
+        v.extend(s.root_force_n.iter().map(|&f| ("root_force_n", f)));
+        v.extend(s.root_moment_nm.iter().map(|&m| ("root_moment_nm", m)));
         v
     };
-    let worst = cpu
-        .samples
-        .iter()
-        .zip(&on_gpu.samples)
-        .flat_map(|(c, g)| {
-            values(c)
-                .into_iter()
-                .zip(values(g))
-                .map(|(c, g)| (g - c).abs() / c.abs().max(1.0))
-        })
-        .fold(
-            0.0,
-            |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x) },
-        );
-    if cpu.samples.len() != on_gpu.samples.len() || worst > 1e-6 {
+    // f32 rounding scales with a quantity's size over the run, not with the value at a
+    // sample (a root force passing through zero), hence the per-quantity scale.
+    let mut scales: Vec<f64> = Vec::new();
+    for s in &cpu.samples {
+        let v = values(s);
+        scales.resize(v.len(), 1.0);
+        for (scale, (_, v)) in scales.iter_mut().zip(v) {
+            *scale = scale.max(v.abs());
+        }
+    }
+    let mut worst = (0.0f64, String::new());
+    for (c, g) in cpu.samples.iter().zip(&on_gpu.samples) {
+        for (((what, cv), (_, gv)), scale) in values(c).into_iter().zip(values(g)).zip(&scales) {
+            let difference = (gv - cv).abs() / scale;
+            let difference = if difference.is_nan() {
+                f64::INFINITY
+            } else {
+                difference
+            };
+            if difference > worst.0 {
+                worst = (difference, format!("{what} at t = {:.3} s", c.time_s));
+            }
+        }
+    }
+    let precision = gpu.kernel().precision();
+    let tolerance = self_check_tolerance(precision);
+    if cpu.samples.len() != on_gpu.samples.len() || worst.0 > tolerance {
         return Err(Error::Gpu(format!(
-            "self-check on case {}: the GPU's first {SELF_CHECK_STEPS} steps differ from the \
-             CPU's (worst relative difference {worst:.1e}, {} vs {} samples)",
+            "self-check on case {}: the GPU's first {SELF_CHECK_STEPS} steps in {} differ from \
+             the CPU's (worst relative difference {:.1e} in {}, allowed {tolerance:.0e}; {} vs {} \
+             samples)",
             case.name,
+            precision_name(precision),
+            worst.0,
+            worst.1,
             on_gpu.samples.len(),
             cpu.samples.len()
         )));
@@ -256,19 +342,19 @@ pub enum SweepBackend {
 }
 
 impl SweepBackend {
-    /// The backend `choice` gives for `cases`; `Ok((backend, notice))`, the notice saying why
-    /// `auto` fell back to the CPU. `gpu` fails when no adapter can run every case. A GPU is
-    /// taken only after it repeats the first steps of the first case ([`self_check`]).
-    pub fn select(choice: BackendChoice, cases: &[Case]) -> Result<(SweepBackend, Option<String>)> {
+    /// The backend `choice` gives for `cases`, its GPU kernel in `precision`; `Ok((backend,
+    /// notice))`, the notice saying why `auto` fell back to the CPU. `gpu` fails when no adapter
+    /// can run every case. A GPU is taken only after it repeats the first steps of the first
+    /// case ([`self_check`]). `precision` is ignored on the CPU.
+    pub fn select(
+        choice: BackendChoice,
+        precision: GpuPrecision,
+        cases: &[Case],
+    ) -> Result<(SweepBackend, Option<String>)> {
         let gpu = |require_hardware: bool| -> Result<GpuBackend> {
             let ctx = GpuContext::new(require_hardware)?;
-            if !ctx.has_shader_f64() {
-                return Err(Error::Gpu(format!(
-                    "adapter {} lacks SHADER_F64",
-                    ctx.adapter_info().name
-                )));
-            }
-            let backend = GpuBackend::new(ctx)?;
+            let precision = precision.resolve(&ctx.adapter_info().name, ctx.has_shader_f64())?;
+            let backend = GpuBackend::in_precision(ctx, precision)?;
             if let Some(case) = cases.first() {
                 self_check(&backend, case)?;
             }
@@ -304,5 +390,60 @@ impl SweepBackend {
             SweepBackend::Cpu => None,
             SweepBackend::Gpu(g) => Some(g.context().describe()),
         }
+    }
+
+    /// The GPU kernel's precision, `f64` or `f32` ([`precision_name`]); `None` on the CPU.
+    pub fn precision(&self) -> Option<&'static str> {
+        match self {
+            SweepBackend::Cpu => None,
+            SweepBackend::Gpu(g) => Some(precision_name(g.kernel().precision())),
+        }
+    }
+
+    /// The line a sweep prints when its kernel runs in f32, with the error measured for it.
+    pub fn precision_notice(&self) -> Option<String> {
+        match self {
+            SweepBackend::Gpu(g) if g.kernel().precision() == Precision::F32 => Some(format!(
+                "GPU in f32: per-case metrics differ from the f64 CPU reference by up to \
+                 ~{F32_METRIC_ERROR_ENGAGE:.0e} relative on engagements and \
+                 ~{F32_METRIC_ERROR_DISENGAGE:.0e} on disengagements (docs/gpu.md, \"f32 mode\")"
+            )),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gpu_precision_resolves_by_the_adapter() {
+        assert_eq!(
+            GpuPrecision::Auto.resolve("a", true).unwrap(),
+            Precision::F64
+        );
+        assert_eq!(
+            GpuPrecision::Auto.resolve("a", false).unwrap(),
+            Precision::F32
+        );
+        assert_eq!(
+            GpuPrecision::F32.resolve("a", true).unwrap(),
+            Precision::F32
+        );
+        assert_eq!(
+            GpuPrecision::F32.resolve("a", false).unwrap(),
+            Precision::F32
+        );
+        assert_eq!(
+            GpuPrecision::F64.resolve("a", true).unwrap(),
+            Precision::F64
+        );
+        let refused = GpuPrecision::F64.resolve("Apple M2", false).unwrap_err();
+        let text = refused.to_string();
+        assert!(
+            text.contains("Apple M2 lacks SHADER_F64") && text.contains("--gpu-precision f64"),
+            "{text}"
+        );
     }
 }

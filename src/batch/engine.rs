@@ -8,7 +8,7 @@
 //! lane by lane, with no per-step synchronisation to pay for on the CPU. A lane that fails marks
 //! its case failed, with the reason, and the batch goes on.
 
-use super::backend::{Backend, BackendChoice, LaneJob, SweepBackend};
+use super::backend::{Backend, BackendChoice, GpuPrecision, LaneJob, SweepBackend};
 use super::case::{BladeRun, Case};
 use super::grid::CaseSpec;
 use super::metrics::{CaseMetrics, CaseStatus, MetricAccumulator};
@@ -46,6 +46,8 @@ pub struct SweepOptions {
     pub threads: Option<usize>,
     pub show_progress: bool,
     pub backend: BackendChoice,
+    /// The GPU kernel's precision (ignored on the CPU).
+    pub gpu_precision: GpuPrecision,
 }
 
 #[derive(Debug, Serialize)]
@@ -61,6 +63,8 @@ pub struct SweepOutcome {
     pub backend: String,
     /// The GPU adapter, when the backend is `gpu`.
     pub adapter: Option<String>,
+    /// The GPU kernel's precision, `f64` or `f32`, when the backend is `gpu`.
+    pub precision: Option<String>,
     pub threads: usize,
     pub wall_time_s: f64,
     pub cases_path: PathBuf,
@@ -78,9 +82,9 @@ impl std::fmt::Display for SweepOutcome {
             self.cases_resumed,
             self.cases_failed,
             self.lanes_run,
-            match &self.adapter {
-                Some(a) => format!("the GPU ({a})"),
-                None => format!("{} threads", self.threads),
+            match (&self.adapter, &self.precision) {
+                (Some(a), Some(p)) => format!("the GPU in {p} ({a})"),
+                _ => format!("{} threads", self.threads),
             },
             self.wall_time_s
         )?;
@@ -372,14 +376,18 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::output(&out_dir, format!("cannot start {threads} threads: {e}")))?;
-    let (backend, notice) = SweepBackend::select(options.backend, &cases)?;
+    let (backend, notice) = SweepBackend::select(options.backend, options.gpu_precision, &cases)?;
     if let Some(notice) = notice {
         eprintln!("{notice}");
     }
     if let Some(adapter) = backend.adapter() {
         eprintln!("GPU backend on {adapter}");
     }
+    if let Some(notice) = backend.precision_notice() {
+        eprintln!("{notice}");
+    }
     let mut manifest = Manifest::start(&sweep, backend.kind(), backend.adapter(), threads);
+    manifest.precision = backend.precision().map(String::from);
     let manifest_path = out_dir.join(MANIFEST_FILE);
     let cases_path = out_dir.join(CASES_FILE);
     write_manifest(&manifest_path, &manifest)?;
@@ -513,6 +521,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         lanes_run: lanes_total,
         backend: backend.kind().into(),
         adapter: backend.adapter(),
+        precision: backend.precision().map(String::from),
         threads,
         wall_time_s: manifest.wall_time_s,
         cases_path,

@@ -1,7 +1,7 @@
 //! `bladesail sweep FILE.toml` and `bladesail report DIR`: a SHOL sweep on all cores, and its
 //! plots and summary regenerated from the cases table alone.
 
-use crate::batch::backend::BackendChoice;
+use crate::batch::backend::{BackendChoice, GpuPrecision};
 use crate::batch::engine::{report_folder, run_sweep, SweepOptions, SweepOutcome};
 use crate::error::Result;
 use crate::output::report::ReportSummary;
@@ -14,6 +14,7 @@ pub fn run(
     resume: bool,
     threads: Option<usize>,
     backend: BackendChoice,
+    gpu_precision: GpuPrecision,
 ) -> Result<SweepOutcome> {
     run_sweep(
         file,
@@ -23,6 +24,7 @@ pub fn run(
             threads,
             show_progress: std::io::stderr().is_terminal(),
             backend,
+            gpu_precision,
         },
     )
 }

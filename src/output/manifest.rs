@@ -24,6 +24,10 @@ pub struct Manifest {
     pub backend: String,
     /// The GPU adapter's name, when the backend is `gpu`.
     pub adapter: Option<String>,
+    /// The GPU kernel's precision, `f64` or `f32`, when the backend is `gpu` (absent in
+    /// manifests written before it was recorded).
+    #[serde(default)]
+    pub precision: Option<String>,
     pub threads: usize,
     pub cases_total: usize,
     pub cases_ok: usize,
@@ -44,6 +48,7 @@ impl Manifest {
             bladesail_version: env!("CARGO_PKG_VERSION").to_string(),
             backend: backend.to_string(),
             adapter,
+            precision: None,
             threads,
             cases_total: sweep.case_count(),
             cases_ok: 0,
