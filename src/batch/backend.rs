@@ -46,8 +46,8 @@ impl Backend for CpuBackend {
     }
 }
 
-/// Lanes stepped in lockstep on a wgpu adapter with `SHADER_F64`, one dispatch per chunk of
-/// steps; see `docs/gpu.md`. Everything a case prescribes runs on the GPU: manoeuvre, ship
+/// Lanes stepped in lockstep on a wgpu adapter, in f64 (`SHADER_F64`) or f32, one dispatch per
+/// chunk of steps; see `docs/gpu.md`. Everything a case prescribes runs on the GPU: manoeuvre, ship
 /// motion, actuation and the aerodynamic loads in an airwake.
 pub struct GpuBackend {
     ctx: GpuContext,
@@ -219,9 +219,9 @@ pub fn precision_name(precision: Precision) -> &'static str {
 /// "f32 mode"). A sweep in f32 says so on stderr.
 pub const F32_METRIC_ERROR_ENGAGE: f64 = 3e-5;
 
-/// The same on disengagements: 1.6e-4 to 1.9e-4 where the slow-down starts at t = 0, up to
-/// 6.4e-2 (`flap_angle_max_deg`) where the rotor first runs at full speed under deck roll, the
-/// f32 Newton iterations then failing where the CPU's converge (docs/gpu.md, "f32 mode").
+/// The same on disengagements (the rotor at full speed): 1.6e-4 to 1.9e-4 in the case measured
+/// first (tests/gpu_rotor_f32.rs), up to 6.4e-2 (`flap_angle_max_deg`) in others, where the f32
+/// Newton iterations fail on steps the CPU's converge on (docs/gpu.md, "f32 mode").
 pub const F32_METRIC_ERROR_DISENGAGE: f64 = 6e-2;
 
 /// Steps of the first case that the GPU must repeat before a sweep trusts it.
