@@ -4,8 +4,9 @@
 //!
 //! `BLADESAIL_BENCH_LANES` lists the lane counts (default `64`; `64,1024,8192` on a real GPU),
 //! `BLADESAIL_BENCH_STEPS` the steps per lane (default 100, Δt = 1 ms),
-//! `BLADESAIL_BENCH_ELASTIC_ELEMENTS` the elastic blade's elements (22 as built; 1 fits
-//! lavapipe's loop budget per step), `BLADESAIL_BENCH_OUT` a file the table is appended to. The kernel is compiled before timing. Run with
+//! `BLADESAIL_BENCH_ELASTIC_ELEMENTS` the elastic blade's elements (22 as built),
+//! `BLADESAIL_BENCH_OUT` a file the table is appended to. The kernel is compiled before timing.
+//! Run with
 //! `cargo bench --bench gpu_rotor`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob};
@@ -69,7 +70,6 @@ fn main() {
     let steps: usize = std::env::var("BLADESAIL_BENCH_STEPS")
         .map(|s| s.parse().expect("BLADESAIL_BENCH_STEPS: a count"))
         .unwrap_or(100);
-    // Elastic elements of the blade: 22 as built; 1 fits lavapipe's loop budget per step.
     let elastic: usize = std::env::var("BLADESAIL_BENCH_ELASTIC_ELEMENTS")
         .map(|s| {
             s.parse()

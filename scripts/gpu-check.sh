@@ -17,11 +17,9 @@ log "cpu cores: $(nproc)"
 t0=$(date +%s)
 cargo build --release --tests --benches 2>&1 | tail -3
 log "build: $(( $(date +%s) - t0 )) s"
-# --include-ignored: the end-to-end rotor checks are ignored in CI (lavapipe caps the loop
-# iterations of an invocation, and the backend refuses it); here they run.
 for t in gpu_beam_twin gpu_rotor_twins gpu_aero_twins gpu_rotor gpu_rotor_aero; do
   t1=$(date +%s)
-  if cargo test --release --test "$t" -- --nocapture --include-ignored > "$out_dir/$t.log" 2>&1; then status=ok; else status=FAILED; fi
+  if cargo test --release --test "$t" -- --nocapture > "$out_dir/$t.log" 2>&1; then status=ok; else status=FAILED; fi
   log "test $t: $status ($(( $(date +%s) - t1 )) s)"
   grep -E "GPU tests on|pipeline built|worst|lanes ×|tip_down" "$out_dir/$t.log" | tee -a "$report" || true
 done

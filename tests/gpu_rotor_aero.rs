@@ -1,11 +1,11 @@
 //! The GPU backend steps lanes with aerodynamic loads in an airwake as the CPU reference does:
-//! the IATR cut to one elastic element (it fits lavapipe's loop budget, `docs/gpu.md`), two
-//! blades, engaging in the linear deterministic airwake of Ch. 9 (45 kn, WOD 90°, K = 0.25,
-//! density ×1.28, Table 9.4) with the quasi-steady loads, and disengaging with the
-//! Leishman–Beddoes model, 300 steps of Δt = 2 ms: every kept sample and the metrics within 1e-6
-//! relative, the same steps, halvings and Newton iterations. (The case files have no turbulence
-//! key, so the lanes run without it; the airwake twins check turbulence, `gpu_aero_twins.rs`.)
-//! Skips without an f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
+//! the IATR cut to one elastic element, two blades, engaging in the linear deterministic airwake
+//! of Ch. 9 (45 kn, WOD 90°, K = 0.25, density ×1.28, Table 9.4) with the quasi-steady loads, and
+//! disengaging with the Leishman–Beddoes model, 300 steps of Δt = 2 ms; and the IATR as built,
+//! three blades, engaging in the same wind: every kept sample and the metrics within 1e-6
+//! relative, the same steps, halvings and Newton iterations. (Turbulence runs in
+//! `sweep_backend.rs` and in the airwake twins, `gpu_aero_twins.rs`.) Skips without an f64
+//! adapter unless `BLADESAIL_REQUIRE_GPU=1`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob};
 use bladesail::batch::case::Case;
@@ -91,7 +91,6 @@ fn aerodynamic_lanes_match_the_cpu() {
 /// The IATR as built (22 elastic elements, three blades) engaging in the Ch. 9 airwake, 0.3 s at
 /// Δt = 1 ms.
 #[test]
-#[ignore = "needs an adapter without a loop cap: lavapipe ends all loops of an invocation after 65 535 iterations together (docs/gpu.md); scripts/gpu-check.sh runs it on a hardware GPU"]
 fn the_iatr_in_wind_matches_the_cpu() {
     let Some(backend) = gpu() else { return };
     let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");

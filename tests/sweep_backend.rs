@@ -1,7 +1,8 @@
 //! `bladesail sweep --backend`: `auto` without a hardware GPU runs on the CPU with a one-line
-//! notice and says so in the manifest; `gpu` refuses, before any work and with the reason, what
-//! no adapter here can run (lavapipe's loop cap, in vacuum or in wind; no adapter);
-//! `--gpu-precision f32` runs the f32 kernel, says so and records it.
+//! notice and says so in the manifest; `gpu` runs IATR sweeps with the CPU's per-case metrics,
+//! and refuses, before any work and with the reason, what no adapter here can run (a blade too
+//! large for lavapipe's loop budget, in vacuum or in wind; no adapter); `--gpu-precision f32`
+//! runs the f32 kernel, says so and records it.
 
 use bladesail::batch::gpu::GpuContext;
 use bladesail::output::cases::{read_cases, CaseRow};
@@ -119,8 +120,9 @@ fn auto_without_a_hardware_gpu_runs_on_the_cpu_with_a_notice() {
 
 #[test]
 fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
-    // The IATR in vacuum and in wind: refused by the self-check for lavapipe's loop budget,
-    // or for having no adapter at all.
+    // A 40-element blade in vacuum and in wind: refused by the self-check for lavapipe's loop
+    // budget (one Newton pass over 40 elements loops more than 65 535 times), or for having no
+    // adapter at all.
     let cap = GpuContext::new(false)
         .ok()
         .map(|ctx| ctx.loop_iteration_limit().unwrap());
@@ -133,7 +135,7 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
         _ => "no adapter",
     };
     for (tag, aero) in [("gpu-vacuum", false), ("gpu-aero", true)] {
-        let dir = setup(tag, aero);
+        let dir = setup_with(tag, aero, 40, "\"manoeuvre.start_s\" = [0.05, 0.1]");
         let run = sweep(&dir, "gpu");
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert!(!run.status.success(), "{tag}");
@@ -148,10 +150,10 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
     }
 }
 
-/// Sweeps of a one-element elastic blade (small enough for lavapipe's loop budget), in vacuum
-/// and in the Ch. 9 linear airwake with von Kármán turbulence: engagements and disengagements
-/// with and without dynamic twist, under deck roll, give the same per-case metrics on
-/// `--backend gpu` as on `cpu`, within 1e-6 relative.
+/// Sweeps of the IATR blade as built (22 elastic elements, one blade), in vacuum and in the
+/// Ch. 9 linear airwake with von Kármán turbulence: engagements and disengagements with and
+/// without dynamic twist, under deck roll, give the same per-case metrics on `--backend gpu` as
+/// on `cpu`, within 1e-6 relative.
 #[test]
 fn a_sweep_gives_the_same_metrics_on_the_gpu_as_on_the_cpu() {
     if GpuContext::for_tests().is_none() {
@@ -166,10 +168,10 @@ fn a_sweep_gives_the_same_metrics_on_the_gpu_as_on_the_cpu() {
 const PROFILE_BY_STRATEGY: &str = "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]\n\
                                    \"actuation.strategy\" = [\"none\", \"dynamic\"]";
 
-/// A sweep of the one-element blade over `axes` (by default an engagement from 0.1 s) under
-/// deck roll, in vacuum or in the linear airwake with turbulence.
-fn small_blade_sweep(tag: &str, wind: bool, axes: &str) -> PathBuf {
-    let dir = setup_with(tag, wind, 1, axes);
+/// A sweep of a blade of `elastic` elements over `axes` (by default an engagement from 0.1 s)
+/// under deck roll, in vacuum or in the linear airwake with turbulence.
+fn blade_sweep(tag: &str, wind: bool, elastic: usize, axes: &str) -> PathBuf {
+    let dir = setup_with(tag, wind, elastic, axes);
     let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
     let mut base = base.replace("duration_s = 0.2\n", "")
         + "[ship_motion]\nsource = \"harmonic\"\nroll = [{ amplitude_deg = 3.0, frequency_hz = 0.12 }]\n";
@@ -185,13 +187,14 @@ fn small_blade_sweep(tag: &str, wind: bool, axes: &str) -> PathBuf {
 }
 
 fn sweep_on_both_backends_agrees(wind: bool) {
-    let dir = small_blade_sweep(
+    let dir = blade_sweep(
         if wind {
             "gpu-vs-cpu-wind"
         } else {
             "gpu-vs-cpu"
         },
         wind,
+        22,
         PROFILE_BY_STRATEGY,
     );
     let run = |backend: &str| {
@@ -263,7 +266,7 @@ fn a_failing_case_fails_on_the_gpu_with_the_cpu_reason() {
     let dir = setup_with(
         "gpu-fail",
         false,
-        1,
+        22,
         "[[zip]]\n\"numerics.newton_max_iterations\" = [20, 1]\n\"numerics.max_halvings\" = [6, 0]",
     );
     let run = |backend: &str| sweep_table(&dir, backend).0;
@@ -342,9 +345,10 @@ fn a_sweep_in_f32_gives_the_cpu_metrics_within_the_f32_bound() {
     if GpuContext::for_tests().is_none() {
         return;
     }
-    let dir = small_blade_sweep(
+    let dir = blade_sweep(
         "gpu-f32",
         false,
+        1,
         "\"actuation.strategy\" = [\"none\", \"dynamic\"]\n\"manoeuvre.start_s\" = [0.05, 0.1]",
     );
     let (cpu, manifest, stderr) =

@@ -29,6 +29,7 @@ use crate::solver::gen_alpha::{Averaging, GenAlpha};
 use crate::solver::newton::NewtonOutcome;
 use crate::solver::rotor_solver::{BladeLane, BladeSample, RotorState};
 use crate::solver::rotor_system::HubInputs;
+use rayon::prelude::*;
 use std::collections::VecDeque;
 use wgpu::util::DeviceExt;
 
@@ -701,6 +702,38 @@ impl LaneRun<'_> {
         Ok(())
     }
 
+    /// Takes a batch's outputs (`output(j, c)`) and the lane's place in it (`control(c)`):
+    /// the requests it finished, and the one it failed if it stopped there. Returns the place to
+    /// go on from in the next batch, or `None` when the lane is done with its batch (the next
+    /// plan starts from zero).
+    fn take_batch(
+        &mut self,
+        output: impl Fn(usize, usize) -> f64,
+        control: impl Fn(usize) -> f64,
+        precision: Precision,
+    ) -> Option<Vec<f64>> {
+        if self.absorbed == self.planned.len() {
+            return None;
+        }
+        let idle = control(CONTROL_STAGE) == STAGE_IDLE;
+        let request = control(CONTROL_REQUEST) as usize;
+        // An idle lane ended its batch at request `request`: done with all, or failed there.
+        let upto = if idle {
+            (request + 1).min(self.planned.len())
+        } else {
+            request
+        };
+        if let Err(e) = self.absorb(output, upto, precision) {
+            self.failure = Some(e);
+        }
+        // A lane that stopped right after its last request is done with its batch too.
+        if idle || self.failure.is_some() || self.absorbed == self.planned.len() {
+            self.absorbed = self.planned.len();
+            return None;
+        }
+        Some((0..CONTROL_COMPONENTS).map(control).collect())
+    }
+
     fn finished(&self) -> bool {
         self.schedule.queue.is_empty() && self.schedule.step == self.case.steps()
     }
@@ -788,10 +821,13 @@ pub fn run_lanes(
     let model = ctx.upload_in(kernel.precision, "rotor model", &model_values(&first.rotor));
     let indices: Vec<usize> = (0..lanes.len()).collect();
     for chunk in indices.chunks(max_lanes) {
+        let started: Vec<_> = chunk
+            .par_iter()
+            .map(|&i| (i, start_lane(lanes[i].0, lanes[i].1)))
+            .collect();
         let mut running = Vec::new();
-        for &i in chunk {
-            let (case, blade) = lanes[i];
-            match start_lane(case, blade) {
+        for (i, start) in started {
+            match start {
                 Err(e) => results[i] = Some(Err(e)),
                 Ok((state, run)) => running.push((i, state, run)),
             }
@@ -954,21 +990,26 @@ fn run_chunk(
             (10, &pacing),
         ],
     );
+    // The host's share of a batch (inputs at every requested time, samples and metrics) runs on
+    // all cores, a lane per task, so that it keeps up with the GPU.
     loop {
-        let mut any = false;
-        let mut packed = Vec::with_capacity(lanes);
-        for (_, _, run) in running.iter_mut() {
-            if run.absorbed == run.planned.len() {
-                run.planned.clear();
-                run.absorbed = 0;
-                if run.failure.is_none() && !run.finished() {
-                    run.plan(count);
+        let packed: Vec<Vec<f64>> = running
+            .par_iter_mut()
+            .map(|(_, _, run)| {
+                if run.absorbed == run.planned.len() {
+                    run.planned.clear();
+                    run.absorbed = 0;
+                    if run.failure.is_none() && !run.finished() {
+                        run.plan(count);
+                    }
                 }
-            }
-            any |= run.absorbed < run.planned.len();
-            packed.push(run.requests(count));
-        }
-        if !any {
+                run.requests(count)
+            })
+            .collect();
+        if running
+            .iter()
+            .all(|(_, _, run)| run.absorbed == run.planned.len())
+        {
             return Ok(work);
         }
         ctx.queue.write_buffer(
@@ -983,31 +1024,20 @@ fn run_chunk(
         );
         run_pipeline(ctx, &kernel.pipeline, &group, lanes, chunking.dispatches())?;
         let out = ctx.read_in(precision, &outputs)?;
-        for (l, (_, _, run)) in running.iter_mut().enumerate() {
-            if run.absorbed == run.planned.len() {
-                continue;
-            }
-            let lane_control = |c: usize| out[control_at + c * lanes + l];
-            let idle = lane_control(CONTROL_STAGE) == STAGE_IDLE;
-            let request = lane_control(CONTROL_REQUEST) as usize;
-            // An idle lane ended its batch at request `request`: done with all, or failed there.
-            let upto = if idle {
-                (request + 1).min(run.planned.len())
-            } else {
-                request
-            };
-            let at = |j: usize, c: usize| out[(j * OUTPUT_COMPONENTS + c) * lanes + l];
-            if let Err(e) = run.absorb(at, upto, precision) {
-                run.failure = Some(e);
-            }
-            // A lane that stopped right after its last request ends its batch too; the next
-            // plan starts from zero.
-            let done = idle || run.failure.is_some() || run.absorbed == run.planned.len();
+        let places: Vec<Option<Vec<f64>>> = running
+            .par_iter_mut()
+            .enumerate()
+            .map(|(l, (_, _, run))| {
+                run.take_batch(
+                    |j, c| out[(j * OUTPUT_COMPONENTS + c) * lanes + l],
+                    |c| out[control_at + c * lanes + l],
+                    precision,
+                )
+            })
+            .collect();
+        for (l, place) in places.into_iter().enumerate() {
             for c in 0..CONTROL_COMPONENTS {
-                control[c * lanes + l] = if done { 0.0 } else { lane_control(c) };
-            }
-            if done {
-                run.absorbed = run.planned.len();
+                control[c * lanes + l] = place.as_ref().map_or(0.0, |p| p[c]);
             }
         }
     }
