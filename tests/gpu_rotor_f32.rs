@@ -8,7 +8,7 @@ use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneResult};
 use bladesail::batch::gpu::{GpuContext, Precision, REQUIRE_GPU_ENV};
 
 mod common;
-use common::gpu_lanes::{jobs, sample_values, small_blade_cases};
+use common::gpu_lanes::{jobs, lane_errors, small_blade_cases};
 
 /// The worst relative error of an f32 lane's metric against the f64 CPU allowed here (measured on
 /// lavapipe: 1.9e-4, lag_angle_max_deg of the disengagement; docs/gpu.md, "f32 mode").
@@ -29,83 +29,6 @@ fn context() -> Option<GpuContext> {
             None
         }
     }
-}
-
-/// Relative error of `a` against `b`, of |b| or of `scale` where b passes through zero.
-fn relative(a: f64, b: f64, scale: f64) -> f64 {
-    if a == b {
-        0.0
-    } else {
-        (a - b).abs() / b.abs().max(scale)
-    }
-}
-
-/// Per metric, and over all kept samples, the relative error of `gpu` against `cpu`.
-fn errors(gpu: &LaneResult, cpu: &LaneResult) -> Vec<(String, f64)> {
-    let (g, c) = (&gpu.accumulator.metrics, &cpu.accumulator.metrics);
-    let metrics = [
-        (
-            "tip_down_pct_r",
-            relative(g.tip_down_pct_r, c.tip_down_pct_r, 1e-9),
-        ),
-        (
-            "tip_down_time_s",
-            relative(g.tip_down_time_s, c.tip_down_time_s, 1e-9),
-        ),
-        (
-            "tip_up_pct_r",
-            relative(g.tip_up_pct_r, c.tip_up_pct_r, 1e-9),
-        ),
-        (
-            "tip_up_time_s",
-            relative(g.tip_up_time_s, c.tip_up_time_s, 1e-9),
-        ),
-        (
-            "flap_angle_max_deg",
-            relative(g.flap_angle_max_deg, c.flap_angle_max_deg, 1e-9),
-        ),
-        (
-            "flap_angle_min_deg",
-            relative(g.flap_angle_min_deg, c.flap_angle_min_deg, 1e-9),
-        ),
-        (
-            "lag_angle_max_deg",
-            relative(g.lag_angle_max_deg, c.lag_angle_max_deg, 1e-9),
-        ),
-        (
-            "flap_link_force_max_n",
-            relative(g.flap_link_force_max_n, c.flap_link_force_max_n, 1e-9),
-        ),
-        (
-            "stop_penetration_max_m",
-            relative(g.stop_penetration_max_m, c.stop_penetration_max_m, 1e-9),
-        ),
-    ];
-    let mut out: Vec<(String, f64)> = metrics.iter().map(|(w, e)| (w.to_string(), *e)).collect();
-    // Samples: relative to the largest |value| of each quantity over the run.
-    let scales: Vec<f64> = (0..sample_values(&cpu.samples[0]).len())
-        .map(|i| {
-            cpu.samples
-                .iter()
-                .map(|s| sample_values(s)[i].1.abs())
-                .fold(1e-12, f64::max)
-        })
-        .collect();
-    let mut worst_sample = (0.0f64, String::new());
-    for (sg, sc) in gpu.samples.iter().zip(&cpu.samples) {
-        for (i, ((what, a), (_, b))) in sample_values(sg)
-            .into_iter()
-            .zip(sample_values(sc))
-            .enumerate()
-        {
-            let e = relative(a, b, scales[i]);
-            if e > worst_sample.0 {
-                worst_sample = (e, format!("samples ({what} at t = {} s)", sc.time_s));
-            }
-        }
-    }
-    out.push((worst_sample.1, worst_sample.0));
-    out
 }
 
 #[test]
@@ -145,17 +68,18 @@ fn f32_small_blades_match_the_f64_cpu_within_the_measured_bound() {
             g.statistics.newton_iterations,
             c.statistics.newton_iterations
         );
-        for (what, e) in errors(g, c) {
+        let errors = lane_errors(g, c);
+        let (sample_error, sample_at) = &errors.worst_sample;
+        let note = |worst: &mut (f64, String), what: &str, e: f64| {
             eprintln!("  {what}: relative error {e:.2e}");
-            let worst = if what.starts_with("samples") {
-                &mut worst_sample
-            } else {
-                &mut worst_metric
-            };
             if e > worst.0 {
                 *worst = (e, format!("{label} {what}"));
             }
+        };
+        for (what, e) in &errors.metrics {
+            note(&mut worst_metric, what, *e);
         }
+        note(&mut worst_sample, sample_at, *sample_error);
     }
     for (worst, bound) in [(worst_metric, METRIC_BOUND), (worst_sample, SAMPLE_BOUND)] {
         eprintln!("worst f32 relative error {:.2e} ({})", worst.0, worst.1);

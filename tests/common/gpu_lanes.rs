@@ -52,13 +52,32 @@ pub fn sample_values(s: &BladeSample) -> Vec<(&'static str, f64)> {
     v
 }
 
-/// Metrics and kept samples within 1e-6 relative (of the value, or of the largest |value| of
-/// that quantity over the run where the value passes through zero); step and halving counts
-/// equal. Returns the largest relative difference seen.
-pub fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) -> f64 {
-    let mut worst = 0.0f64;
+/// Relative error of `a` against `b`: of |b|, or of `scale` where b passes through zero; ∞ for
+/// NaN.
+pub fn relative(a: f64, b: f64, scale: f64) -> f64 {
+    if a == b {
+        return 0.0;
+    }
+    let e = (a - b).abs() / b.abs().max(scale);
+    if e.is_nan() {
+        f64::INFINITY
+    } else {
+        e
+    }
+}
+
+/// How far a GPU lane is from its CPU twin.
+pub struct LaneErrors {
+    /// Per metric, its relative error.
+    pub metrics: Vec<(&'static str, f64)>,
+    /// The worst kept sample's relative error (of the largest |value| of that quantity over the
+    /// run, where the value passes through zero), and which quantity at which time.
+    pub worst_sample: (f64, String),
+}
+
+pub fn lane_errors(gpu: &LaneResult, cpu: &LaneResult) -> LaneErrors {
     let (g, c) = (&gpu.accumulator.metrics, &cpu.accumulator.metrics);
-    for (what, a, b) in [
+    let metrics = [
         ("tip_down_pct_r", g.tip_down_pct_r, c.tip_down_pct_r),
         ("tip_down_time_s", g.tip_down_time_s, c.tip_down_time_s),
         ("tip_up_pct_r", g.tip_up_pct_r, c.tip_up_pct_r),
@@ -88,17 +107,9 @@ pub fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) -> f
             g.stop_penetration_max_m,
             c.stop_penetration_max_m,
         ),
-    ] {
-        close(&format!("{label} {what}"), a, b, 1e-9);
-        worst = worst.max((a - b).abs() / b.abs().max(1e-9));
-    }
-    assert_eq!(g.stop_impacts, c.stop_impacts, "{label} stop impacts");
-    assert_eq!(gpu.statistics.steps, cpu.statistics.steps, "{label} steps");
-    assert_eq!(
-        gpu.statistics.halvings, cpu.statistics.halvings,
-        "{label} halvings"
-    );
-    assert_eq!(gpu.samples.len(), cpu.samples.len(), "{label} kept samples");
+    ]
+    .map(|(what, a, b)| (what, relative(a, b, 1e-9)))
+    .to_vec();
     let scales: Vec<f64> = (0..sample_values(&cpu.samples[0]).len())
         .map(|i| {
             cpu.samples
@@ -107,21 +118,49 @@ pub fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) -> f
                 .fold(1e-12, f64::max)
         })
         .collect();
+    let mut worst_sample = (0.0f64, String::from("samples"));
     for (sg, sc) in gpu.samples.iter().zip(&cpu.samples) {
         for (i, ((what, a), (_, b))) in sample_values(sg)
             .into_iter()
             .zip(sample_values(sc))
             .enumerate()
         {
-            close(
-                &format!("{label} t = {} {what}", sc.time_s),
-                a,
-                b,
-                scales[i],
-            );
-            worst = worst.max((a - b).abs() / b.abs().max(scales[i]));
+            let e = relative(a, b, scales[i]);
+            if e > worst_sample.0 {
+                worst_sample = (e, format!("samples ({what} at t = {} s)", sc.time_s));
+            }
         }
     }
+    LaneErrors {
+        metrics,
+        worst_sample,
+    }
+}
+
+/// Metrics and kept samples within 1e-6 relative ([`lane_errors`]); stop impacts, step and
+/// halving counts equal. Returns the largest relative difference seen.
+pub fn assert_lane_matches(label: &str, gpu: &LaneResult, cpu: &LaneResult) -> f64 {
+    assert_eq!(gpu.samples.len(), cpu.samples.len(), "{label} kept samples");
+    let errors = lane_errors(gpu, cpu);
+    let mut worst = 0.0f64;
+    for (what, e) in errors
+        .metrics
+        .iter()
+        .chain([(errors.worst_sample.1.as_str(), errors.worst_sample.0)].iter())
+    {
+        assert!(
+            *e <= 1e-6,
+            "{label} {what}: GPU vs CPU relative difference {e:e}"
+        );
+        worst = worst.max(*e);
+    }
+    let (g, c) = (&gpu.accumulator.metrics, &cpu.accumulator.metrics);
+    assert_eq!(g.stop_impacts, c.stop_impacts, "{label} stop impacts");
+    assert_eq!(gpu.statistics.steps, cpu.statistics.steps, "{label} steps");
+    assert_eq!(
+        gpu.statistics.halvings, cpu.statistics.halvings,
+        "{label} halvings"
+    );
     worst
 }
 
