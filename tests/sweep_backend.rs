@@ -217,35 +217,7 @@ fn sweep_on_both_backends_agrees(wind: bool) {
         assert_eq!(c.id, g.id);
         assert_eq!(c.status, g.status);
         let (c, g) = (&c.metrics, &g.metrics);
-        for (what, cv, gv) in [
-            ("tip_down_pct_r", c.tip_down_pct_r, g.tip_down_pct_r),
-            ("tip_up_pct_r", c.tip_up_pct_r, g.tip_up_pct_r),
-            (
-                "flap_angle_max_deg",
-                c.flap_angle_max_deg,
-                g.flap_angle_max_deg,
-            ),
-            (
-                "flap_angle_min_deg",
-                c.flap_angle_min_deg,
-                g.flap_angle_min_deg,
-            ),
-            (
-                "lag_angle_max_deg",
-                c.lag_angle_max_deg,
-                g.lag_angle_max_deg,
-            ),
-            (
-                "flap_link_force_max_n",
-                c.flap_link_force_max_n,
-                g.flap_link_force_max_n,
-            ),
-            (
-                "stop_penetration_max_m",
-                c.stop_penetration_max_m,
-                g.stop_penetration_max_m,
-            ),
-        ] {
+        for ((what, cv), (_, gv)) in c.values().into_iter().zip(g.values()) {
             assert!(
                 (gv - cv).abs() <= 1e-6 * cv.abs().max(1e-9),
                 "{what}: GPU {gv} vs CPU {cv}"
@@ -378,37 +350,7 @@ fn a_sweep_in_f32_gives_the_cpu_metrics_within_the_f32_bound() {
         assert_eq!(c.id, g.id);
         assert_eq!(c.status, g.status);
         let (cm, gm) = (&c.metrics, &g.metrics);
-        for (what, cv, gv) in [
-            ("tip_down_pct_r", cm.tip_down_pct_r, gm.tip_down_pct_r),
-            ("tip_down_time_s", cm.tip_down_time_s, gm.tip_down_time_s),
-            ("tip_up_pct_r", cm.tip_up_pct_r, gm.tip_up_pct_r),
-            ("tip_up_time_s", cm.tip_up_time_s, gm.tip_up_time_s),
-            (
-                "flap_angle_max_deg",
-                cm.flap_angle_max_deg,
-                gm.flap_angle_max_deg,
-            ),
-            (
-                "flap_angle_min_deg",
-                cm.flap_angle_min_deg,
-                gm.flap_angle_min_deg,
-            ),
-            (
-                "lag_angle_max_deg",
-                cm.lag_angle_max_deg,
-                gm.lag_angle_max_deg,
-            ),
-            (
-                "flap_link_force_max_n",
-                cm.flap_link_force_max_n,
-                gm.flap_link_force_max_n,
-            ),
-            (
-                "stop_penetration_max_m",
-                cm.stop_penetration_max_m,
-                gm.stop_penetration_max_m,
-            ),
-        ] {
+        for ((what, cv), (_, gv)) in cm.values().into_iter().zip(gm.values()) {
             let e = if gv == cv {
                 0.0
             } else {

@@ -30,6 +30,23 @@ pub struct CaseMetrics {
     pub worst_blade: u32,
 }
 
+impl CaseMetrics {
+    /// The real-valued metrics with their names (the cases table's columns), to compare runs.
+    pub fn values(&self) -> [(&'static str, f64); 9] {
+        [
+            ("tip_down_pct_r", self.tip_down_pct_r),
+            ("tip_down_time_s", self.tip_down_time_s),
+            ("tip_up_pct_r", self.tip_up_pct_r),
+            ("tip_up_time_s", self.tip_up_time_s),
+            ("flap_angle_max_deg", self.flap_angle_max_deg),
+            ("flap_angle_min_deg", self.flap_angle_min_deg),
+            ("lag_angle_max_deg", self.lag_angle_max_deg),
+            ("flap_link_force_max_n", self.flap_link_force_max_n),
+            ("stop_penetration_max_m", self.stop_penetration_max_m),
+        ]
+    }
+}
+
 /// How a case ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", content = "reason", rename_all = "kebab-case")]

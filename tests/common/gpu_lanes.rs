@@ -76,40 +76,14 @@ pub struct LaneErrors {
 }
 
 pub fn lane_errors(gpu: &LaneResult, cpu: &LaneResult) -> LaneErrors {
-    let (g, c) = (&gpu.accumulator.metrics, &cpu.accumulator.metrics);
-    let metrics = [
-        ("tip_down_pct_r", g.tip_down_pct_r, c.tip_down_pct_r),
-        ("tip_down_time_s", g.tip_down_time_s, c.tip_down_time_s),
-        ("tip_up_pct_r", g.tip_up_pct_r, c.tip_up_pct_r),
-        ("tip_up_time_s", g.tip_up_time_s, c.tip_up_time_s),
-        (
-            "flap_angle_max_deg",
-            g.flap_angle_max_deg,
-            c.flap_angle_max_deg,
-        ),
-        (
-            "flap_angle_min_deg",
-            g.flap_angle_min_deg,
-            c.flap_angle_min_deg,
-        ),
-        (
-            "lag_angle_max_deg",
-            g.lag_angle_max_deg,
-            c.lag_angle_max_deg,
-        ),
-        (
-            "flap_link_force_max_n",
-            g.flap_link_force_max_n,
-            c.flap_link_force_max_n,
-        ),
-        (
-            "stop_penetration_max_m",
-            g.stop_penetration_max_m,
-            c.stop_penetration_max_m,
-        ),
-    ]
-    .map(|(what, a, b)| (what, relative(a, b, 1e-9)))
-    .to_vec();
+    let metrics = gpu
+        .accumulator
+        .metrics
+        .values()
+        .iter()
+        .zip(cpu.accumulator.metrics.values())
+        .map(|(&(what, a), (_, b))| (what, relative(a, b, 1e-9)))
+        .collect();
     let scales: Vec<f64> = (0..sample_values(&cpu.samples[0]).len())
         .map(|i| {
             cpu.samples
