@@ -387,3 +387,32 @@ fn gpu_precision_rejects_an_unknown_value() {
     );
     assert!(!dir.join("out").exists());
 }
+
+/// f32 lanes of an engagement and a disengagement in one dispatch: lavapipe counts its loop
+/// budget per SIMD vector, and while the kernel ran whole steps per invocation the two ran past
+/// it together (each alone ran); stage by stage both run. Their metrics are the f32 mode's
+/// (docs/gpu.md, "f32 mode"), so only the status is checked.
+#[test]
+fn f32_lanes_of_different_manoeuvres_run_side_by_side() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = blade_sweep(
+        "gpu-f32-mixed",
+        false,
+        1,
+        "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]\n\"actuation.strategy\" = [\"dynamic\"]",
+    );
+    let (cases, manifest, stderr) =
+        sweep_table_with(&dir, &["--backend", "gpu", "--gpu-precision", "f32"], "gpu");
+    assert_eq!(manifest["precision"], "f32");
+    assert_eq!(manifest["cases_ok"], 2, "{stderr}");
+    for case in &cases {
+        assert_eq!(
+            case.status,
+            bladesail::batch::metrics::CaseStatus::Ok,
+            "{}",
+            case.id
+        );
+    }
+}
