@@ -6,7 +6,6 @@ use super::case::{BladeRun, Case};
 use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
 use super::gpu::{GpuContext, Precision};
 use crate::error::{Error, Result};
-use crate::solver::rotor_solver::BladeSample;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::hash_map::DefaultHasher;
@@ -276,25 +275,11 @@ fn self_check(gpu: &GpuBackend, case: &Case) -> Result<()> {
             reason(e)
         ))
     })?;
-    let values = |s: &BladeSample| {
-        let mut v = vec![
-            ("tip_total_pct_r", s.tip_total_pct_r),
-            ("tip_elastic_pct_r", s.tip_elastic_pct_r),
-            ("flap_angle_deg", s.flap_angle_deg),
-            ("lag_angle_deg", s.lag_angle_deg),
-            ("flap_link_force_n", s.flap_link_force_n),
-            ("tip_twist_deg", s.tip_twist_deg),
-            ("stop_penetration_m", s.stop_penetration_m),
-        ];
-        v.extend(s.root_force_n.iter().map(|&f| ("root_force_n", f)));
-        v.extend(s.root_moment_nm.iter().map(|&m| ("root_moment_nm", m)));
-        v
-    };
     // f32 rounding scales with a quantity's size over the run, not with the value at a
     // sample (a root force passing through zero), hence the per-quantity scale.
     let mut scales: Vec<f64> = Vec::new();
     for s in &cpu.samples {
-        let v = values(s);
+        let v = s.values();
         scales.resize(v.len(), 1.0);
         for (scale, (_, v)) in scales.iter_mut().zip(v) {
             *scale = scale.max(v.abs());
@@ -302,7 +287,7 @@ fn self_check(gpu: &GpuBackend, case: &Case) -> Result<()> {
     }
     let mut worst = (0.0f64, String::new());
     for (c, g) in cpu.samples.iter().zip(&on_gpu.samples) {
-        for (((what, cv), (_, gv)), scale) in values(c).into_iter().zip(values(g)).zip(&scales) {
+        for (((what, cv), (_, gv)), scale) in c.values().into_iter().zip(g.values()).zip(&scales) {
             let difference = (gv - cv).abs() / scale;
             let difference = if difference.is_nan() {
                 f64::INFINITY

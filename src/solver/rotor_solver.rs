@@ -122,6 +122,32 @@ pub struct BladeSample {
     pub stop_penetration_m: f64,
 }
 
+impl BladeSample {
+    /// The time and the plotted quantities with their names (the root load by component), to
+    /// compare runs.
+    pub fn values(&self) -> [(&'static str, f64); 15] {
+        let [f1, f2, f3] = self.root_force_n;
+        let [m1, m2, m3] = self.root_moment_nm;
+        [
+            ("time_s", self.time_s),
+            ("tip_total_pct_r", self.tip_total_pct_r),
+            ("tip_elastic_pct_r", self.tip_elastic_pct_r),
+            ("flap_angle_deg", self.flap_angle_deg),
+            ("lag_angle_deg", self.lag_angle_deg),
+            ("flap_link_force_n", self.flap_link_force_n),
+            ("tip_twist_deg", self.tip_twist_deg),
+            ("voltage_v", self.voltage_v),
+            ("stop_penetration_m", self.stop_penetration_m),
+            ("root_force_n", f1),
+            ("root_force_n", f2),
+            ("root_force_n", f3),
+            ("root_moment_nm", m1),
+            ("root_moment_nm", m2),
+            ("root_moment_nm", m3),
+        ]
+    }
+}
+
 /// The loads of one level and what the aerodynamics keeps.
 #[derive(Clone, Debug)]
 pub struct ElementLoads {

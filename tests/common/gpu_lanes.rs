@@ -2,7 +2,6 @@
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::case::Case;
-use bladesail::solver::rotor_solver::BladeSample;
 use std::path::PathBuf;
 
 /// The IATR rotor file with `elastic` elements in its elastic blade and `blades` blades,
@@ -31,25 +30,6 @@ pub fn close(what: &str, gpu: f64, cpu: f64, scale: f64) {
         (gpu - cpu).abs() <= tolerance || gpu == cpu,
         "{what}: GPU {gpu} vs CPU {cpu} (tolerance {tolerance:e})"
     );
-}
-
-pub fn sample_values(s: &BladeSample) -> Vec<(&'static str, f64)> {
-    let mut v = vec![
-        ("time_s", s.time_s),
-        ("tip_total_pct_r", s.tip_total_pct_r),
-        ("tip_elastic_pct_r", s.tip_elastic_pct_r),
-        ("flap_angle_deg", s.flap_angle_deg),
-        ("lag_angle_deg", s.lag_angle_deg),
-        ("flap_link_force_n", s.flap_link_force_n),
-        ("tip_twist_deg", s.tip_twist_deg),
-        ("voltage_v", s.voltage_v),
-        ("stop_penetration_m", s.stop_penetration_m),
-    ];
-    for i in 0..3 {
-        v.push(("root_force_n", s.root_force_n[i]));
-        v.push(("root_moment_nm", s.root_moment_nm[i]));
-    }
-    v
 }
 
 /// Relative error of `a` against `b`: of |b|, or of `scale` where b passes through zero; ∞ for
@@ -84,21 +64,17 @@ pub fn lane_errors(gpu: &LaneResult, cpu: &LaneResult) -> LaneErrors {
         .zip(cpu.accumulator.metrics.values())
         .map(|(&(what, a), (_, b))| (what, relative(a, b, 1e-9)))
         .collect();
-    let scales: Vec<f64> = (0..sample_values(&cpu.samples[0]).len())
+    let scales: Vec<f64> = (0..cpu.samples[0].values().len())
         .map(|i| {
             cpu.samples
                 .iter()
-                .map(|s| sample_values(s)[i].1.abs())
+                .map(|s| s.values()[i].1.abs())
                 .fold(1e-12, f64::max)
         })
         .collect();
     let mut worst_sample = (0.0f64, String::from("samples"));
     for (sg, sc) in gpu.samples.iter().zip(&cpu.samples) {
-        for (i, ((what, a), (_, b))) in sample_values(sg)
-            .into_iter()
-            .zip(sample_values(sc))
-            .enumerate()
-        {
+        for (i, ((what, a), (_, b))) in sg.values().into_iter().zip(sc.values()).enumerate() {
             let e = relative(a, b, scales[i]);
             if e > worst_sample.0 {
                 worst_sample = (e, format!("samples ({what} at t = {} s)", sc.time_s));
