@@ -11,7 +11,7 @@
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob};
 use bladesail::batch::case::Case;
-use bladesail::batch::gpu::GpuContext;
+use bladesail::batch::gpu::{AdapterPreference, GpuContext};
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -76,7 +76,10 @@ fn main() {
                 .expect("BLADESAIL_BENCH_ELASTIC_ELEMENTS: a count")
         })
         .unwrap_or(22);
-    let Some(ctx) = GpuContext::new(false).ok().filter(|c| c.has_shader_f64()) else {
+    let Some(ctx) = GpuContext::new(false, AdapterPreference::F64First)
+        .ok()
+        .filter(|c| c.has_shader_f64())
+    else {
         eprintln!("gpu_rotor bench: no adapter with SHADER_F64; nothing to compare");
         return;
     };

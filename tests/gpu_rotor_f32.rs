@@ -5,7 +5,7 @@
 //! `BLADESAIL_REQUIRE_GPU=1`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneResult};
-use bladesail::batch::gpu::{GpuContext, Precision, REQUIRE_GPU_ENV};
+use bladesail::batch::gpu::{AdapterPreference, GpuContext, Precision, REQUIRE_GPU_ENV};
 
 mod common;
 use common::gpu_lanes::{jobs, lane_errors, small_blade_cases};
@@ -19,7 +19,7 @@ const SAMPLE_BOUND: f64 = 5e-3;
 
 /// Any adapter (f32 needs no `SHADER_F64`), or `None` with a notice.
 fn context() -> Option<GpuContext> {
-    match GpuContext::new(false) {
+    match GpuContext::new(false, AdapterPreference::HardwareFirst) {
         Ok(ctx) => Some(ctx),
         Err(e) if std::env::var(REQUIRE_GPU_ENV).is_ok_and(|v| v == "1") => {
             panic!("{REQUIRE_GPU_ENV}=1 but no adapter: {e}")

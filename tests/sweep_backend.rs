@@ -4,7 +4,7 @@
 //! large for lavapipe's loop budget, in vacuum or in wind; no adapter); `--gpu-precision f32`
 //! runs the f32 kernel, says so and records it.
 
-use bladesail::batch::gpu::GpuContext;
+use bladesail::batch::gpu::{AdapterPreference, GpuContext};
 use bladesail::output::cases::{read_cases, CaseRow};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -94,7 +94,7 @@ fn sweep_table_with(
 
 #[test]
 fn auto_without_a_hardware_gpu_runs_on_the_cpu_with_a_notice() {
-    if let Ok(ctx) = GpuContext::new(true) {
+    if let Ok(ctx) = GpuContext::new(true, AdapterPreference::F64First) {
         eprintln!(
             "hardware adapter {}: auto may take the GPU; not checked here",
             ctx.describe()
@@ -123,7 +123,7 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
     // A 40-element blade in vacuum and in wind: refused by the self-check for lavapipe's loop
     // budget (one Newton pass over 40 elements loops more than 65 535 times), or for having no
     // adapter at all.
-    let cap = GpuContext::new(false)
+    let cap = GpuContext::new(false, AdapterPreference::F64First)
         .ok()
         .map(|ctx| ctx.loop_iteration_limit().unwrap());
     if cap == Some(None) {

@@ -4,7 +4,7 @@
 
 use super::case::{BladeRun, Case};
 use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
-use super::gpu::{GpuContext, Precision};
+use super::gpu::{AdapterPreference, GpuContext, Precision};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -195,6 +195,15 @@ pub enum GpuPrecision {
 }
 
 impl GpuPrecision {
+    /// How adapters are ranked for this choice: f32 needs no `SHADER_F64`, so a hardware GPU
+    /// without it goes before lavapipe; otherwise f64 comes first.
+    pub fn adapter_preference(self) -> AdapterPreference {
+        match self {
+            GpuPrecision::F32 => AdapterPreference::HardwareFirst,
+            GpuPrecision::Auto | GpuPrecision::F64 => AdapterPreference::F64First,
+        }
+    }
+
     /// The kernel precision this choice gives on an adapter with (or without) `SHADER_F64`;
     /// an error for f64 where the adapter lacks it.
     pub fn resolve(self, adapter: &str, has_shader_f64: bool) -> Result<Precision> {
@@ -342,7 +351,7 @@ impl SweepBackend {
         cases: &[Case],
     ) -> Result<(SweepBackend, Option<String>)> {
         let gpu = |require_hardware: bool| -> Result<GpuBackend> {
-            let ctx = GpuContext::new(require_hardware)?;
+            let ctx = GpuContext::new(require_hardware, precision.adapter_preference())?;
             let precision = precision.resolve(&ctx.adapter_info().name, ctx.has_shader_f64())?;
             let backend = GpuBackend::in_precision(ctx, precision)?;
             if let Some(case) = cases.first() {

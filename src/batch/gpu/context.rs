@@ -96,29 +96,48 @@ pub struct GpuContext {
     shader_f64: bool,
 }
 
-/// The order in which adapters are preferred: f64 first, then real hardware over software.
-fn preference(info: &wgpu::AdapterInfo, features: wgpu::Features) -> (bool, u8) {
-    let kind = match info.device_type {
+/// Which adapter [`GpuContext::new`] takes when several are present.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdapterPreference {
+    /// One with `SHADER_F64` first (lavapipe before a hardware GPU without it), then hardware
+    /// before software: for f64 kernels.
+    F64First,
+    /// Hardware before software, `SHADER_F64` only between adapters of the same kind: for f32
+    /// kernels, which need no f64.
+    HardwareFirst,
+}
+
+/// An adapter's rank under `preference` (higher is better).
+fn rank(
+    device_type: wgpu::DeviceType,
+    shader_f64: bool,
+    preference: AdapterPreference,
+) -> (u8, u8) {
+    let kind = match device_type {
         wgpu::DeviceType::DiscreteGpu => 4,
         wgpu::DeviceType::IntegratedGpu => 3,
         wgpu::DeviceType::VirtualGpu => 2,
         wgpu::DeviceType::Other => 1,
         wgpu::DeviceType::Cpu => 0,
     };
-    (features.contains(wgpu::Features::SHADER_F64), kind)
+    let f64 = u8::from(shader_f64);
+    match preference {
+        AdapterPreference::F64First => (f64, kind),
+        AdapterPreference::HardwareFirst => (kind, f64),
+    }
 }
 
 impl GpuContext {
-    /// Opens the best adapter of the backends wgpu enables (`WGPU_BACKEND` narrows them): one with
-    /// `SHADER_F64` if any has it, a hardware one before a software rasterizer (lavapipe). With
-    /// `require_hardware`, software adapters are not considered. The device gets `SHADER_F64`
+    /// Opens the best adapter of the backends wgpu enables (`WGPU_BACKEND` narrows them) in the
+    /// order of `preference`. With `require_hardware`, software adapters (lavapipe) are not
+    /// considered. The device gets `SHADER_F64`
     /// when the adapter has it and the adapter's own limits (so storage bindings may be as large
     /// as the adapter allows; lavapipe caps them at 128 MiB).
-    pub fn new(require_hardware: bool) -> Result<GpuContext> {
-        pollster::block_on(Self::open(require_hardware))
+    pub fn new(require_hardware: bool, preference: AdapterPreference) -> Result<GpuContext> {
+        pollster::block_on(Self::open(require_hardware, preference))
     }
 
-    async fn open(require_hardware: bool) -> Result<GpuContext> {
+    async fn open(require_hardware: bool, preference: AdapterPreference) -> Result<GpuContext> {
         let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         let backends = desc.backends;
         let instance = wgpu::Instance::new(desc);
@@ -127,7 +146,10 @@ impl GpuContext {
             .await
             .into_iter()
             .filter(|a| !require_hardware || a.get_info().device_type != wgpu::DeviceType::Cpu)
-            .max_by_key(|a| preference(&a.get_info(), a.features()))
+            .max_by_key(|a| {
+                let f64 = a.features().contains(wgpu::Features::SHADER_F64);
+                rank(a.get_info().device_type, f64, preference)
+            })
             .ok_or_else(|| {
                 Error::Gpu(if require_hardware {
                     format!("no hardware adapter found on backends {backends:?}")
@@ -174,7 +196,7 @@ impl GpuContext {
             let _ = writeln!(std::io::stderr(), "{line}");
         };
         let required = std::env::var(REQUIRE_GPU_ENV).is_ok_and(|v| v == "1");
-        let failure = match GpuContext::new(false) {
+        let failure = match GpuContext::new(false, AdapterPreference::F64First) {
             Ok(ctx) if ctx.shader_f64 => {
                 notice(format!("GPU tests on {}", ctx.describe()));
                 return Some(ctx);
@@ -421,5 +443,31 @@ impl GpuContext {
         };
         staging.unmap();
         Ok(values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wgpu::DeviceType::{Cpu, DiscreteGpu, IntegratedGpu};
+
+    #[test]
+    fn f64_kernels_prefer_f64_and_f32_kernels_prefer_hardware() {
+        // lavapipe (software, f64) against a discrete GPU without f64.
+        let lavapipe = |p| rank(Cpu, true, p);
+        let discrete_f32 = |p| rank(DiscreteGpu, false, p);
+        assert!(lavapipe(AdapterPreference::F64First) > discrete_f32(AdapterPreference::F64First));
+        assert!(
+            discrete_f32(AdapterPreference::HardwareFirst)
+                > lavapipe(AdapterPreference::HardwareFirst)
+        );
+        // Between equals, the other criterion decides.
+        for p in [
+            AdapterPreference::F64First,
+            AdapterPreference::HardwareFirst,
+        ] {
+            assert!(rank(DiscreteGpu, true, p) > rank(DiscreteGpu, false, p));
+            assert!(rank(DiscreteGpu, true, p) > rank(IntegratedGpu, true, p));
+        }
     }
 }

@@ -11,7 +11,8 @@ mod context;
 pub mod rotor;
 
 pub use context::{
-    to_f32, GpuContext, Precision, LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV, WORKGROUP_SIZE,
+    to_f32, AdapterPreference, GpuContext, Precision, LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV,
+    WORKGROUP_SIZE,
 };
 
 /// `shaders/linalg.wgsl`: twins of `physics::linalg`, needed by every physics shader.
