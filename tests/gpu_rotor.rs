@@ -3,8 +3,8 @@
 //! 1e-6 relative; a lane that fails fails with the CPU's reason while the others go on; a batch
 //! cut into chunks of lanes and of steps gives the results of one batch. On an adapter that caps
 //! the loop iterations of an invocation (lavapipe) the backend cuts every step into stages, one
-//! per dispatch: the full IATR steps there, and a model too large for one stage fails with that
-//! reason (the first test). Skips without an f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
+//! per dispatch: the full IATR steps there, lanes that spend the budget beside others run again
+//! alone, and a model too large for one stage fails with that reason. Skips without an f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::case::Case;
@@ -92,6 +92,43 @@ fn on_a_loop_capped_adapter_lanes_go_stage_by_stage_and_too_large_ones_fail_with
             panic!("a Newton pass over 40 elements cannot fit a budget of {cap} loop iterations")
         }
     }
+}
+
+/// llvmpipe keeps the loop budget per SIMD vector and runs every lane's path under masks, so
+/// lanes in different stages add their loops up. A blade of 26 elastic elements (27 beam blocks)
+/// fits alone (a Newton pass ≈ 58 000 passes, docs/gpu.md) but not beside a lane at a step's start
+/// (≈ 66 000 together): an engagement and a disengagement side by side spend it once their Newton
+/// iteration counts part, and the backend runs such lanes again alone, so both match the CPU.
+#[test]
+fn lanes_that_spend_the_loop_budget_beside_others_run_again_alone() {
+    let Some(gpu) = gpu() else { return };
+    let backend = gpu.lock().unwrap();
+    if backend.loop_cap().is_none() {
+        eprintln!("no loop cap on {}: nothing to share", backend.name());
+        return;
+    }
+    let path = iatr_rotor_file("gpu-shared-budget", 26, 1);
+    let numerics = "[numerics]\ndt_s = 1.0e-3\nt_end_s = 0.1\n[output]\nhistory_every = 10\n";
+    let cases = [
+        case_on(
+            &path,
+            "engage-26",
+            &format!("[manoeuvre]\nprofile = \"engage\"\n{numerics}"),
+        ),
+        case_on(
+            &path,
+            "disengage-26",
+            &format!(
+                "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
+                 [actuation]\nstrategy = \"dynamic\"\n{numerics}"
+            ),
+        ),
+    ];
+    let (on_gpu, _) = run_and_compare(&backend, &jobs(&cases));
+    assert_ne!(
+        on_gpu[0].statistics.newton_iterations, on_gpu[1].statistics.newton_iterations,
+        "the lanes' Newton iterations part, so they meet in different stages"
+    );
 }
 
 fn case(name: &str, body: &str) -> Case {

@@ -578,8 +578,10 @@ struct LaneRun<'c> {
     planned: Vec<Planned>,
     /// Planned requests whose outputs have been taken.
     absorbed: usize,
-    /// Newton failed after all halvings (the CPU's error).
+    /// Newton failed after all halvings (the CPU's error), or a stage ran past the loop budget.
     failure: Option<Error>,
+    /// The failure is a stage past the adapter's loop budget.
+    past_loop_budget: bool,
 }
 
 impl LaneRun<'_> {
@@ -653,6 +655,7 @@ impl LaneRun<'_> {
             };
             let t = self.schedule.time_s + p.dt;
             if output(j, OUTPUT_SENTINEL) != f64::from(SENTINEL_PASSES) {
+                self.past_loop_budget = true;
                 return Err(Error::Gpu(format!(
                     "case {}, blade {}: a stage of the rotor step to t = {t:.6} s (one Newton \
                      pass) ran past the adapter's loop budget (llvmpipe: 65535 loop iterations \
@@ -820,6 +823,7 @@ pub fn run_lanes(
     let max_lanes = ctx.max_lanes(per_lane).min(chunking.max_lanes).max(1);
     let model = ctx.upload_in(kernel.precision, "rotor model", &model_values(&first.rotor));
     let indices: Vec<usize> = (0..lanes.len()).collect();
+    let mut alone = Vec::new();
     for chunk in indices.chunks(max_lanes) {
         let started: Vec<_> = chunk
             .par_iter()
@@ -841,12 +845,23 @@ pub fn run_lanes(
             }
             continue;
         }
+        let shared = running.len() > 1;
         for (i, _, lane) in running {
+            // llvmpipe counts its loop budget per SIMD vector, over the paths of all its lanes
+            // (docs/gpu.md, "lavapipe"): a lane that ran out beside lanes in other stages runs
+            // again alone, where only its own loops count.
+            if shared && lane.past_loop_budget {
+                alone.push(i);
+                continue;
+            }
             results[i] = Some(match lane.failure {
                 Some(e) => Err(e),
                 None => Ok(lane.run),
             });
         }
+    }
+    for i in alone {
+        results[i] = run_lanes(ctx, kernel, &lanes[i..=i], chunking).pop();
     }
     results
         .into_iter()
@@ -889,6 +904,7 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
             planned: Vec::new(),
             absorbed: 0,
             failure: None,
+            past_loop_budget: false,
         },
     ))
 }
