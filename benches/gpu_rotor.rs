@@ -5,7 +5,7 @@
 //! `BLADESAIL_BENCH_LANES` lists the lane counts (default `64`; `64,1024,8192` on a real GPU),
 //! `BLADESAIL_BENCH_STEPS` the steps per lane (default 100, Δt = 1 ms),
 //! `BLADESAIL_BENCH_ELASTIC_ELEMENTS` the elastic blade's elements (22 as built),
-//! `BLADESAIL_BENCH_OUT` a file the table is appended to. The kernel is compiled before timing.
+//! `BLADESAIL_BENCH_OUT` a file the table is appended to, line by line as it is measured. The kernel is compiled before timing.
 //! Run with
 //! `cargo bench --bench gpu_rotor`.
 
@@ -91,14 +91,28 @@ fn main() {
             return;
         }
     };
-    let mut report = format!(
+    let out = std::env::var("BLADESAIL_BENCH_OUT").ok();
+    // Each line goes out as it is measured, so that a run cut short (gpu-check.sh's timeout)
+    // keeps the counts it finished.
+    let emit = |text: &str| {
+        print!("{text}");
+        if let Some(path) = &out {
+            std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(path)
+                .and_then(|mut f| f.write_all(text.as_bytes()))
+                .expect("bench output written");
+        }
+    };
+    emit(&format!(
         "gpu_rotor bench: {steps} steps per lane, Δt = 1 ms, IATR vacuum disengagements, {elastic} elastic elements\n\
          GPU: {}\nCPU: {}\nkernel built in {:.1} s\n\
          lanes   GPU lane-steps/s   CPU lane-steps/s   GPU/CPU\n",
         gpu.name(),
         CpuBackend.name(),
         start.elapsed().as_secs_f64()
-    );
+    ));
     // The first dispatch JIT-compiles on some drivers: warm up outside the timing.
     let warm = cases(3, 2, elastic);
     let warm_jobs: Vec<LaneJob> = (0..3)
@@ -126,17 +140,6 @@ fn main() {
                 String::new()
             }
         );
-        print!("{line}");
-        report.push_str(&line);
-    }
-    eprint!("{report}");
-    if let Ok(path) = std::env::var("BLADESAIL_BENCH_OUT") {
-        let mut f = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&path)
-            .expect("bench output file");
-        f.write_all(report.as_bytes())
-            .expect("bench output written");
+        emit(&line);
     }
 }

@@ -27,18 +27,23 @@ done
 BLADESAIL_BENCH_LANES="${BLADESAIL_BENCH_LANES:-64,1024,8192}" \
 BLADESAIL_BENCH_STEPS="${BLADESAIL_BENCH_STEPS:-100}" \
 BLADESAIL_BENCH_OUT="$report" \
-  timeout 300 cargo bench --bench gpu_rotor 2>&1 | tail -8 || log "bench: did not finish in 300 s"
+  timeout 240 cargo bench --bench gpu_rotor 2>&1 | grep -v XDG_RUNTIME_DIR | tail -8 || log "bench: did not finish in 240 s"
 # The target: the full iatr-shol.toml (192 cases, 576 lanes) on the GPU in under 60 s,
-# and the same sweep on the CPU backend (all cores) for the ratio. Each capped at 150 s.
+# and the same sweep on the CPU backend (all cores) for the ratio. Each capped at 120 s, so that
+# the caps together (bench 240 s, sweeps 2 × 120 s) leave two minutes of ten for the build and tests.
 for backend in gpu cpu; do
   t1=$(date +%s)
-  if timeout 150 target/release/bladesail sweep sweeps/iatr-shol.toml --backend "$backend" \
+  if timeout 120 target/release/bladesail sweep sweeps/iatr-shol.toml --backend "$backend" \
       --out "$out_dir/iatr-shol-$backend" > "$out_dir/iatr-shol-$backend.log" 2>&1; then
     status=ok
   else
-    status="FAILED or past 150 s"
+    status="FAILED or past 120 s"
   fi
   log "iatr-shol on $backend: $status ($(( $(date +%s) - t1 )) s wall)"
-  tail -3 "$out_dir/iatr-shol-$backend.log" | tee -a "$report" || true
+  grep -v XDG_RUNTIME_DIR "$out_dir/iatr-shol-$backend.log" | tail -3 | tee -a "$report" || true
+  # The manifest is written as cases finish (for --resume): what a sweep cut short had done.
+  grep -E '"(backend|precision|cases_total|cases_ok|cases_failed|wall_time_s)"' \
+    "$out_dir/iatr-shol-$backend/manifest.json" 2>/dev/null | tr -d ' \n' | tee -a "$report" || true
+  log ""
 done
 log "total: $(( $(date +%s) - t0 )) s"
