@@ -255,6 +255,23 @@ fn element_spatial_residual(
     }
 }
 
+// The midpoint value and the nodal difference of one element, its right node rotated into
+// this element's frame (Eq. 4.7–4.8).
+fn element_midpoint(
+    e: ptr<function, ElementConstants>,
+    left: ptr<function, NodeValues>,
+    right: ptr<function, NodeValues>,
+    midpoint: ptr<function, NodeValues>,
+    difference: ptr<function, NodeValues>,
+) {
+    var right_local: NodeValues;
+    rotate_node((*e).frame_break, right, &right_local);
+    for (var i = 0u; i < NODE_DOF; i++) {
+        (*midpoint)[i] = 0.5lf * ((*left)[i] + right_local[i]);
+        (*difference)[i] = right_local[i] - (*left)[i];
+    }
+}
+
 // The element residual of the time scheme (StepWeights), from its two nodes as stored.
 fn element_residual(
     e: ptr<function, ElementConstants>,
@@ -267,17 +284,14 @@ fn element_residual(
     history: ptr<function, ElementHistory>,
     out: ptr<function, NodeValues>,
 ) {
-    var right_local: NodeValues;
-    rotate_node((*e).frame_break, right, &right_local);
-    let s = (*weights).state_average;
     var midpoint: NodeValues;
     var difference: NodeValues;
+    element_midpoint(e, left, right, &midpoint, &difference);
+    let s = (*weights).state_average;
     var mid_eval: NodeValues;
     var diff_eval: NodeValues;
     var rate: NodeValues;
     for (var i = 0u; i < NODE_DOF; i++) {
-        midpoint[i] = 0.5lf * ((*left)[i] + right_local[i]);
-        difference[i] = right_local[i] - (*left)[i];
         mid_eval[i] = (1.0lf - s) * midpoint[i] + s * (*history).midpoint_prev[i];
         diff_eval[i] = (1.0lf - s) * difference[i] + s * (*history).difference_prev[i];
         rate[i] = (*weights).rate_gain * midpoint[i] + (*history).rate_offset[i];
@@ -311,13 +325,12 @@ fn element_jacobian(
     d_left: ptr<function, ElementMatrix>,
     d_right: ptr<function, ElementMatrix>,
 ) {
-    var right_local: NodeValues;
-    rotate_node((*e).frame_break, right, &right_local);
-    let s = (*weights).state_average;
     var midpoint: NodeValues;
+    var difference: NodeValues;
+    element_midpoint(e, left, right, &midpoint, &difference);
+    let s = (*weights).state_average;
     var mid_eval: NodeValues;
     for (var i = 0u; i < NODE_DOF; i++) {
-        midpoint[i] = 0.5lf * ((*left)[i] + right_local[i]);
         mid_eval[i] = (1.0lf - s) * midpoint[i] + s * (*history).midpoint_prev[i];
     }
     let along = (*weights).spatial * (1.0lf - s);

@@ -689,12 +689,9 @@ fn assemble(level: ptr<function, RotorLevel>, jacobian: bool) {
         let loaded = aero_loaded(k);
         let load_weight = e.length_m * weights.spatial * (1.0lf - weights.state_average);
         if loaded {
-            var right_local: NodeValues;
-            rotate_node(e.frame_break, &right, &right_local);
             var mid: NodeValues;
-            for (var i = 0u; i < NODE_DOF; i++) {
-                mid[i] = 0.5lf * (left[i] + right_local[i]);
-            }
+            var diff: NodeValues;
+            element_midpoint(&e, &left, &right, &mid, &diff);
             let extra = slope_increment(k, &mid);
             for (var i = 0u; i < 6u; i++) {
                 r[i] -= extra[i] * load_weight;
@@ -1151,14 +1148,9 @@ fn end_step(j: u32, level: RotorLevel) {
         node_values(k + 1u, &right);
         var e: ElementConstants;
         load_element(k, &e);
-        var right_local: NodeValues;
-        rotate_node(e.frame_break, &right, &right_local);
         var mid: NodeValues;
         var diff: NodeValues;
-        for (var i = 0u; i < NODE_DOF; i++) {
-            mid[i] = 0.5lf * (left[i] + right_local[i]);
-            diff[i] = right_local[i] - left[i];
-        }
+        element_midpoint(&e, &left, &right, &mid, &diff);
         // The converged level keeps the aerodynamic loads at its own velocities.
         var load = level_load(k, level.voltage, level.voltage_rate);
         let wa = work_aero() + WORK_AERO_STRIDE * k;

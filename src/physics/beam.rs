@@ -325,6 +325,17 @@ pub fn element_spatial_residual(
     spatial_difference(difference) + e.length_m * element_z(e, midpoint, load)
 }
 
+/// The midpoint value `X̄ = (x_l + C^k·x_r)/2` and the nodal difference `C^k·x_r − x_l` of
+/// one element, its right node rotated into this element's frame (Eq. 4.7–4.8).
+pub fn element_midpoint(
+    e: &ElementConstants,
+    left: &NodeValues,
+    right: &NodeValues,
+) -> (NodeValues, NodeValues) {
+    let right = rotate_node(&e.frame_break, right);
+    (0.5 * (left + right), right - left)
+}
+
 /// The element residual of the time scheme (`StepWeights`), from its two nodes as stored:
 /// `left` in this element's frame, `right` in the next element's frame (rotated here by `C^k`).
 /// `load` is the load at the new level and `load_eval` at the level the spatial operator is
@@ -341,9 +352,7 @@ pub fn element_residual(
     weights: &StepWeights,
     history: &ElementHistory,
 ) -> NodeValues {
-    let right = rotate_node(&e.frame_break, right);
-    let midpoint = 0.5 * (left + right);
-    let difference = right - left;
+    let (midpoint, difference) = element_midpoint(e, left, right);
     let s = weights.state_average;
     let mid_eval = (1.0 - s) * midpoint + s * history.midpoint_prev;
     let diff_eval = (1.0 - s) * difference + s * history.difference_prev;
@@ -370,8 +379,7 @@ pub fn element_jacobian(
     weights: &StepWeights,
     history: &ElementHistory,
 ) -> (ElementMatrix, ElementMatrix) {
-    let right_local = rotate_node(&e.frame_break, right);
-    let midpoint = 0.5 * (left + right_local);
+    let (midpoint, _) = element_midpoint(e, left, right);
     let s = weights.state_average;
     let mid_eval = (1.0 - s) * midpoint + s * history.midpoint_prev;
     let along = weights.spatial * (1.0 - s);

@@ -1,15 +1,15 @@
 //! Steady and transient solution of one hingeless beam with prescribed root motion.
 
 use super::beam_system::{
-    element_midpoint, node_values, spatial_residuals, BeamSystem, LoadScales, RootValues, TipLoad,
+    node_values, spatial_residuals, BeamSystem, LoadScales, RootValues, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
 use super::newton::{self, NewtonOptions, Scales};
 use crate::error::Result;
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
-    element_energy_density, ElementHistory, ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY,
-    GRAVITY, NODE_DOF, VELOCITY,
+    element_energy_density, element_midpoint, ElementHistory, ElementLoad, NodeValues, StepWeights,
+    ANGULAR_VELOCITY, GRAVITY, NODE_DOF, VELOCITY,
 };
 use crate::physics::linalg::{Mat3, Vec3};
 use crate::physics::recovery::{recover_shape, DeformedShape, DisplacementRule};
@@ -417,5 +417,5 @@ pub fn midpoint(problem: &BeamProblem, state: &BeamState, k: usize) -> NodeValue
         &state.tip_components.1,
         k + 1,
     );
-    element_midpoint(&problem.model, &left, &right, k).0
+    element_midpoint(&problem.model.elements[k], &left, &right).0
 }

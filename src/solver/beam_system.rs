@@ -9,9 +9,9 @@ use super::block_tridiagonal::BlockTridiagonal;
 use super::newton::{BlockSystem, Scales};
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
-    element_jacobian, element_residual, element_spatial_residual, ElementHistory, ElementLoad,
-    NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF, ROW_CURVATURE,
-    ROW_FORCE, ROW_GRAVITY, ROW_MOMENT, ROW_STRAIN, VELOCITY,
+    element_jacobian, element_midpoint, element_residual, element_spatial_residual, ElementHistory,
+    ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF,
+    ROW_CURVATURE, ROW_FORCE, ROW_GRAVITY, ROW_MOMENT, ROW_STRAIN, VELOCITY,
 };
 use crate::physics::linalg::{cayley, skew, Mat3, Mat6, Vec3, Vec6};
 
@@ -114,17 +114,6 @@ pub fn node_values(
     x
 }
 
-/// Midpoint value and nodal difference of element k (right node rotated into its frame).
-pub fn element_midpoint(
-    model: &BeamModel,
-    left: &NodeValues,
-    right: &NodeValues,
-    k: usize,
-) -> (NodeValues, NodeValues) {
-    let right = crate::physics::beam::rotate_node(&model.elements[k].frame_break, right);
-    (0.5 * (left + right), right - left)
-}
-
 impl<'a> BeamSystem<'a> {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
@@ -183,7 +172,7 @@ fn tip_frame(
         }
         let left = node_values(y, root, &tip.0, &tip.1, k);
         let right = node_values(y, root, &tip.0, &tip.1, k + 1);
-        let (mid, _) = element_midpoint(model, &left, &right, k);
+        let (mid, _) = element_midpoint(&model.elements[k], &left, &right);
         let e = &model.elements[k];
         let strain = crate::physics::beam::section_strains(e, &mid, &loads[k]);
         let big_k = e.curvature + strain.fixed_rows::<3>(3);
@@ -222,7 +211,7 @@ impl BeamSystem<'_> {
             let load_weight =
                 e.length_m * self.weights.spatial * (1.0 - self.weights.state_average);
             if let Some(slope) = &slope {
-                let (mid, _) = element_midpoint(self.model, &left, &right, k);
+                let (mid, _) = element_midpoint(&self.model.elements[k], &left, &right);
                 let extra = slope.increment(&mid) * load_weight;
                 let mut rows = residual[k].fixed_rows_mut::<6>(FORCE);
                 rows -= extra;
@@ -295,7 +284,7 @@ pub fn spatial_residuals(
         .map(|k| {
             let left = node_values(y, root, tip.0, tip.1, k);
             let right = node_values(y, root, tip.0, tip.1, k + 1);
-            let (mid, diff) = element_midpoint(model, &left, &right, k);
+            let (mid, diff) = element_midpoint(&model.elements[k], &left, &right);
             let g = element_spatial_residual(&model.elements[k], &mid, &diff, &loads[k]);
             (mid, diff, g)
         })

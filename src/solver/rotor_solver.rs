@@ -4,8 +4,7 @@
 
 use super::beam_solver::{advance_halving, StepStatistics};
 use super::beam_system::{
-    element_midpoint, node_values, spatial_residuals, BeamSystem, LoadScales, LoadSlope,
-    RootValues, TipLoad,
+    node_values, spatial_residuals, BeamSystem, LoadScales, LoadSlope, RootValues, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
 use super::newton::{self, NewtonOptions, Scales};
@@ -20,10 +19,9 @@ use crate::physics::actuation::Actuation;
 use crate::physics::aero::{section_loads, AeroConfig, AeroState, SectionGeometry};
 use crate::physics::airwake::Airwake;
 use crate::physics::articulation::{flap_hinge_reaction, ShipFrame};
-use crate::physics::beam::section_strains;
 use crate::physics::beam::{
-    ElementHistory, ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT,
-    NODE_DOF, VELOCITY,
+    element_midpoint, section_strains, ElementHistory, ElementLoad, NodeValues, StepWeights,
+    ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF, VELOCITY,
 };
 use crate::physics::linalg::{cayley, skew, Mat6, Vec3, Vec6};
 use crate::physics::recovery::{recover_shape, DisplacementRule};
@@ -732,7 +730,7 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
             if let Some(slope) = slope {
                 let left = node_values(&y[1..], &root, &zero, &zero, k);
                 let right = node_values(&y[1..], &root, &zero, &zero, k + 1);
-                let (mid, _) = element_midpoint(blade, &left, &right, k);
+                let (mid, _) = element_midpoint(&blade.elements[k], &left, &right);
                 let extra = slope.increment(&mid);
                 loads[k].force_per_length += extra.fixed_rows::<3>(0);
                 loads[k].moment_per_length += extra.fixed_rows::<3>(3);
