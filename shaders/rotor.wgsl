@@ -1256,7 +1256,13 @@ fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     var progress = load_progress();
+    // A request's level is fixed over its stages (only end_step changes the state it is made
+    // of), so it is loaded once per request and invocation; `level_of` names the request
+    // (params.z: none yet).
+    var level: RotorLevel;
+    var level_of = params.z;
     for (var done = 0u; done < pacing.x; done++) {
+        let at = j;
         if stage == STAGE_START {
             if j >= params.z || request(j, REQUEST_ACTIVE) == 0.0lf {
                 stage = STAGE_IDLE;
@@ -1264,8 +1270,10 @@ fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
             }
             output_set(j, OUTPUT_SENTINEL, f64(params.w));
         }
-        let at = j;
-        var level = load_level(j);
+        if level_of != j {
+            level = load_level(j);
+            level_of = j;
+        }
         if stage == STAGE_START {
             start_step(j);
             progress = newton_start();
