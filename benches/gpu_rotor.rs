@@ -5,9 +5,8 @@
 //! `BLADESAIL_BENCH_LANES` lists the lane counts (default `64`; `64,1024,8192` on a real GPU),
 //! `BLADESAIL_BENCH_STEPS` the steps per lane (default 100, Δt = 1 ms),
 //! `BLADESAIL_BENCH_ELASTIC_ELEMENTS` the elastic blade's elements (22 as built),
-//! `BLADESAIL_BENCH_OUT` a file the table is appended to, line by line as it is measured. The kernel is compiled before timing.
-//! Run with
-//! `cargo bench --bench gpu_rotor`.
+//! `BLADESAIL_BENCH_OUT` a file the table is appended to, line by line as it is measured. The
+//! kernel is compiled before timing. Run with `cargo bench --bench gpu_rotor`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob};
 use bladesail::batch::case::Case;
@@ -124,11 +123,7 @@ fn main() {
     gpu.run(&warm_jobs);
     for &n in &counts {
         let batch = cases(n, steps, elastic);
-        let jobs: Vec<LaneJob> = batch
-            .iter()
-            .flat_map(|c| (0..c.rotor.blades).map(move |blade| LaneJob { case: c, blade }))
-            .take(n)
-            .collect();
+        let jobs: Vec<LaneJob> = LaneJob::every_blade(&batch).into_iter().take(n).collect();
         let (g, gf) = lane_steps_per_s(&gpu, &jobs, steps);
         let (c, cf) = lane_steps_per_s(&CpuBackend, &jobs, steps);
         let line = format!(

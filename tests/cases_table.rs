@@ -250,7 +250,7 @@ fn empty_tables_and_inconsistent_rows() {
 fn manifest_round_trips() {
     let dir = folder("manifest");
     let sweep = sweep_in(&dir, SWEEP);
-    let mut manifest = Manifest::start(&sweep, "gpu", Some("NVIDIA H100".into()), 16);
+    let mut manifest = Manifest::start(&sweep, "gpu", Some("NVIDIA H100".into()), Some("f64"), 16);
     assert_eq!(manifest.cases_total, 24);
     assert_eq!(manifest.bladesail_version, env!("CARGO_PKG_VERSION"));
     assert_eq!(manifest.started_utc.len(), "2025-01-31T12:00:00Z".len());
@@ -278,7 +278,7 @@ fn resume_returns_finished_rows_of_the_same_sweep_only() {
 
     write_manifest(
         &out.join(MANIFEST_FILE),
-        &Manifest::start(&sweep, "cpu", None, 2),
+        &Manifest::start(&sweep, "cpu", None, None, 2),
     )
     .unwrap();
     assert!(

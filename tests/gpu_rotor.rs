@@ -4,7 +4,8 @@
 //! cut into chunks of lanes and of steps gives the results of one batch. On an adapter that caps
 //! the loop iterations of an invocation (lavapipe) the backend cuts every step into stages, one
 //! per dispatch: the full IATR steps there, lanes that spend the budget beside others run again
-//! alone, and a model too large for one stage fails with that reason. Skips without an f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
+//! alone, and a model too large for one stage fails with that reason. Skips without an f64
+//! adapter unless `BLADESAIL_REQUIRE_GPU=1`.
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::case::Case;
@@ -14,7 +15,7 @@ use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 mod common;
-use common::gpu_lanes::{close, iatr_rotor_file, jobs, run_and_compare, small_blade_cases};
+use common::gpu_lanes::{case_on, close, iatr_rotor_file, run_and_compare, small_blade_cases};
 
 /// The backend, once per test binary (lavapipe compiles the rotor kernel for minutes). The
 /// mutex keeps tests from changing each other's chunking.
@@ -56,7 +57,7 @@ fn on_a_loop_capped_adapter_lanes_go_stage_by_stage_and_too_large_ones_fail_with
     assert!(backend.chunking.staged_dispatches.is_some());
 
     let small = small_blade_cases();
-    let lanes = jobs(&small);
+    let lanes = LaneJob::every_blade(&small);
     let (on_gpu, _) = run_and_compare(&backend, &lanes);
 
     // Cut into dispatches of three lanes: the same numbers, bit for bit.
@@ -95,10 +96,11 @@ fn on_a_loop_capped_adapter_lanes_go_stage_by_stage_and_too_large_ones_fail_with
 }
 
 /// llvmpipe keeps the loop budget per SIMD vector and runs every lane's path under masks, so
-/// lanes in different stages add their loops up. A blade of 26 elastic elements (27 beam blocks)
-/// fits alone (a Newton pass ≈ 58 000 passes, docs/gpu.md) but not beside a lane at a step's start
-/// (≈ 66 000 together): an engagement and a disengagement side by side spend it once their Newton
-/// iteration counts part, and the backend runs such lanes again alone, so both match the CPU.
+/// lanes in different stages add their loops up. A blade of 26 elastic elements (27 beam
+/// blocks) fits alone (a Newton pass ≈ 58 000 passes, docs/gpu.md) but not beside a lane at a
+/// step's start (≈ 66 000 together): an engagement and a disengagement side by side spend it once
+/// their Newton iteration counts part, and the backend runs such lanes again alone, so both match
+/// the CPU.
 #[test]
 fn lanes_that_spend_the_loop_budget_beside_others_run_again_alone() {
     let Some(gpu) = gpu() else { return };
@@ -124,7 +126,7 @@ fn lanes_that_spend_the_loop_budget_beside_others_run_again_alone() {
             ),
         ),
     ];
-    let (on_gpu, _) = run_and_compare(&backend, &jobs(&cases));
+    let (on_gpu, _) = run_and_compare(&backend, &LaneJob::every_blade(&cases));
     assert_ne!(
         on_gpu[0].statistics.newton_iterations, on_gpu[1].statistics.newton_iterations,
         "the lanes' Newton iterations part, so they meet in different stages"
@@ -134,14 +136,6 @@ fn lanes_that_spend_the_loop_budget_beside_others_run_again_alone() {
 fn case(name: &str, body: &str) -> Case {
     let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
     case_on(&rotor, name, body)
-}
-
-fn case_on(rotor: &Path, name: &str, body: &str) -> Case {
-    let text = format!(
-        "name = \"{name}\"\nrotor = {:?}\n{body}",
-        rotor.display().to_string()
-    );
-    Case::parse(Path::new("gpu_rotor_test.toml"), &text).expect("test case parses")
 }
 
 /// Short vacuum cases (t_end 4 s: lavapipe on two cores is slow).
@@ -169,7 +163,7 @@ fn vacuum_cases() -> Vec<Case> {
 fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let Some(gpu) = gpu() else { return };
     let cases = vacuum_cases();
-    let lanes = jobs(&cases);
+    let lanes = LaneJob::every_blade(&cases);
     let mut backend = gpu.lock().unwrap();
     run_and_compare(&backend, &lanes);
 
@@ -184,7 +178,7 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
             ..c.clone()
         })
         .collect();
-    let lanes = jobs(&short);
+    let lanes = LaneJob::every_blade(&short);
     let default = backend.chunking;
     let whole: Vec<LaneResult> = backend
         .run(&lanes)

@@ -14,7 +14,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 mod common;
-use common::gpu_lanes::{iatr_rotor_file, jobs, run_and_compare};
+use common::gpu_lanes::{case_on, iatr_rotor_file, run_and_compare};
 
 /// The backend, once per test binary (lavapipe compiles the rotor kernel for minutes).
 fn gpu() -> Option<&'static GpuBackend> {
@@ -36,12 +36,11 @@ fn gpu() -> Option<&'static GpuBackend> {
 /// `body` holds the manoeuvre, actuation, environment and aerodynamics.
 fn small_case(name: &str, body: &str) -> Case {
     let path = iatr_rotor_file("gpu-aero-small", 1, 2);
-    let text = format!(
-        "name = \"{name}\"\nrotor = {:?}\n{body}\
-         [numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n",
-        path.display().to_string()
-    );
-    Case::parse(Path::new("gpu_rotor_aero.toml"), &text).expect("small-blade case parses")
+    case_on(
+        &path,
+        name,
+        &format!("{body}[numerics]\ndt_s = 2.0e-3\nt_end_s = 0.6\n[output]\nhistory_every = 25\n"),
+    )
 }
 
 /// The linear deterministic airwake of Ch. 9 (§9.3: 45 kn beam wind, K = 0.25).
@@ -94,19 +93,20 @@ fn aerodynamic_lanes_match_the_cpu() {
 fn the_iatr_in_wind_matches_the_cpu() {
     let Some(backend) = gpu() else { return };
     let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/iatr.toml");
-    let text = format!(
-        "name = \"iatr-engage-wind\"\nrotor = {:?}\n{ENGAGE}{AIRWAKE}\
-         [aero]\nkind = \"quasi-steady\"\ndensity_factor = 1.28\n\
-         [numerics]\ndt_s = 1.0e-3\nt_end_s = 0.3\n[output]\nhistory_every = 25\n",
-        rotor.display().to_string()
+    let case = case_on(
+        &rotor,
+        "iatr-engage-wind",
+        &format!(
+            "{ENGAGE}{AIRWAKE}[aero]\nkind = \"quasi-steady\"\ndensity_factor = 1.28\n\
+             [numerics]\ndt_s = 1.0e-3\nt_end_s = 0.3\n[output]\nhistory_every = 25\n"
+        ),
     );
-    let case = Case::parse(Path::new("gpu_rotor_aero.toml"), &text).expect("IATR case parses");
     lanes_match_the_cpu(backend, &[case]);
 }
 
 /// Every blade of `cases` on the GPU and the CPU: samples, metrics and counts agree.
 fn lanes_match_the_cpu(backend: &GpuBackend, cases: &[Case]) {
-    let lanes = jobs(cases);
+    let lanes = LaneJob::every_blade(cases);
     let (on_gpu, cpu) = run_and_compare(backend, &lanes);
     for ((g, c), job) in on_gpu.iter().zip(&cpu).zip(&lanes) {
         assert_eq!(

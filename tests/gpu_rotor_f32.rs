@@ -4,11 +4,11 @@
 //! relative error measured for f32 ([`F32_BOUND`]). Skips without an adapter unless
 //! `BLADESAIL_REQUIRE_GPU=1`.
 
-use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneResult};
+use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::gpu::{AdapterPreference, GpuContext, Precision, REQUIRE_GPU_ENV};
 
 mod common;
-use common::gpu_lanes::{jobs, lane_errors, small_blade_cases};
+use common::gpu_lanes::{lane_errors, small_blade_cases};
 
 /// The worst relative error of an f32 lane's metric against the f64 CPU allowed here (measured on
 /// lavapipe: 1.9e-4, lag_angle_max_deg of the disengagement; docs/gpu.md, "f32 mode").
@@ -43,7 +43,7 @@ fn f32_small_blades_match_the_f64_cpu_within_the_measured_bound() {
     );
     assert_eq!(backend.kernel().precision(), Precision::F32);
     let cases = small_blade_cases();
-    let lanes = jobs(&cases);
+    let lanes = LaneJob::every_blade(&cases);
     let cpu: Vec<LaneResult> = CpuBackend
         .run(&lanes)
         .into_iter()

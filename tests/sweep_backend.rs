@@ -9,6 +9,9 @@ use bladesail::output::cases::{read_cases, CaseRow};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+use common::gpu_lanes::{iatr_rotor_file, relative};
+
 /// A folder with a two-case sweep of short one-blade IATR engagements, in vacuum or in wind.
 fn setup(tag: &str, aero: bool) -> PathBuf {
     setup_with(tag, aero, 22, "\"manoeuvre.start_s\" = [0.05, 0.1]")
@@ -16,18 +19,10 @@ fn setup(tag: &str, aero: bool) -> PathBuf {
 
 /// As [`setup`], with `elastic` elements in the elastic blade and the given sweep axes.
 fn setup_with(tag: &str, aero: bool, elastic: usize, axes: &str) -> PathBuf {
-    let root = env!("CARGO_MANIFEST_DIR");
     let dir = std::env::temp_dir().join(format!("bladesail-backend-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let rotor = std::fs::read_to_string(format!("{root}/sweeps/rotors/iatr.toml")).unwrap();
-    std::fs::write(
-        dir.join("rotor.toml"),
-        rotor
-            .replace("blades = 3 ", "blades = 1 ")
-            .replace("elements = 22", &format!("elements = {elastic}")),
-    )
-    .unwrap();
+    let rotor = iatr_rotor_file(&format!("backend-{tag}"), elastic, 1);
     let environment = if aero {
         "[environment]\nmodel = \"linear\"\nwind_kn = 45.0\nwod_deg = 90.0\n"
     } else {
@@ -36,8 +31,9 @@ fn setup_with(tag: &str, aero: bool, elastic: usize, axes: &str) -> PathBuf {
     std::fs::write(
         dir.join("base.toml"),
         format!(
-            "rotor = \"rotor.toml\"\n[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.1\nduration_s = 0.2\n\
-             {environment}[numerics]\ndt_s = 2.0e-3\nt_end_s = 0.2\n"
+            "rotor = {:?}\n[manoeuvre]\nprofile = \"engage\"\nstart_s = 0.1\nduration_s = 0.2\n\
+             {environment}[numerics]\ndt_s = 2.0e-3\nt_end_s = 0.2\n",
+            rotor.display().to_string()
         ),
     )
     .unwrap();
@@ -90,6 +86,14 @@ fn sweep_table_with(
     let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
     let cases = read_cases(&out.join("cases.parquet")).unwrap();
     (cases, serde_json::from_str(&manifest).unwrap(), stderr)
+}
+
+/// The sweep on `--backend gpu --gpu-precision f32` into `dir/gpu`, which must succeed and
+/// record f32 in its manifest; as [`sweep_table_with`].
+fn sweep_in_f32(dir: &Path) -> (Vec<CaseRow>, serde_json::Value, String) {
+    let run = sweep_table_with(dir, &["--backend", "gpu", "--gpu-precision", "f32"], "gpu");
+    assert_eq!(run.1["precision"], "f32", "{}", run.1);
+    run
 }
 
 #[test]
@@ -219,7 +223,7 @@ fn sweep_on_both_backends_agrees(wind: bool) {
         let (c, g) = (&c.metrics, &g.metrics);
         for ((what, cv), (_, gv)) in c.values().into_iter().zip(g.values()) {
             assert!(
-                (gv - cv).abs() <= 1e-6 * cv.abs().max(1e-9),
+                relative(gv, cv, 1e-9) <= 1e-6,
                 "{what}: GPU {gv} vs CPU {cv}"
             );
         }
@@ -328,10 +332,8 @@ fn a_sweep_in_f32_gives_the_cpu_metrics_within_the_f32_bound() {
     assert_eq!(manifest["backend"], "cpu");
     assert!(manifest["precision"].is_null(), "{manifest}");
     assert!(!stderr.contains("GPU in f32"), "{stderr}");
-    let (gpu, manifest, stderr) =
-        sweep_table_with(&dir, &["--backend", "gpu", "--gpu-precision", "f32"], "gpu");
+    let (gpu, manifest, stderr) = sweep_in_f32(&dir);
     assert_eq!(manifest["backend"], "gpu");
-    assert_eq!(manifest["precision"], "f32");
     assert_eq!(manifest["cases_ok"], 4);
     let lines: Vec<&str> = stderr
         .lines()
@@ -351,11 +353,7 @@ fn a_sweep_in_f32_gives_the_cpu_metrics_within_the_f32_bound() {
         assert_eq!(c.status, g.status);
         let (cm, gm) = (&c.metrics, &g.metrics);
         for ((what, cv), (_, gv)) in cm.values().into_iter().zip(gm.values()) {
-            let e = if gv == cv {
-                0.0
-            } else {
-                (gv - cv).abs() / cv.abs().max(1e-9)
-            };
+            let e = relative(gv, cv, 1e-9);
             eprintln!("{} {what}: f32 {gv} vs CPU {cv} (relative {e:.1e})", c.id);
             if e > worst.0 {
                 worst = (e, format!("{} {what}", c.id));
@@ -403,9 +401,7 @@ fn f32_lanes_of_different_manoeuvres_run_side_by_side() {
         1,
         "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]\n\"actuation.strategy\" = [\"dynamic\"]",
     );
-    let (cases, manifest, stderr) =
-        sweep_table_with(&dir, &["--backend", "gpu", "--gpu-precision", "f32"], "gpu");
-    assert_eq!(manifest["precision"], "f32");
+    let (cases, manifest, stderr) = sweep_in_f32(&dir);
     assert_eq!(manifest["cases_ok"], 2, "{stderr}");
     for case in &cases {
         assert_eq!(

@@ -6,6 +6,7 @@ use super::case::{BladeRun, Case};
 use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
 use super::gpu::{AdapterPreference, GpuContext, Precision};
 use crate::error::{Error, Result};
+use crate::solver::rotor_solver::worst_sample_difference;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::hash_map::DefaultHasher;
@@ -16,6 +17,16 @@ use std::hash::{Hash, Hasher};
 pub struct LaneJob<'a> {
     pub case: &'a Case,
     pub blade: usize,
+}
+
+impl<'a> LaneJob<'a> {
+    /// Every blade of every case, case by case.
+    pub fn every_blade(cases: &'a [Case]) -> Vec<LaneJob<'a>> {
+        cases
+            .iter()
+            .flat_map(|case| (0..case.rotor.blades).map(move |blade| LaneJob { case, blade }))
+            .collect()
+    }
 }
 
 /// What a lane gives: its metric accumulator, the samples kept every `history_every` steps
@@ -61,18 +72,15 @@ const CAPPED_DISPATCHES_PER_BATCH: usize = 48;
 
 impl GpuBackend {
     /// Builds the rotor kernel on `ctx`. On an adapter that caps the loop iterations of an
-    /// invocation (lavapipe: 65 535 for all loops together, see [`GpuContext::loop_iteration_limit`])
-    /// each dispatch runs one stage of a step per lane (its start, one Newton pass, its end), so
+    /// invocation (lavapipe: 65 535 for all loops together, see
+    /// [`GpuContext::loop_iteration_limit`]) each dispatch runs one stage of a step per lane (its start, one Newton pass, its end), so
     /// that the budget covers one stage; a stage that still spends it (a model of more beam
     /// elements than the budget allows, docs/gpu.md) fails its lane with that reason instead of
     /// giving garbage. The kernel is f64 where the adapter has `SHADER_F64`, f32 otherwise
     /// (docs/gpu.md, "f32 mode").
     pub fn new(ctx: GpuContext) -> Result<GpuBackend> {
-        let precision = if ctx.has_shader_f64() {
-            Precision::F64
-        } else {
-            Precision::F32
-        };
+        let precision =
+            GpuPrecision::Auto.resolve(&ctx.adapter_info().name, ctx.has_shader_f64())?;
         GpuBackend::in_precision(ctx, precision)
     }
 
@@ -218,14 +226,6 @@ impl GpuPrecision {
     }
 }
 
-/// `f64` or `f32`, as the manifest records it.
-pub fn precision_name(precision: Precision) -> &'static str {
-    match precision {
-        Precision::F64 => "f64",
-        Precision::F32 => "f32",
-    }
-}
-
 /// The worst relative error of a per-case metric of the f32 kernel against the f64 CPU on
 /// engagements (the rotor starting at rest), as measured on lavapipe with the IATR cut to one
 /// elastic element: 3.2e-5 (`stop_penetration_max_m`, tests/sweep_backend.rs; docs/gpu.md,
@@ -284,41 +284,18 @@ fn self_check(gpu: &GpuBackend, case: &Case) -> Result<()> {
             reason(e)
         ))
     })?;
-    // f32 rounding scales with a quantity's size over the run, not with the value at a
-    // sample (a root force passing through zero), hence the per-quantity scale.
-    let mut scales: Vec<f64> = Vec::new();
-    for s in &cpu.samples {
-        let v = s.values();
-        scales.resize(v.len(), 1.0);
-        for (scale, (_, v)) in scales.iter_mut().zip(v) {
-            *scale = scale.max(v.abs());
-        }
-    }
-    let mut worst = (0.0f64, String::new());
-    for (c, g) in cpu.samples.iter().zip(&on_gpu.samples) {
-        for (((what, cv), (_, gv)), scale) in c.values().into_iter().zip(g.values()).zip(&scales) {
-            let difference = (gv - cv).abs() / scale;
-            let difference = if difference.is_nan() {
-                f64::INFINITY
-            } else {
-                difference
-            };
-            if difference > worst.0 {
-                worst = (difference, format!("{what} at t = {:.3} s", c.time_s));
-            }
-        }
-    }
+    let worst = worst_sample_difference(&on_gpu.samples, &cpu.samples, 1.0);
     let precision = gpu.kernel().precision();
     let tolerance = self_check_tolerance(precision);
-    if cpu.samples.len() != on_gpu.samples.len() || worst.0 > tolerance {
+    if cpu.samples.len() != on_gpu.samples.len() || worst.difference > tolerance {
         return Err(Error::Gpu(format!(
             "self-check on case {}: the GPU's first {SELF_CHECK_STEPS} steps in {} differ from \
              the CPU's (worst relative difference {:.1e} in {}, allowed {tolerance:.0e}; {} vs {} \
              samples)",
             case.name,
-            precision_name(precision),
-            worst.0,
-            worst.1,
+            precision.name(),
+            worst.difference,
+            worst.describe(),
             on_gpu.samples.len(),
             cpu.samples.len()
         )));
@@ -391,11 +368,11 @@ impl SweepBackend {
         }
     }
 
-    /// The GPU kernel's precision, `f64` or `f32` ([`precision_name`]); `None` on the CPU.
+    /// The GPU kernel's precision, `f64` or `f32` ([`Precision::name`]); `None` on the CPU.
     pub fn precision(&self) -> Option<&'static str> {
         match self {
             SweepBackend::Cpu => None,
-            SweepBackend::Gpu(g) => Some(precision_name(g.kernel().precision())),
+            SweepBackend::Gpu(g) => Some(g.kernel().precision().name()),
         }
     }
 

@@ -386,8 +386,13 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
     if let Some(notice) = backend.precision_notice() {
         eprintln!("{notice}");
     }
-    let mut manifest = Manifest::start(&sweep, backend.kind(), backend.adapter(), threads);
-    manifest.precision = backend.precision().map(String::from);
+    let mut manifest = Manifest::start(
+        &sweep,
+        backend.kind(),
+        backend.adapter(),
+        backend.precision(),
+        threads,
+    );
     let manifest_path = out_dir.join(MANIFEST_FILE);
     let cases_path = out_dir.join(CASES_FILE);
     write_manifest(&manifest_path, &manifest)?;

@@ -41,14 +41,20 @@ pub struct Manifest {
 
 impl Manifest {
     /// The manifest of a sweep starting now, with no case done.
-    pub fn start(sweep: &Sweep, backend: &str, adapter: Option<String>, threads: usize) -> Self {
+    pub fn start(
+        sweep: &Sweep,
+        backend: &str,
+        adapter: Option<String>,
+        precision: Option<&str>,
+        threads: usize,
+    ) -> Self {
         Manifest {
             sweep_file: sweep.file.clone(),
             sweep_hash: sweep.hash.clone(),
             bladesail_version: env!("CARGO_PKG_VERSION").to_string(),
             backend: backend.to_string(),
             adapter,
-            precision: None,
+            precision: precision.map(String::from),
             threads,
             cases_total: sweep.case_count(),
             cases_ok: 0,

@@ -121,9 +121,12 @@ pub struct BladeSample {
 }
 
 impl BladeSample {
+    /// How many [`BladeSample::values`] there are.
+    pub const VALUE_COUNT: usize = 15;
+
     /// The time and the plotted quantities with their names (the root load by component), to
     /// compare runs.
-    pub fn values(&self) -> [(&'static str, f64); 15] {
+    pub fn values(&self) -> [(&'static str, f64); Self::VALUE_COUNT] {
         let [f1, f2, f3] = self.root_force_n;
         let [m1, m2, m3] = self.root_moment_nm;
         [
@@ -144,6 +147,62 @@ impl BladeSample {
             ("root_moment_nm", m3),
         ]
     }
+}
+
+/// Where two runs' kept samples differ most ([`worst_sample_difference`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleDifference {
+    /// Relative to the quantity's scale over the reference run; ∞ for NaN.
+    pub difference: f64,
+    /// The quantity ([`BladeSample::values`]).
+    pub quantity: &'static str,
+    pub time_s: f64,
+}
+
+impl SampleDifference {
+    /// `quantity at t = … s`.
+    pub fn describe(&self) -> String {
+        format!("{} at t = {:.3} s", self.quantity, self.time_s)
+    }
+}
+
+/// The largest difference between `run`'s samples and `reference`'s, taken in order, each
+/// quantity relative to its largest |value| over the reference run (at least `floor`): rounding
+/// scales with a quantity's size over the run, not with its value at one sample (a root force
+/// passing through zero).
+pub fn worst_sample_difference(
+    run: &[BladeSample],
+    reference: &[BladeSample],
+    floor: f64,
+) -> SampleDifference {
+    let mut scales = [floor; BladeSample::VALUE_COUNT];
+    for s in reference {
+        for (scale, (_, v)) in scales.iter_mut().zip(s.values()) {
+            *scale = scale.max(v.abs());
+        }
+    }
+    let mut worst = SampleDifference {
+        difference: 0.0,
+        quantity: "time_s",
+        time_s: reference.first().map_or(0.0, |s| s.time_s),
+    };
+    for (a, b) in run.iter().zip(reference) {
+        for (((quantity, x), (_, y)), scale) in a.values().into_iter().zip(b.values()).zip(scales) {
+            let difference = match (x - y).abs() / scale {
+                _ if x == y => 0.0,
+                d if d.is_nan() => f64::INFINITY,
+                d => d,
+            };
+            if difference > worst.difference {
+                worst = SampleDifference {
+                    difference,
+                    quantity,
+                    time_s: b.time_s,
+                };
+            }
+        }
+    }
+    worst
 }
 
 /// The loads of one level and what the aerodynamics keeps.

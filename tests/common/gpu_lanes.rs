@@ -2,7 +2,8 @@
 
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::case::Case;
-use std::path::PathBuf;
+use bladesail::solver::rotor_solver::worst_sample_difference;
+use std::path::{Path, PathBuf};
 
 /// The IATR rotor file with `elastic` elements in its elastic blade and `blades` blades,
 /// written to a temporary file named after `tag`.
@@ -17,11 +18,13 @@ pub fn iatr_rotor_file(tag: &str, elastic: usize, blades: usize) -> PathBuf {
     path
 }
 
-pub fn jobs(cases: &[Case]) -> Vec<LaneJob<'_>> {
-    cases
-        .iter()
-        .flat_map(|c| (0..c.rotor.blades).map(move |blade| LaneJob { case: c, blade }))
-        .collect()
+/// A case named `name` on the rotor file `rotor`, the rest of its TOML in `body`.
+pub fn case_on(rotor: &Path, name: &str, body: &str) -> Case {
+    let text = format!(
+        "name = \"{name}\"\nrotor = {:?}\n{body}",
+        rotor.display().to_string()
+    );
+    Case::parse(Path::new("gpu_lanes_test.toml"), &text).expect("test case parses")
 }
 
 pub fn close(what: &str, gpu: f64, cpu: f64, scale: f64) {
@@ -64,23 +67,8 @@ pub fn lane_errors(gpu: &LaneResult, cpu: &LaneResult) -> LaneErrors {
         .zip(cpu.accumulator.metrics.values())
         .map(|(&(what, a), (_, b))| (what, relative(a, b, 1e-9)))
         .collect();
-    let scales: Vec<f64> = (0..cpu.samples[0].values().len())
-        .map(|i| {
-            cpu.samples
-                .iter()
-                .map(|s| s.values()[i].1.abs())
-                .fold(1e-12, f64::max)
-        })
-        .collect();
-    let mut worst_sample = (0.0f64, String::from("samples"));
-    for (sg, sc) in gpu.samples.iter().zip(&cpu.samples) {
-        for (i, ((what, a), (_, b))) in sg.values().into_iter().zip(sc.values()).enumerate() {
-            let e = relative(a, b, scales[i]);
-            if e > worst_sample.0 {
-                worst_sample = (e, format!("samples ({what} at t = {} s)", sc.time_s));
-            }
-        }
-    }
+    let worst = worst_sample_difference(&gpu.samples, &cpu.samples, 1e-12);
+    let worst_sample = (worst.difference, format!("samples ({})", worst.describe()));
     LaneErrors {
         metrics,
         worst_sample,
@@ -157,14 +145,7 @@ pub fn run_and_compare(
 /// lavapipe's loop budget per step.
 pub fn small_blade_cases() -> Vec<Case> {
     let path = iatr_rotor_file("gpu-small", 1, 2);
-    let with = |name: &str, body: &str| {
-        let text = format!(
-            "name = \"{name}\"\nrotor = {:?}\n{body}",
-            path.display().to_string()
-        );
-        Case::parse(std::path::Path::new("gpu_rotor_small.toml"), &text)
-            .expect("small-blade case parses")
-    };
+    let with = |name: &str, body: &str| case_on(&path, name, body);
     vec![
         // At rest on the droop stops as the run-up begins, the deck rolling.
         with(

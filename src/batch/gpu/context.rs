@@ -24,6 +24,14 @@ pub enum Precision {
 }
 
 impl Precision {
+    /// `f64` or `f32`, as the manifest and messages write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::F32 => "f32",
+        }
+    }
+
     /// Bytes of one value.
     pub fn bytes(self) -> usize {
         match self {

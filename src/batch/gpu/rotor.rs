@@ -503,8 +503,7 @@ pub(crate) fn bind(
     })
 }
 
-/// Runs `pipeline` with `group` over `lanes` threads.
-/// `dispatches` dispatches of `pipeline` over `lanes` in one submission.
+/// `dispatches` dispatches of `pipeline` with `group` over `lanes` threads, in one submission.
 pub(crate) fn run_pipeline(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
@@ -578,10 +577,9 @@ struct LaneRun<'c> {
     planned: Vec<Planned>,
     /// Planned requests whose outputs have been taken.
     absorbed: usize,
-    /// Newton failed after all halvings (the CPU's error), or a stage ran past the loop budget.
+    /// Newton failed after all halvings (the CPU's error, `Error::Convergence`), or a stage ran
+    /// past the adapter's loop budget (`Error::Gpu`, from [`LaneRun::absorb`]).
     failure: Option<Error>,
-    /// The failure is a stage past the adapter's loop budget.
-    past_loop_budget: bool,
 }
 
 impl LaneRun<'_> {
@@ -655,7 +653,6 @@ impl LaneRun<'_> {
             };
             let t = self.schedule.time_s + p.dt;
             if output(j, OUTPUT_SENTINEL) != f64::from(SENTINEL_PASSES) {
-                self.past_loop_budget = true;
                 return Err(Error::Gpu(format!(
                     "case {}, blade {}: a stage of the rotor step to t = {t:.6} s (one Newton \
                      pass) ran past the adapter's loop budget (llvmpipe: 65535 loop iterations \
@@ -739,6 +736,18 @@ impl LaneRun<'_> {
 
     fn finished(&self) -> bool {
         self.schedule.queue.is_empty() && self.schedule.step == self.case.steps()
+    }
+
+    fn past_loop_budget(&self) -> bool {
+        matches!(self.failure, Some(Error::Gpu(_)))
+    }
+
+    /// The lane's run, or why it failed.
+    fn result(self) -> Result<BladeRun> {
+        match self.failure {
+            Some(e) => Err(e),
+            None => Ok(self.run),
+        }
     }
 }
 
@@ -850,14 +859,11 @@ pub fn run_lanes(
             // llvmpipe counts its loop budget per SIMD vector, over the paths of all its lanes
             // (docs/gpu.md, "lavapipe"): a lane that ran out beside lanes in other stages runs
             // again alone, where only its own loops count.
-            if shared && lane.past_loop_budget {
+            if shared && lane.past_loop_budget() {
                 alone.push(i);
                 continue;
             }
-            results[i] = Some(match lane.failure {
-                Some(e) => Err(e),
-                None => Ok(lane.run),
-            });
+            results[i] = Some(lane.result());
         }
     }
     for i in alone {
@@ -904,7 +910,6 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
             planned: Vec::new(),
             absorbed: 0,
             failure: None,
-            past_loop_budget: false,
         },
     ))
 }
@@ -928,11 +933,7 @@ pub fn lane_work(
     let work = run_chunk(ctx, kernel, &model, n, &mut running, chunking)?;
     let work = ctx.read_in(kernel.precision, &work)?;
     let (_, _, lane) = running.pop().expect("one lane");
-    let result = match lane.failure {
-        Some(e) => Err(e),
-        None => Ok(lane.run),
-    };
-    Ok((result, work))
+    Ok((lane.result(), work))
 }
 
 type Running<'c> = Vec<(usize, Vec<f64>, LaneRun<'c>)>;
