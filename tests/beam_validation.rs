@@ -7,7 +7,7 @@ use bladesail::model::section::{MassProperties, SectionConstants, Stiffness};
 use bladesail::physics::linalg::{Mat3, Mat6, Vec3, Vec6};
 use bladesail::physics::recovery::DisplacementRule;
 use bladesail::solver::beam_solver::{BeamProblem, RootMotion};
-use bladesail::solver::beam_system::TipLoad;
+use bladesail::solver::beam_system::{TipLoad, TipLoadFrame};
 use bladesail::solver::modal::modes;
 use bladesail::solver::newton::NewtonOptions;
 
@@ -161,4 +161,124 @@ fn steady_rotation_root_tension_is_the_centrifugal_force() {
         "root tension {} vs {expected}",
         root[0]
     );
+}
+
+/// A uniform shear-rigid cantilever of `elements` elements with isotropic bending stiffness `ei`
+/// and initial curvature `curvature_per_m` (b components).
+fn uniform_cantilever(
+    elements: usize,
+    length: f64,
+    (ea, gj, ei): (f64, f64, f64),
+    curvature_per_m: Vec3,
+) -> BeamModel {
+    let section = SectionConstants {
+        compliance: Stiffness::Classical {
+            ea,
+            gj,
+            ei_flap: ei,
+            ei_lag: ei,
+            ga2: None,
+            ga3: None,
+        }
+        .compliance()
+        .unwrap(),
+        inertia: MassProperties {
+            mass_per_length: 1.0,
+            i_flap: 1e-4,
+            i_lag: 1e-4,
+            i_cross: 0.0,
+            cg_offset: [0.0, 0.0],
+        }
+        .inertia_matrix(),
+        actuation: Vec6::zeros(),
+    };
+    let specs: Vec<ElementSpec> = (0..elements)
+        .map(|_| ElementSpec {
+            length_m: length / elements as f64,
+            section: section.clone(),
+            curvature_per_m,
+            kink: Mat3::identity(),
+        })
+        .collect();
+    BeamModel::new(&specs, StructuralDamping::default())
+}
+
+fn with_dead_tip_force(mut p: BeamProblem, force: Vec3) -> BeamProblem {
+    p.tip = TipLoad {
+        force,
+        moment: Vec3::zeros(),
+        frame: TipLoadFrame::Fixed,
+    };
+    p
+}
+
+#[test]
+fn mattiasson_elastica_under_a_dead_tip_load() {
+    // Mattiasson (1981), Int. J. Numer. Meth. Eng. 17: the inextensible elastica under a tip
+    // load of fixed direction, normal to the undeformed beam; (u/L, w/L, θ) for PL²/EI = 1, 2,
+    // 5, 10. A slender beam (EA/EI = 1e8 m⁻²), 20 elements, five load steps.
+    let published = [
+        (1.0, 0.05643, 0.30172, 0.46135),
+        (2.0, 0.16064, 0.49346, 0.78175),
+        (5.0, 0.38763, 0.71379, 1.21537),
+        (10.0, 0.55500, 0.81061, 1.43029),
+    ];
+    for (load, u_l, w_l, theta) in published {
+        let model = uniform_cantilever(20, 1.0, (1e8, 1.0, 1.0), Vec3::zeros());
+        let p = with_dead_tip_force(
+            problem(model, 0.0, 0.0, Vec3::zeros()),
+            Vec3::new(0.0, 0.0, -load),
+        );
+        let state = p
+            .steady(0.0, 5, None)
+            .unwrap_or_else(|e| panic!("PL²/EI = {load}: {e}"));
+        let shape = p.shape(&state);
+        let u = shape.tip_displacement_m();
+        let rotation = shape.tip_rotation(&p.model);
+        let close = |got: f64, want: f64| (got - want).abs() <= 2e-3 * want;
+        assert!(
+            close(-u[0], u_l) && close(-u[2], w_l) && close(rotation[1], theta),
+            "PL²/EI = {load}: u/L {}, w/L {}, θ {} (Mattiasson {u_l}, {w_l}, {theta})",
+            -u[0],
+            -u[2],
+            rotation[1]
+        );
+    }
+}
+
+#[test]
+fn bathe_bolourchi_45_degree_bend_under_an_out_of_plane_dead_load() {
+    // Bathe & Bolourchi (1979), Int. J. Numer. Meth. Eng. 14: a 45° arc of radius 100 in the
+    // x–y plane, 1 in × 1 in section, E = 1e7, ν = 0, tip load 600 along z of fixed direction.
+    // Tip position (47.23, 15.79, 53.37) (Simo & Vu-Quoc 1986, Comput. Methods Appl. Mech. Eng.
+    // 58, converged). Units are the benchmark's (in, lbf); the torsion constant is taken as
+    // I₂ + I₃ = 1/6, as the benchmark is usually run (with the Saint-Venant 0.1406 the tip
+    // moves 1.4 % less along y).
+    let (e, g) = (1e7, 0.5e7);
+    let (radius, elements) = (100.0, 16);
+    let length = radius * std::f64::consts::FRAC_PI_4;
+    let model = uniform_cantilever(
+        elements,
+        length,
+        (e, g / 6.0, e / 12.0),
+        Vec3::new(0.0, 0.0, 1.0 / radius),
+    );
+    let undeformed_tip = *model.node_position_m.last().unwrap();
+    assert!(
+        (undeformed_tip - Vec3::new(70.711, 29.289, 0.0)).norm() < 1e-2,
+        "undeformed tip {undeformed_tip:?}"
+    );
+    let p = with_dead_tip_force(
+        problem(model, 0.0, 0.0, Vec3::zeros()),
+        Vec3::new(0.0, 0.0, 600.0),
+    );
+    let state = p.steady(0.0, 6, None).unwrap();
+    let tip = undeformed_tip + p.shape(&state).tip_displacement_m();
+    let published = Vec3::new(47.23, 15.79, 53.37);
+    for i in 0..3 {
+        assert!(
+            (tip[i] - published[i]).abs() <= 0.01 * published[i],
+            "tip position {tip:?} (Simo & Vu-Quoc {published:?})"
+        );
+    }
 }

@@ -349,13 +349,13 @@ fn lane(rng: &mut Lcg, l: usize, d: &Data) -> TwinInput {
     let omega_b = Vec3::new(20.0 * rng.next(), 5.0 * rng.next(), 5.0 * rng.next());
     let y34 = Vec3::new(0.0, geometry.three_quarter_chord_m, 0.0);
     let v_rel_b = -v_app - omega_b.cross(&y34);
-    let first = l % 5 == 0;
+    let first = l.is_multiple_of(5);
     let state = if first {
         AeroState::default()
     } else {
         random_history(rng, v_app.norm(), alpha)
     };
-    let dt_s = if first && l % 2 == 0 {
+    let dt_s = if first && l.is_multiple_of(2) {
         0.0
     } else {
         uniform(rng, 1e-4, 2e-3)
@@ -379,12 +379,12 @@ fn lane(rng: &mut Lcg, l: usize, d: &Data) -> TwinInput {
         point_m: Vec3::new(span(rng, 1.3 * R), span(rng, 1.3 * R), span(rng, 0.4)),
         rotation_si: ship.rotation_si(),
         attitude_rad: attitude,
-        exp: if l % 2 == 0 {
+        exp: if l.is_multiple_of(2) {
             uniform(rng, -745.0, 709.7)
         } else {
             40.0 * rng.next()
         },
-        log: if l % 2 == 0 {
+        log: if l.is_multiple_of(2) {
             10f64.powf(300.0 * rng.next())
         } else {
             1.0 + 1e-3 * rng.next()
@@ -402,7 +402,7 @@ fn lane(rng: &mut Lcg, l: usize, d: &Data) -> TwinInput {
                 rng.next() * 10f64.powf(20.0 * rng.next()),
             ),
         },
-        sin_cos: if l % 2 == 0 {
+        sin_cos: if l.is_multiple_of(2) {
             1e5 * rng.next()
         } else {
             4.0 * rng.next()

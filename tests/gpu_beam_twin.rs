@@ -99,7 +99,7 @@ fn random_input(rng: &mut Lcg, lane: usize) -> ElementInput {
         ..load
     };
     ElementInput {
-        constants: random_constants(rng, lane % 7 == 0),
+        constants: random_constants(rng, lane.is_multiple_of(7)),
         left: random_node(rng),
         right: random_node(rng),
         load,

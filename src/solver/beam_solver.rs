@@ -202,7 +202,8 @@ impl BeamProblem {
     }
 
     /// Steady solution (`Ẋ = 0`) at time t, loads (and hub speed) applied in `load_steps`
-    /// equal increments; an increment whose Newton iterations fail is bisected up to 10 times.
+    /// equal increments; an increment whose Newton iterations fail is halved (10 times in all
+    /// at most), and after each converged increment the step grows back towards its size.
     pub fn steady(
         &self,
         t: f64,
@@ -218,7 +219,8 @@ impl BeamProblem {
             ..self.newton
         };
         let mut reached = if start.is_some() { 1.0 } else { 0.0 };
-        let mut increment = 1.0 / load_steps.max(1) as f64;
+        let full_increment = 1.0 / load_steps.max(1) as f64;
+        let mut increment = full_increment;
         let mut bisections = 0;
         let mut last: Option<(RootValues, (Vec3, Vec3), Vec<ElementLoad>)> = None;
         while reached < 1.0 || last.is_none() {
@@ -251,6 +253,7 @@ impl BeamProblem {
                 y = trial;
                 reached = lambda;
                 last = Some((root, system.tip_components, loads));
+                increment = (2.0 * increment).min(full_increment);
             } else {
                 bisections += 1;
                 if bisections > 10 {

@@ -6,7 +6,7 @@
 //! (essential conditions), the tip `F_N, M_N` (natural conditions).
 
 use super::block_tridiagonal::BlockTridiagonal;
-use super::newton::{BlockSystem, Scales};
+use super::newton::{BlockSystem, Border, Scales, BORDER_RANK};
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
     element_jacobian, element_midpoint, element_residual, element_spatial_residual, ElementHistory,
@@ -30,9 +30,9 @@ pub enum TipLoadFrame {
     /// Given in the deformed tip frame B: it turns with the tip.
     #[default]
     Follower,
-    /// Given in the root frame: a dead load. Its tip components follow the recovered tip
-    /// orientation at every Newton iteration (quasi-Newton: that dependence is not in the
-    /// Jacobian, so convergence is linear in proportion to the load's rotation sensitivity).
+    /// Given in the root frame: a dead load. Its tip components follow the tip orientation
+    /// recovered from the unknowns, and so depend on every element's curvature: that
+    /// dependence enters the Newton matrix as a [`Border`] on the tip block.
     Fixed,
 }
 
@@ -83,6 +83,9 @@ pub struct BeamSystem<'a> {
     pub tip_components: (Vec3, Vec3),
     /// Per element, the velocity-dependent part of the distributed load (None: constant loads).
     pub load_slopes: Option<&'a [Option<LoadSlope>]>,
+    /// The last element's residual against the tip node's F, M, from the last assembled
+    /// Jacobian: the `U` of a dead tip load's border.
+    tip_columns: Option<nalgebra::SMatrix<f64, NODE_DOF, BORDER_RANK>>,
 }
 
 /// The values of node k from the unknowns and the boundary conditions.
@@ -136,21 +139,138 @@ impl<'a> BeamSystem<'a> {
             weights,
             tip_components: (tip.force, tip.moment),
             load_slopes: None,
+            tip_columns: None,
         };
         system.update_tip_components(y);
         system
     }
 
-    /// For a dead load, the tip components follow the tip frame recovered from `y` (a fixed
-    /// point the Newton iterations converge to together with the unknowns).
+    /// For a dead load, the tip components in the tip frame recovered from `y`. The last
+    /// element's curvature depends on them in turn, so they are iterated to their fixed point
+    /// (it contracts by about one element's share of the tip rotation per pass).
     fn update_tip_components(&mut self, y: &[NodeValues]) {
-        if self.tip.frame == TipLoadFrame::Fixed {
+        if self.tip.frame != TipLoadFrame::Fixed {
+            return;
+        }
+        const PASSES: usize = 50;
+        let size = self.tip.force.norm() + self.tip.moment.norm() / self.model.length_m();
+        for _ in 0..PASSES {
             let c = tip_frame(self.model, y, &self.root, self.loads, self.tip_components);
-            self.tip_components = (
+            let next = (
                 c.transpose() * self.tip.force,
                 c.transpose() * self.tip.moment,
             );
+            let change = (next.0 - self.tip_components.0).norm()
+                + (next.1 - self.tip_components.1).norm() / self.model.length_m();
+            self.tip_components = next;
+            // A NaN change ends the passes too: Newton's residual check reports it.
+            if change.is_nan() || change <= 1e-15 * size {
+                break;
+            }
         }
+    }
+
+    /// A dead tip load's border: `U` is the last element's residual against the tip F, M and
+    /// `Vᵀ = d(tip components)/dy` through the tip frame's dependence on each element's
+    /// curvature (`t = Cᵀ·[F; M]_root`, `C = A_k R_k S_k` with `R_k` element k's rotation,
+    /// Eq. C.3), solved for the tip node's own share: `(I − ∂t/∂t_N)⁻¹ ∂t/∂y`.
+    #[allow(clippy::needless_range_loop)] // element k pairs entries of several arrays
+    fn dead_tip_border(&self, y: &[NodeValues]) -> Option<Border<NODE_DOF>> {
+        type Mat6x3 = nalgebra::SMatrix<f64, 6, 3>;
+        if self.tip.frame != TipLoadFrame::Fixed
+            || (self.tip.force == Vec3::zeros() && self.tip.moment == Vec3::zeros())
+        {
+            return None;
+        }
+        let u = self.tip_columns?;
+        let model = self.model;
+        let n = model.element_count();
+        let (tip_force, tip_moment) = self.tip_components;
+        let rotation = |k: usize, big_k: &Vec3| -> Mat3 {
+            cayley(&(skew(big_k) * model.elements[k].length_m)).transpose()
+        };
+        let curvatures: Vec<Vec3> = (0..n)
+            .map(|k| {
+                let left = node_values(y, &self.root, &tip_force, &tip_moment, k);
+                let right = node_values(y, &self.root, &tip_force, &tip_moment, k + 1);
+                let e = &model.elements[k];
+                let (mid, _) = element_midpoint(e, &left, &right);
+                let strain = crate::physics::beam::section_strains(e, &mid, &self.loads[k]);
+                e.curvature + strain.fixed_rows::<3>(3)
+            })
+            .collect();
+        // Prefix A_k (before element k's rotation) and suffix S_k (after it).
+        let mut prefix = Vec::with_capacity(n);
+        let mut frame = Mat3::identity();
+        for k in 0..n {
+            if k > 0 {
+                frame *= model.elements[k - 1].frame_break;
+            }
+            prefix.push(frame);
+            frame *= rotation(k, &curvatures[k]);
+        }
+        let mut suffix = vec![Mat3::identity(); n];
+        for k in (0..n.saturating_sub(1)).rev() {
+            suffix[k] =
+                model.elements[k].frame_break * rotation(k + 1, &curvatures[k + 1]) * suffix[k + 1];
+        }
+        // dt/dK_k by central differences of R_k alone (error ~ (h·Δ)² ≈ 1e-12).
+        let d_tip_d_curvature: Vec<Mat6x3> = (0..n)
+            .map(|k| {
+                let h = 1e-6 / model.elements[k].length_m;
+                let (pf, pm) = (
+                    prefix[k].transpose() * self.tip.force,
+                    prefix[k].transpose() * self.tip.moment,
+                );
+                let mut g = Mat6x3::zeros();
+                for i in 0..3 {
+                    let mut step = Vec3::zeros();
+                    step[i] = h;
+                    let dr = (rotation(k, &(curvatures[k] + step))
+                        - rotation(k, &(curvatures[k] - step)))
+                        / (2.0 * h);
+                    let s = suffix[k].transpose() * dr.transpose();
+                    g.fixed_view_mut::<3, 1>(0, i).copy_from(&(s * pf));
+                    g.fixed_view_mut::<3, 1>(3, i).copy_from(&(s * pm));
+                }
+                g
+            })
+            .collect();
+        // dt/d[F; M] of node j: half through element j (its left node), half through element
+        // j−1 (its right node, turned by C^{j−1}).
+        let node_share = |j: usize| -> Mat6 {
+            let mut d = Mat6::zeros();
+            if j < n {
+                let q = model.elements[j]
+                    .compliance
+                    .fixed_view::<3, 6>(3, 0)
+                    .into_owned();
+                d += 0.5 * d_tip_d_curvature[j] * q;
+            }
+            if j > 0 {
+                let e = &model.elements[j - 1];
+                let q = e.compliance.fixed_view::<3, 6>(3, 0).into_owned();
+                let mut turn = Mat6::zeros();
+                turn.fixed_view_mut::<3, 3>(0, 0).copy_from(&e.frame_break);
+                turn.fixed_view_mut::<3, 3>(3, 3).copy_from(&e.frame_break);
+                d += 0.5 * d_tip_d_curvature[j - 1] * q * turn;
+            }
+            d
+        };
+        let own = (Mat6::identity() - node_share(n)).try_inverse()?;
+        let v = (0..n)
+            .map(|j| {
+                let mut vj = nalgebra::SMatrix::<f64, NODE_DOF, BORDER_RANK>::zeros();
+                vj.fixed_rows_mut::<6>(FORCE)
+                    .copy_from(&(own * node_share(j)).transpose());
+                vj
+            })
+            .collect();
+        Some(Border {
+            row_block: n - 1,
+            u,
+            v,
+        })
     }
 }
 
@@ -247,6 +367,8 @@ impl BeamSystem<'_> {
                     jac.upper[b]
                         .fixed_columns_mut::<6>(FORCE)
                         .copy_from(&d_right.fixed_columns::<6>(FORCE));
+                } else {
+                    self.tip_columns = Some(d_right.fixed_columns::<6>(FORCE).into_owned());
                 }
             }
             left = right;
@@ -262,6 +384,10 @@ impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
         jacobian: Option<&mut BlockTridiagonal<NODE_DOF>>,
     ) {
         self.assemble_blocks(y, residual, jacobian, 0);
+    }
+
+    fn border(&mut self, y: &[NodeValues]) -> Option<Border<NODE_DOF>> {
+        self.dead_tip_border(y)
     }
 
     /// Element k couples to block k−1 through its left node's V, Ω, g and to block k+1 through

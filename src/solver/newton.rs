@@ -3,7 +3,84 @@
 //! ~1e2 m/s, compliances ~1e-7).
 
 use super::block_tridiagonal::BlockTridiagonal;
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
+
+/// Rank of a [`Border`]: the six components of a load.
+pub const BORDER_RANK: usize = 6;
+
+/// A correction `U·Vᵀ` of the Jacobian that its tridiagonal blocks cannot hold: `U` is nonzero
+/// in one block row only, `V` has a block for every block column. It is what a dead tip load
+/// adds, whose tip components depend on the tip's orientation and so on every element.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Border<const B: usize> {
+    pub row_block: usize,
+    pub u: SMatrix<f64, B, BORDER_RANK>,
+    pub v: Vec<SMatrix<f64, B, BORDER_RANK>>,
+}
+
+/// A factored border on a factored, scaled Jacobian `J`: `W = J⁻¹U` and the LU factors of the
+/// capacitance `I + VᵀW` of the Woodbury identity
+/// `(J + UVᵀ)⁻¹b = J⁻¹b − W (I + VᵀW)⁻¹ Vᵀ J⁻¹b`.
+struct FactoredBorder<const B: usize> {
+    w: Vec<SMatrix<f64, B, BORDER_RANK>>,
+    v: Vec<SMatrix<f64, B, BORDER_RANK>>,
+    capacitance: nalgebra::LU<f64, nalgebra::Const<BORDER_RANK>, nalgebra::Const<BORDER_RANK>>,
+}
+
+impl<const B: usize> FactoredBorder<B> {
+    /// Scales `border` as the Jacobian was (`U` by the rows, `V` by the columns) and factors it
+    /// against the factored `jacobian`; `None` when the capacitance is singular.
+    fn new(
+        border: Border<B>,
+        jacobian: &BlockTridiagonal<B>,
+        row: impl Fn(usize) -> SVector<f64, B>,
+        column: impl Fn(usize) -> SVector<f64, B>,
+    ) -> Option<Self> {
+        let n = jacobian.blocks();
+        let u = SMatrix::<f64, B, BORDER_RANK>::from_fn(|i, j| {
+            border.u[(i, j)] * row(border.row_block)[i]
+        });
+        let v: Vec<_> = (0..n)
+            .map(|k| {
+                SMatrix::<f64, B, BORDER_RANK>::from_fn(|i, j| border.v[k][(i, j)] * column(k)[i])
+            })
+            .collect();
+        let mut w = vec![SMatrix::<f64, B, BORDER_RANK>::zeros(); n];
+        for c in 0..BORDER_RANK {
+            let mut rhs = vec![SVector::<f64, B>::zeros(); n];
+            rhs[border.row_block] = u.column(c).into_owned();
+            jacobian.solve_factored(&mut rhs);
+            for (wk, x) in w.iter_mut().zip(rhs.iter()) {
+                wk.set_column(c, x);
+            }
+        }
+        let capacitance = nalgebra::SMatrix::<f64, BORDER_RANK, BORDER_RANK>::identity()
+            + v.iter()
+                .zip(w.iter())
+                .map(|(vk, wk)| vk.transpose() * wk)
+                .sum::<SMatrix<f64, BORDER_RANK, BORDER_RANK>>();
+        let capacitance = capacitance.lu();
+        capacitance
+            .is_invertible()
+            .then_some(FactoredBorder { w, v, capacitance })
+    }
+
+    /// `δ ← δ − W (I + VᵀW)⁻¹ Vᵀ δ` for `δ = J⁻¹b`.
+    fn correct(&self, delta: &mut [SVector<f64, B>]) {
+        let projected: SVector<f64, BORDER_RANK> = self
+            .v
+            .iter()
+            .zip(delta.iter())
+            .map(|(vk, dk)| vk.transpose() * dk)
+            .sum();
+        let Some(z) = self.capacitance.solve(&projected) else {
+            return;
+        };
+        for (dk, wk) in delta.iter_mut().zip(self.w.iter()) {
+            *dk -= wk * z;
+        }
+    }
+}
 
 /// A nonlinear system `r(y) = 0` whose Jacobian is block tridiagonal.
 pub trait BlockSystem<const B: usize> {
@@ -18,6 +95,12 @@ pub trait BlockSystem<const B: usize> {
     /// A new empty Jacobian with this system's block sparsity.
     fn jacobian(&self, blocks: usize) -> BlockTridiagonal<B> {
         BlockTridiagonal::zeros(blocks)
+    }
+
+    /// The part of the Jacobian at `y` outside its blocks, if any; asked right after `assemble`
+    /// built the Jacobian at the same `y`.
+    fn border(&mut self, _y: &[SVector<f64, B>]) -> Option<Border<B>> {
+        None
     }
 }
 
@@ -127,6 +210,7 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         increment: f64::INFINITY,
     };
     let mut factored = false;
+    let mut border: Option<FactoredBorder<B>> = None;
     let mut previous_increment = f64::INFINITY;
     for it in 1..=options.max_iterations {
         // A fresh Jacobian at the start, at every iteration for full Newton, and whenever the
@@ -151,11 +235,24 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
                 system.assemble(y, &mut residual, Some(&mut jacobian));
                 assembled = true;
             }
+            let unfactored_border = system.border(y);
             jacobian.scale(&rows, &columns);
             if jacobian.factor().is_none() {
                 outcome.increment = f64::INFINITY;
                 return outcome;
             }
+            border = match unfactored_border {
+                Some(b) => match FactoredBorder::new(b, &jacobian, row, |k| {
+                    columns[k.min(columns.len() - 1)]
+                }) {
+                    Some(f) => Some(f),
+                    None => {
+                        outcome.increment = f64::INFINITY;
+                        return outcome;
+                    }
+                },
+                None => None,
+            };
             factored = true;
         }
         let mut delta: Vec<SVector<f64, B>> = residual
@@ -164,6 +261,9 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
             .map(|(k, r)| -r.component_mul(&row(k)))
             .collect();
         jacobian.solve_factored(&mut delta);
+        if let Some(b) = &border {
+            b.correct(&mut delta);
+        }
         previous_increment = if assembled {
             f64::INFINITY
         } else {
