@@ -1,6 +1,7 @@
 //! The sweep engine (docs/sweeps.md): a sweep file expanded into cases, every case built and
-//! checked before any work, its blades run as lanes on all cores (rayon), results written after
-//! each batch so an interrupted sweep resumes where it stopped, and the report at the end.
+//! checked before any work (and built again by the batch that runs it, so that only one batch
+//! of cases is held), its blades run as lanes on all cores (rayon), results written after each
+//! batch so an interrupted sweep resumes where it stopped, and the report at the end.
 //! `--backend` picks the CPU reference or the GPU lockstep backend (`batch::backend`).
 //!
 //! The CPU backend runs each lane's generalized-α march on its own (its own Newton iterations
@@ -414,24 +415,39 @@ pub fn report_folder(dir: &Path) -> Result<ReportSummary> {
     )
 }
 
+/// What the engine needs of a case before it builds it for its batch.
+#[derive(Clone, Copy, Debug)]
+struct CaseSize {
+    blades: usize,
+    steps: usize,
+}
+
 /// Runs a sweep file.
 pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
     let started = std::time::Instant::now();
     let sweep = Sweep::load(path, &CASE_SECTIONS)?;
-    // Every case is built once, by the validation, before any work.
-    let built: Vec<std::sync::OnceLock<Case>> = (0..sweep.case_count())
+    // Every case is built once by the validation, before any work, and only its size is kept:
+    // a batch builds its cases again when it runs them, so that a sweep holds one batch of
+    // cases at a time however many it has.
+    let sizes: Vec<std::sync::OnceLock<CaseSize>> = (0..sweep.case_count())
         .map(|_| Default::default())
         .collect();
     sweep.validate(|spec| {
         let case = build_case(&sweep, spec)?;
-        let _ = built[spec.index].set(case);
+        let _ = sizes[spec.index].set(CaseSize {
+            blades: case.rotor.blades,
+            steps: case.steps(),
+        });
         Ok(())
     })?;
-    let specs = sweep.cases();
-    let cases: Vec<Case> = built
+    let sizes: Vec<CaseSize> = sizes
         .into_iter()
         .map(|c| c.into_inner().expect("validation built every case"))
         .collect();
+    let first_case = match sweep.case_count() {
+        0 => None,
+        _ => Some(build_case(&sweep, &sweep.case(0))?),
+    };
     let out_dir = options
         .out_dir
         .clone()
@@ -447,7 +463,11 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::output(&out_dir, format!("cannot start {threads} threads: {e}")))?;
-    let (backend, notice) = SweepBackend::select(options.backend, options.gpu_precision, &cases)?;
+    let (backend, notice) = SweepBackend::select(
+        options.backend,
+        options.gpu_precision,
+        first_case.as_slice(),
+    )?;
     // The folder is touched only once the sweep can run: locked before anything in it is read.
     let _lock = crate::output::lock::lock_output_dir(&out_dir)?;
     let mut rows: BTreeMap<usize, CaseRow> = if options.resume {
@@ -490,11 +510,11 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
     manifest.cases_failed = failed_before;
     write_manifest(&manifest_path, &manifest)?;
 
-    let todo: Vec<usize> = (0..specs.len()).filter(|i| !rows.contains_key(i)).collect();
-    let lanes_total: usize = todo.iter().map(|&i| cases[i].rotor.blades).sum();
+    let todo: Vec<usize> = (0..sizes.len()).filter(|i| !rows.contains_key(i)).collect();
+    let lanes_total: usize = todo.iter().map(|&i| sizes[i].blades).sum();
     let steps_total: u64 = todo
         .iter()
-        .map(|&i| (cases[i].steps() * cases[i].rotor.blades) as u64)
+        .map(|&i| (sizes[i].steps * sizes[i].blades) as u64)
         .sum();
     let progress = if options.show_progress {
         indicatif::ProgressBar::new(steps_total)
@@ -519,9 +539,17 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         SweepBackend::Gpu(_) => GPU_BATCH_CASES,
     };
     for chunk in todo.chunks(batch) {
-        let lanes: Vec<(usize, usize)> = chunk
+        let specs: Vec<CaseSpec> = chunk.iter().map(|&i| sweep.case(i)).collect();
+        let cases: Vec<Case> = pool.install(|| {
+            specs
+                .par_iter()
+                .map(|spec| build_case(&sweep, spec))
+                .collect::<Result<_>>()
+        })?;
+        let lanes: Vec<(usize, usize)> = cases
             .iter()
-            .flat_map(|&i| (0..cases[i].rotor.blades).map(move |b| (i, b)))
+            .enumerate()
+            .flat_map(|(i, case)| (0..case.rotor.blades).map(move |b| (i, b)))
             .collect();
         let results: Vec<Result<BladeRun>> = match &backend {
             SweepBackend::Cpu => pool.install(|| {
@@ -545,10 +573,9 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         };
         let mut results = results.into_iter();
         let mut histories_changed = false;
-        for &i in chunk {
-            let blades: Vec<Result<BladeRun>> =
-                results.by_ref().take(cases[i].rotor.blades).collect();
-            let (row, runs) = case_row(&specs[i], &cases[i], blades);
+        for ((&i, spec), case) in chunk.iter().zip(&specs).zip(&cases) {
+            let blades: Vec<Result<BladeRun>> = results.by_ref().take(case.rotor.blades).collect();
+            let (row, runs) = case_row(spec, case, blades);
             if matches!(row.status, CaseStatus::Failed(_)) {
                 failed += 1;
             }
@@ -559,7 +586,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
             rows.insert(i, row);
             done += 1;
         }
-        progress.set_message(format!("{done}/{} cases, {failed} failed", specs.len()));
+        progress.set_message(format!("{done}/{} cases, {failed} failed", sizes.len()));
         let table: Vec<CaseRow> = rows.values().cloned().collect();
         if histories_changed {
             write_history_file(&histories_path, &histories)?;
@@ -576,8 +603,8 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         write_cases(&cases_path, &table)?;
     }
     let histories_path = (!histories.is_empty()).then_some(histories_path);
-    let threshold = cases
-        .first()
+    let threshold = first_case
+        .as_ref()
         .map_or(crate::spec::case::DEFAULT_STRIKE_THRESHOLD_PCT_R, |c| {
             c.strike_threshold_pct_r
         });
@@ -598,7 +625,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
     Ok(SweepOutcome {
         name: sweep.name.clone(),
         out_dir,
-        cases_total: specs.len(),
+        cases_total: sizes.len(),
         cases_resumed: resumed,
         cases_failed: failed,
         lanes_run: lanes_total,
