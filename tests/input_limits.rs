@@ -55,7 +55,8 @@ fn the_run_length_is_finite_bounded_and_a_whole_number_of_steps() {
         ("inf", "must be a finite number"),
         ("nan", "must be a finite number"),
         ("-1.0", "finite number > 0"),
-        ("1e300", "at most 1e8"),
+        ("1e300", "|x| ≤ 1e20"),
+        ("1e12", "at most 1e8"),
         ("0.05", "whole number of steps"),
         ("0.02", "at least two steps"),
     ] {
@@ -281,6 +282,31 @@ fn a_list_of_the_wrong_length_is_an_error_naming_its_key() {
 }
 
 #[test]
+fn a_value_of_neither_allowed_form_names_both_forms() {
+    // `load.gravity` is a switch or a vector: the error says so rather than serde's
+    // "did not match any variant of untagged enum".
+    let dir = scratch("gravity");
+    let beam = std::fs::read_to_string(root().join("sweeps/beams/steady-rotation.toml")).unwrap();
+    let path = dir.join("beam.toml");
+    std::fs::write(
+        &path,
+        beam.replacen("[analysis]", "[load]\ngravity = \"yes\"\n[analysis]", 1),
+    )
+    .unwrap();
+    match bladesail::commands::beam::run(&path, Some(&dir.join("out"))) {
+        Err(Error::Input { key, message, .. }) => {
+            assert_eq!(key, "load.gravity", "{message}");
+            assert!(
+                message.contains("expected true, false or a vector [x, y, z] in m/s²")
+                    && !message.contains("untagged"),
+                "{message}"
+            );
+        }
+        other => panic!("{:?}", other.map(|_| ())),
+    }
+}
+
+#[test]
 fn no_input_takes_an_infinite_or_undefined_number() {
     let dir = scratch("finite");
     let rotor = std::fs::read_to_string(root().join("sweeps/rotors/iatr.toml")).unwrap();
@@ -321,11 +347,34 @@ fn no_input_takes_an_infinite_or_undefined_number() {
 }
 
 #[test]
+fn no_input_takes_a_number_beyond_any_physical_value() {
+    // A key without a physical range of its own (a density) still cannot be 1e300.
+    let dir = scratch("magnitude");
+    let rotor = std::fs::read_to_string(root().join("sweeps/rotors/iatr.toml"))
+        .unwrap()
+        .replacen(
+            "mass_per_length_kg_m = 0.3969           # Eq. 9.5",
+            "mass_per_length_kg_m = 1e300",
+            1,
+        );
+    match case_on_rotor(&dir, &rotor) {
+        Err(Error::Input {
+            key, message, line, ..
+        }) => {
+            assert_eq!(key, "segment[0].section.mass_per_length_kg_m", "{message}");
+            assert!(line.is_some(), "{message}");
+            assert!(message.contains("|x| ≤ 1e20"), "{message}");
+        }
+        other => panic!("{:?}", other.map(|_| ())),
+    }
+}
+
+#[test]
 fn an_absurd_hub_speed_is_refused() {
     let dir = scratch("speed");
     let rotor = std::fs::read_to_string(root().join("sweeps/rotors/iatr.toml"))
         .unwrap()
-        .replacen("omega_max_rad_s = 180.0", "omega_max_rad_s = 1e300", 1);
+        .replacen("omega_max_rad_s = 180.0", "omega_max_rad_s = 1e6", 1);
     match case_on_rotor(&dir, &rotor) {
         Err(Error::Input { key, message, .. }) => {
             assert_eq!(key, "omega_max_rad_s", "{message}");

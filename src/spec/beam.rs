@@ -105,13 +105,35 @@ pub struct RootSpec {
     pub hub_offset_m: f64,
 }
 
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+/// `load.gravity`: a switch or a vector; anything else is refused with both forms named.
+#[derive(Clone, Debug)]
 pub enum GravitySpec {
     /// `true`: 9.81 m/s² along −e3 of the root frame.
     On(bool),
     /// A vector in the root frame at t = 0 (m/s²).
-    Vector(#[serde(deserialize_with = "crate::spec::exact::array")] [f64; 3]),
+    Vector([f64; 3]),
+}
+
+impl<'de> Deserialize<'de> for GravitySpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct GravityVisitor;
+        impl<'de> serde::de::Visitor<'de> for GravityVisitor {
+            type Value = GravitySpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "true, false or a vector [x, y, z] in m/s²")
+            }
+            fn visit_bool<E: serde::de::Error>(self, on: bool) -> Result<GravitySpec, E> {
+                Ok(GravitySpec::On(on))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> Result<GravitySpec, A::Error> {
+                crate::spec::exact::from_seq(seq).map(GravitySpec::Vector)
+            }
+        }
+        d.deserialize_any(GravityVisitor)
+    }
 }
 
 impl Default for GravitySpec {

@@ -47,6 +47,13 @@ impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> 
     }
 }
 
+/// The list a visitor of a wider type has been handed, read as exactly `N` numbers.
+pub fn from_seq<'de, A: SeqAccess<'de>, const N: usize>(seq: A) -> Result<[f64; N], A::Error> {
+    ExactVisitor::<f64, N>(PhantomData)
+        .visit_seq(seq)
+        .map(|e| e.0)
+}
+
 pub fn array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
     Exact::<f64, N>::deserialize(d).map(|e| e.0)
 }

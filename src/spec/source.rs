@@ -15,6 +15,11 @@ pub struct SourceMap {
     lines: Vec<(String, usize)>,
 }
 
+/// The largest magnitude of any number in an input file: far above any physical value in SI
+/// units (stiffnesses ~1e10 N, moduli ~1e11 Pa), and low enough that the product of a few stays
+/// finite.
+pub const MAX_INPUT_MAGNITUDE: f64 = 1e20;
+
 impl SourceMap {
     /// Reads and types `path`. Unknown keys, missing keys and wrong types come back as
     /// [`Error::Input`] with the line the TOML parser points at.
@@ -32,26 +37,42 @@ impl SourceMap {
     /// resolve relative paths inside the file).
     pub fn parse<T: DeserializeOwned>(path: &Path, text: &str) -> Result<(T, SourceMap)> {
         let mut lines = Vec::new();
-        // No input takes an infinite or undefined number (TOML's `inf`, `nan`).
-        let mut non_finite: Option<(String, usize, String)> = None;
+        // No input takes an infinite or undefined number (TOML's `inf`, `nan`), nor one so
+        // large that products of a few inputs overflow (keys with a physical range check it
+        // where they are read; this bound is for every other).
+        let mut out_of_bounds: Option<(String, usize, String)> = None;
         if let Ok(table) = DeTable::parse(text) {
             walk(text, "", table.get_ref(), &mut |key, line, value| {
                 lines.push((key.to_string(), line));
                 if let DeValue::Float(f) = value {
                     let written = f.to_string();
-                    if non_finite.is_none() && (written.contains("inf") || written.contains("nan"))
-                    {
-                        non_finite = Some((key.to_string(), line, written));
+                    let message = if written.contains("inf") || written.contains("nan") {
+                        Some(format!("must be a finite number (got {written})"))
+                    } else {
+                        written
+                            .replace('_', "")
+                            .parse::<f64>()
+                            .ok()
+                            .filter(|v| v.abs() > MAX_INPUT_MAGNITUDE)
+                            .map(|_| {
+                                format!(
+                                    "{written} is beyond any input this program takes \
+                                     (|x| ≤ {MAX_INPUT_MAGNITUDE:e} in SI units)"
+                                )
+                            })
+                    };
+                    if let (None, Some(message)) = (&out_of_bounds, message) {
+                        out_of_bounds = Some((key.to_string(), line, message));
                     }
                 }
             });
         }
-        if let Some((key, line, written)) = non_finite {
+        if let Some((key, line, message)) = out_of_bounds {
             return Err(Error::Input {
                 file: path.to_path_buf(),
                 line: Some(line),
                 key,
-                message: format!("must be a finite number (got {written})"),
+                message,
             });
         }
         let value: T = toml::from_str(text).map_err(|e| {
