@@ -408,11 +408,15 @@ pub struct AeroTwinKernel {
     pipeline: wgpu::ComputePipeline,
 }
 
+/// The `aero_twin` module.
+pub fn aero_twin_source() -> String {
+    shader_source(&[&aero_source(), AERO_TWIN_WGSL])
+}
+
 impl AeroTwinKernel {
     pub fn new(ctx: &GpuContext) -> Result<AeroTwinKernel> {
-        let source = shader_source(&[&aero_source(), AERO_TWIN_WGSL]);
         Ok(AeroTwinKernel {
-            pipeline: ctx.compute_pipeline("aero_twin", &source, "aero_twin")?,
+            pipeline: ctx.compute_pipeline("aero_twin", &aero_twin_source(), "aero_twin")?,
         })
     }
 

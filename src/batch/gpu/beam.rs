@@ -115,11 +115,15 @@ pub struct BeamTwinKernel {
     pipeline: wgpu::ComputePipeline,
 }
 
+/// The `beam_twin` module.
+pub fn beam_twin_source() -> String {
+    shader_source(&[LINALG_WGSL, BEAM_WGSL, BEAM_TWIN_WGSL])
+}
+
 impl BeamTwinKernel {
     pub fn new(ctx: &GpuContext) -> Result<BeamTwinKernel> {
-        let source = shader_source(&[LINALG_WGSL, BEAM_WGSL, BEAM_TWIN_WGSL]);
         Ok(BeamTwinKernel {
-            pipeline: ctx.compute_pipeline("beam_twin", &source, "beam_twin")?,
+            pipeline: ctx.compute_pipeline("beam_twin", &beam_twin_source(), "beam_twin")?,
         })
     }
 

@@ -68,6 +68,15 @@ impl Precision {
     }
 }
 
+/// The loop-budget probe's module in `precision`.
+pub fn loop_probe_source(precision: Precision) -> String {
+    let source = include_str!("../../../shaders/loop_probe.wgsl");
+    match precision {
+        Precision::F64 => source.to_string(),
+        Precision::F32 => to_f32(source),
+    }
+}
+
 /// The f32 twin of an f64 kernel source: every `f64` (types and the names made of it) becomes
 /// `f32` and every `lf` literal suffix `f`. Literals beyond f32's range must be replaced by the
 /// caller first (see `rotor_source_f32`).
@@ -357,11 +366,7 @@ impl GpuContext {
         } else {
             Precision::F32
         };
-        let source = include_str!("../../../shaders/loop_probe.wgsl");
-        let source = match precision {
-            Precision::F64 => source.to_string(),
-            Precision::F32 => to_f32(source),
-        };
+        let source = loop_probe_source(precision);
         let pipeline = self.compute_pipeline_in(precision, "loop_probe", &source, "loop_probe")?;
         let params = self.upload_params("loop probe", [LOOP_PROBE_ITERATIONS, 0, 0, 0]);
         let completed = self.output_in(precision, "loop probe count", 1);

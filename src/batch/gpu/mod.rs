@@ -22,3 +22,66 @@ pub const LINALG_WGSL: &str = include_str!("../../../shaders/linalg.wgsl");
 pub fn shader_source(parts: &[&str]) -> String {
     parts.join("\n")
 }
+
+/// Every WGSL module the program compiles, with its label and precision: the sources the
+/// pipelines are made from, so that they can be checked without a GPU.
+pub fn compiled_modules() -> Vec<(&'static str, Precision, String)> {
+    vec![
+        (
+            "rotor",
+            Precision::F64,
+            rotor::rotor_source_in(Precision::F64),
+        ),
+        (
+            "rotor",
+            Precision::F32,
+            rotor::rotor_source_in(Precision::F32),
+        ),
+        ("rotor_twin", Precision::F64, rotor::rotor_twin_source()),
+        ("aero_twin", Precision::F64, aero::aero_twin_source()),
+        ("beam_twin", Precision::F64, beam::beam_twin_source()),
+        (
+            "loop_probe",
+            Precision::F64,
+            context::loop_probe_source(Precision::F64),
+        ),
+        (
+            "loop_probe",
+            Precision::F32,
+            context::loop_probe_source(Precision::F32),
+        ),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// naga (wgpu's own shader compiler) parses and validates every module on the CPU, so a
+    /// broken shader fails here and not only on an adapter.
+    #[test]
+    fn every_compiled_module_parses_and_validates() {
+        for (label, precision, source) in compiled_modules() {
+            let module = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| {
+                panic!(
+                    "{label} ({}): {}",
+                    precision.name(),
+                    e.emit_to_string(&source)
+                )
+            });
+            let capabilities = match precision {
+                Precision::F64 => naga::valid::Capabilities::FLOAT64,
+                Precision::F32 => naga::valid::Capabilities::empty(),
+            };
+            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+                .validate(&module)
+                .unwrap_or_else(|e| {
+                    panic!(
+                        "{label} ({}): {}",
+                        precision.name(),
+                        e.emit_to_string(&source)
+                    )
+                });
+        }
+    }
+}

@@ -96,7 +96,7 @@ pub fn rotor_source_f32() -> String {
 }
 
 /// The kernel source of `precision`.
-fn rotor_source_in(precision: Precision) -> String {
+pub fn rotor_source_in(precision: Precision) -> String {
     match precision {
         Precision::F64 => rotor_source(),
         Precision::F32 => rotor_source_f32(),
@@ -1075,11 +1075,15 @@ pub struct RotorTwinKernel {
 /// Per lane, the twin outputs and the work values after the solve.
 pub type TwinOutputs = (Vec<Vec<f64>>, Vec<Vec<f64>>);
 
+/// The `rotor_twin` module: the rotor kernel's with the twin entry point.
+pub fn rotor_twin_source() -> String {
+    shader_source(&[&rotor_source(), ROTOR_TWIN_WGSL])
+}
+
 impl RotorTwinKernel {
     pub fn new(ctx: &GpuContext) -> Result<RotorTwinKernel> {
-        let source = format!("{}\n{}", rotor_source(), ROTOR_TWIN_WGSL);
         Ok(RotorTwinKernel {
-            pipeline: ctx.compute_pipeline("rotor_twin", &source, "rotor_twin")?,
+            pipeline: ctx.compute_pipeline("rotor_twin", &rotor_twin_source(), "rotor_twin")?,
         })
     }
 
