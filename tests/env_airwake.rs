@@ -529,7 +529,10 @@ fn bad_airwake_input_names_the_key_file_and_line() {
         .join("\n");
     std::fs::write(dir.join("g.csv"), nan).unwrap();
     let e = build_in(&dir, grid).unwrap_err().to_string();
-    assert!(e.contains("g.csv:5") && e.contains("non-finite"), "{e}");
+    assert!(
+        e.contains("g.csv:5") && e.contains("`v` must be a finite number"),
+        "{e}"
+    );
     // Ragged row on line 3.
     let ragged = good
         .lines()
@@ -539,7 +542,7 @@ fn bad_airwake_input_names_the_key_file_and_line() {
         .join("\n");
     std::fs::write(dir.join("g.csv"), ragged).unwrap();
     let e = build_in(&dir, grid).unwrap_err().to_string();
-    assert!(e.contains("g.csv:3") && e.contains("3 values"), "{e}");
+    assert!(e.contains("g.csv:3") && e.contains("found 3"), "{e}");
     // A missing point.
     rows.remove(7);
     write_csv(&dir.join("g.csv"), &rows);

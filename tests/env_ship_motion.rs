@@ -296,11 +296,11 @@ fn bad_records_name_the_file_and_line() {
     );
     let e = err("0,0,0,0,0,0,0\n0.1,0,0,NaN,0,0,0\n");
     assert!(
-        e.contains("sea/bad.csv:4") && e.contains("non-finite"),
+        e.contains("sea/bad.csv:4") && e.contains("`heave_m` must be a finite number"),
         "{e}"
     );
     let e = err("0,0,0,0,0,0,0\n0.1,0,0,0,0,0\n");
-    assert!(e.contains("sea/bad.csv:4") && e.contains("6 values"), "{e}");
+    assert!(e.contains("sea/bad.csv:4") && e.contains("found 6"), "{e}");
     let e = err("0,0,0,0,0,0,zero\n");
     assert!(e.contains("sea/bad.csv:3") && e.contains("`zero`"), "{e}");
     let e = parse_record(

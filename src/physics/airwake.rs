@@ -687,31 +687,22 @@ fn grid_column(name: &str) -> Option<usize> {
 }
 
 fn read_grid_csv(path: &Path, text: &str) -> Result<Vec<(Origin, [f64; 6])>> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (hline, header) = lines
-        .next()
-        .ok_or_else(|| grid_error(path, None, "empty airwake grid (no header line)"))?;
+    let table = crate::spec::csv::parse(path, text, "airwake grid")?;
+    let at_header = Some(Origin::Line(table.header_line));
     let mut cols = Vec::new();
-    for name in header.split(',') {
+    for name in &table.columns {
         let c = grid_column(name).ok_or_else(|| {
             grid_error(
                 path,
-                Some(Origin::Line(hline)),
-                format!(
-                    "unknown column `{}`; expected x, y, z, u, v, w",
-                    name.trim()
-                ),
+                at_header,
+                format!("unknown column `{name}`; expected x, y, z, u, v, w"),
             )
         })?;
         if cols.contains(&c) {
             return Err(grid_error(
                 path,
-                Some(Origin::Line(hline)),
-                format!("column `{}` given twice", name.trim()),
+                at_header,
+                format!("column `{name}` given twice"),
             ));
         }
         cols.push(c);
@@ -719,39 +710,21 @@ fn read_grid_csv(path: &Path, text: &str) -> Result<Vec<(Origin, [f64; 6])>> {
     if cols.len() != 6 {
         return Err(grid_error(
             path,
-            Some(Origin::Line(hline)),
+            at_header,
             "the header must name the six columns x, y, z, u, v, w",
         ));
     }
-    let mut rows = Vec::new();
-    for (lno, line) in lines {
-        let cells: Vec<&str> = line.split(',').collect();
-        let at = Some(Origin::Line(lno));
-        if cells.len() != 6 {
-            return Err(grid_error(
-                path,
-                at,
-                format!("row has {} values, expected 6", cells.len()),
-            ));
-        }
-        let mut row = [0.0; 6];
-        for (cell, &c) in cells.iter().zip(&cols) {
-            let x: f64 = cell
-                .trim()
-                .parse()
-                .map_err(|_| grid_error(path, at, format!("`{}` is not a number", cell.trim())))?;
-            if !x.is_finite() {
-                return Err(grid_error(
-                    path,
-                    at,
-                    format!("non-finite value `{}`", cell.trim()),
-                ));
+    Ok(table
+        .rows
+        .iter()
+        .map(|r| {
+            let mut row = [0.0; 6];
+            for (&x, &c) in r.values.iter().zip(&cols) {
+                row[c] = x;
             }
-            row[c] = x;
-        }
-        rows.push((Origin::Line(lno), row));
-    }
-    Ok(rows)
+            (Origin::Line(r.line), row)
+        })
+        .collect())
 }
 
 fn read_grid_parquet(path: &Path) -> Result<Vec<(Origin, [f64; 6])>> {

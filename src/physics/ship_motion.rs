@@ -26,7 +26,8 @@
 
 use super::linalg::{Mat3, Vec3};
 use super::turbulence::SplitMix64;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::spec::csv::line_error;
 use crate::spec::{Check, SourceMap};
 use serde::Deserialize;
 use std::f64::consts::PI;
@@ -269,15 +270,6 @@ fn natural_spline_slopes(t: &[f64], y: &[f64]) -> Vec<f64> {
     s
 }
 
-fn record_error(file: &Path, line: usize, message: impl std::fmt::Display) -> Error {
-    Error::Input {
-        file: file.to_path_buf(),
-        line: Some(line),
-        key: String::new(),
-        message: message.to_string(),
-    }
-}
-
 /// Which DOF channel a record header names (`t`/`t_s`, `roll`/`roll_rad`, `roll_rate`/
 /// `roll_rate_rad_s`, …): 0 = time, 1..=6 the DOFs, 7..=12 their rates.
 fn record_column(name: &str) -> Option<usize> {
@@ -305,43 +297,35 @@ fn record_column(name: &str) -> Option<usize> {
 /// columns, then one row per sample. Errors (unknown or missing column, ragged row, unparsable or
 /// non-finite number, non-increasing time) name the file and line.
 pub fn read_record(path: &Path) -> Result<Record> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Input {
-        file: path.to_path_buf(),
-        line: None,
-        key: String::new(),
-        message: format!("cannot read ship-motion record: {e}"),
-    })?;
-    parse_record(path, &text)
+    let table = crate::spec::csv::read(path, "ship-motion record")?;
+    record_from_table(path, &table)
 }
 
 /// [`read_record`] on text already in memory (`path` names it in errors).
 pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (hline, header) = lines
-        .next()
-        .ok_or_else(|| record_error(path, 1, "empty ship-motion record (no header line)"))?;
+    let table = crate::spec::csv::parse(path, text, "ship-motion record")?;
+    record_from_table(path, &table)
+}
+
+fn record_from_table(path: &Path, table: &crate::spec::csv::NumericCsv) -> Result<Record> {
+    let hline = table.header_line;
     let mut columns = Vec::new();
-    for name in header.split(',') {
+    for name in &table.columns {
         let col = record_column(name).ok_or_else(|| {
-            record_error(
+            line_error(
                 path,
                 hline,
                 format!(
-                    "unknown column `{}`; expected t_s, {} and optionally their `_rate` columns",
-                    name.trim(),
+                    "unknown column `{name}`; expected t_s, {} and optionally their `_rate` columns",
                     DOF_NAMES.join(", ")
                 ),
             )
         })?;
         if columns.contains(&col) {
-            return Err(record_error(
+            return Err(line_error(
                 path,
                 hline,
-                format!("column `{}` given twice", name.trim()),
+                format!("column `{name}` given twice"),
             ));
         }
         columns.push(col);
@@ -353,55 +337,29 @@ pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
             } else {
                 DOF_NAMES[required - 1]
             };
-            return Err(record_error(
-                path,
-                hline,
-                format!("missing column `{name}`"),
-            ));
+            return Err(line_error(path, hline, format!("missing column `{name}`")));
         }
     }
     let rates = columns.iter().filter(|&&c| c >= 7).count();
     if rates != 0 && rates != 6 {
-        return Err(record_error(
+        return Err(line_error(
             path,
             hline,
             format!("give all six rate columns or none (got {rates})"),
         ));
     }
     let mut data: Vec<Vec<f64>> = vec![Vec::new(); 13];
-    for (lno, line) in lines {
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != columns.len() {
-            return Err(record_error(
-                path,
-                lno,
-                format!(
-                    "row has {} values, the header has {}",
-                    cells.len(),
-                    columns.len()
-                ),
-            ));
-        }
-        for (cell, &col) in cells.iter().zip(&columns) {
-            let x: f64 = cell.trim().parse().map_err(|_| {
-                record_error(path, lno, format!("`{}` is not a number", cell.trim()))
-            })?;
-            if !x.is_finite() {
-                return Err(record_error(
-                    path,
-                    lno,
-                    format!("non-finite value `{}`", cell.trim()),
-                ));
-            }
+    for row in &table.rows {
+        for (&x, &col) in row.values.iter().zip(&columns) {
             data[col].push(x);
         }
         let t = &data[0];
         if t.len() > 1
             && t[t.len() - 1].partial_cmp(&t[t.len() - 2]) != Some(std::cmp::Ordering::Greater)
         {
-            return Err(record_error(
+            return Err(line_error(
                 path,
-                lno,
+                row.line,
                 format!(
                     "time must increase (got {} after {})",
                     t[t.len() - 1],
@@ -411,7 +369,7 @@ pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
         }
     }
     if data[0].len() < 2 {
-        return Err(record_error(
+        return Err(line_error(
             path,
             hline,
             "a record needs at least two samples",

@@ -8,5 +8,6 @@ pub mod sweep;
 pub use source::{Check, SourceMap};
 pub mod beam;
 pub mod case;
+pub mod csv;
 pub mod exact;
 pub mod rotor;

@@ -14,7 +14,7 @@
 //! blocks use the same α values. Outside the Mach range the nearest block is used.
 
 use super::airfoil::Coefficients;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use std::path::{Path, PathBuf};
 
 const HEADER: [&str; 5] = ["alpha_deg", "mach", "cl", "cd", "cm"];
@@ -49,36 +49,25 @@ pub struct TableProperties {
 impl AirfoilTable {
     /// Reads and checks a CSV table; errors name the file and line.
     pub fn load(path: &Path) -> Result<AirfoilTable> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Input {
-            file: path.to_path_buf(),
-            line: None,
-            key: String::new(),
-            message: format!("cannot read airfoil table: {e}"),
-        })?;
-        Self::parse(path, &text)
+        Self::from_csv(path, &crate::spec::csv::read(path, "airfoil table")?)
     }
 
     /// Parses table text; `path` is used in messages.
     pub fn parse(path: &Path, text: &str) -> Result<AirfoilTable> {
-        let err = |line: usize, message: String| Error::Input {
-            file: path.to_path_buf(),
-            line: Some(line),
-            key: String::new(),
-            message,
-        };
-        let mut rows = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (header_line, header) = rows
-            .next()
-            .ok_or_else(|| err(1, "empty airfoil table".into()))?;
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        if names != HEADER {
+        Self::from_csv(path, &crate::spec::csv::parse(path, text, "airfoil table")?)
+    }
+
+    fn from_csv(path: &Path, table: &crate::spec::csv::NumericCsv) -> Result<AirfoilTable> {
+        let err = |line: usize, message: String| crate::spec::csv::line_error(path, line, message);
+        let header_line = table.header_line;
+        if table.columns != HEADER {
             return Err(err(
                 header_line,
-                format!("header must be `{}` (got `{header}`)", HEADER.join(",")),
+                format!(
+                    "header must be `{}` (got `{}`)",
+                    HEADER.join(","),
+                    table.columns.join(",")
+                ),
             ));
         }
 
@@ -88,32 +77,12 @@ impl AirfoilTable {
         // Position in the current block's α list and the line where the block started.
         let mut in_block = 0usize;
         let mut last_line = header_line;
-        for (line, row) in rows {
+        for row in &table.rows {
+            let line = row.line;
             last_line = line;
-            let fields: Vec<&str> = row.split(',').map(str::trim).collect();
-            if fields.len() != HEADER.len() {
-                return Err(err(
-                    line,
-                    format!(
-                        "expected {} comma-separated values, found {}",
-                        HEADER.len(),
-                        fields.len()
-                    ),
-                ));
-            }
-            let mut v = [0.0; 5];
-            for (k, (f, name)) in fields.iter().zip(HEADER).enumerate() {
-                v[k] = f
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        err(
-                            line,
-                            format!("`{name}` must be a finite number (got `{f}`)"),
-                        )
-                    })?;
-            }
+            let v: [f64; 5] = row.values[..]
+                .try_into()
+                .expect("the reader gives one value per header column");
             let [a, m, cl, cd, cm] = v;
             let new_block = mach.last().is_none_or(|&last| m != last);
             if new_block {
