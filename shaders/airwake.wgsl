@@ -12,13 +12,14 @@ const AIRWAKE_TOWARD: u32 = 3u; // x, y
 const AIRWAKE_SHIP_SPEED: u32 = 5u;
 const AIRWAKE_INV_RADIUS: u32 = 6u;
 const AIRWAKE_TURBULENCE: u32 = 7u; // offset of the turbulence block from the airwake's start; 0: none
-const AIRWAKE_MODEL: u32 = 8u; // the model's parameters
+const AIRWAKE_ONSET: u32 = 8u; // the wind's onset time, s; 0: none
+const AIRWAKE_MODEL: u32 = 9u; // the model's parameters
 // Grid: origin, 1/spacing, counts, hub (3 each), then the values (x slowest, z fastest).
-const GRID_ORIGIN: u32 = 8u;
-const GRID_INV_SPACING: u32 = 11u;
-const GRID_COUNT: u32 = 14u;
-const GRID_HUB: u32 = 17u;
-const GRID_VALUES: u32 = 20u;
+const GRID_ORIGIN: u32 = 9u;
+const GRID_INV_SPACING: u32 = 12u;
+const GRID_COUNT: u32 = 15u;
+const GRID_HUB: u32 = 18u;
+const GRID_VALUES: u32 = 21u;
 // Turbulence block: time step, samples n, 1/Ū, then n × (u, v, w).
 const TURBULENCE_TIME_STEP: u32 = 0u;
 const TURBULENCE_SAMPLES: u32 = 1u;
@@ -157,5 +158,14 @@ fn airwake_velocity(airwake: u32, t_s: f64, point_m: Vec3, rotation_si: Mat3, at
         let uvw = turbulence_frozen(airwake + turb, t_s, along);
         out += Vec3(uvw.x * wx - uvw.y * wy, uvw.x * wy + uvw.y * wx, uvw.z);
     }
-    return out;
+    return out * airwake_onset_factor(airwake, t_s);
+}
+
+// `Airwake::onset_factor`: the half-cosine the wind comes up by.
+fn airwake_onset_factor(airwake: u32, t_s: f64) -> f64 {
+    let onset = aero_data[airwake + AIRWAKE_ONSET];
+    if t_s < onset {
+        return 0.5lf * (1.0lf - sin_cos(AERO_PI * t_s / onset).y);
+    }
+    return 1.0lf;
 }

@@ -176,6 +176,29 @@ fn horizontal_constant_and_step_models() {
     assert!((z(AirwakeModel::Step, StepShape::Antisymmetric, &down) + 0.25 * v).abs() < 1e-12);
 }
 
+#[test]
+fn the_wind_is_there_in_full_at_t_0_unless_an_onset_is_given() {
+    // The thesis's start (§9.3): the wind in full from t = 0, the blade settling in it during
+    // the three seconds before the run-up. `wind_onset_s` brings it up by a half-cosine.
+    let base = "[environment]\nmodel = \"linear\"\nwind_kn = 60\nwod_deg = 90\n";
+    let p = Vec3::new(0.0, 0.8 * R, 0.0);
+    let full = build(base)
+        .unwrap()
+        .velocity(0.0, &p, &ShipState::default());
+    assert!(full.norm() > 30.0, "{full:?}");
+    let ramped = build(&format!("{base}wind_onset_s = 2.0\n")).unwrap();
+    assert_eq!(ramped.onset_s(), 2.0);
+    let at = |t: f64| ramped.velocity(t, &p, &ShipState::default());
+    assert_eq!(at(0.0), Vec3::zeros());
+    assert!((at(1.0) - 0.5 * full).norm() < 1e-12 * full.norm());
+    assert_eq!(at(2.0), full);
+    assert!(at(0.5).norm() < at(1.5).norm());
+    let e = build(&format!("{base}wind_onset_s = -1.0\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("environment.wind_onset_s"), "{e}");
+}
+
 fn ship(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> ShipState {
     ShipState {
         attitude_rad: Vec3::new(

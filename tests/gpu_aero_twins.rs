@@ -10,7 +10,7 @@ mod common;
 
 use bladesail::batch::gpu::aero::{
     pack_aero_config, pack_airfoil, pack_airwake, AeroTwinKernel, TwinInput, TwinOutput,
-    GRID_VALUES, TURBULENCE_DATA,
+    AIRWAKE_ONSET, AIRWAKE_TURBULENCE, GRID_COUNT, GRID_VALUES, TURBULENCE_DATA,
 };
 use bladesail::batch::gpu::GpuContext;
 use bladesail::physics::aero::{
@@ -221,11 +221,14 @@ fn airwakes(dir: &Path) -> Vec<(String, Airwake)> {
         "model = \"step\"\nwind_kn = 40\nwod_deg = 120",
         "model = \"step\"\nwind_kn = 40\nwod_deg = 200\nstep_shape = \"antisymmetric\"",
         "model = \"linear\"\nwind_kn = 45\nwod_deg = 270",
+        // The onset spans much of the twin's 0–100 s sample times.
+        "model = \"linear\"\nwind_kn = 45\nwod_deg = 270\nwind_onset_s = 60",
         "model = \"ship_linear\"\nwind_kn = 35\nwod_deg = 80\nship_speed_kn = 3",
         "model = \"ship_linear\"\nwind_kn = 35\nwod_deg = 250\ngust_weight = \"literal_eq_9_16\"",
         "model = \"crossflow\"\nwind_kn = 30\nwod_deg = 90",
         "model = \"crossflow\"\nwind_kn = 50\nwod_deg = 265\nship_speed_kn = 4\n[environment.crossflow]\ndeck_roll_deg = 5\nhub_offset_m = 0.2\nbubble_growth = 0.3",
         "model = \"grid\"\nwind_kn = 30\nwod_deg = 90\n[environment.grid]\nfile = \"wake.csv\"",
+        "model = \"grid\"\nwind_kn = 30\nwod_deg = 90\nwind_onset_s = 30\n[environment.grid]\nfile = \"wake.csv\"",
         "model = \"grid\"\nwind_kn = 20\nwod_deg = 45\n[environment.grid]\nfile = \"flat.csv\"\nvelocity = \"absolute\"\nhub_position_m = [0.1, -0.2, 0.3]",
     ];
     let mut out = Vec::new();
@@ -648,7 +651,8 @@ fn pack_airwake_packs_every_model_with_its_grid_and_turbulence() {
     let dir = std::env::temp_dir().join(format!("bladesail-gpu-aero-pack-{}", std::process::id()));
     for (name, wake) in airwakes(&dir) {
         let block = pack_airwake(&wake).unwrap_or_else(|e| panic!("{name}: {e}"));
-        let turbulence = block[7] as usize;
+        let turbulence = block[AIRWAKE_TURBULENCE] as usize;
+        assert_eq!(block[AIRWAKE_ONSET], wake.onset_s(), "{name}");
         if name.contains("turbulence") {
             // 3 s of 2 ms samples (the default time step).
             assert_eq!(block[turbulence + 1], 1500.0, "{name}");
@@ -661,7 +665,8 @@ fn pack_airwake_packs_every_model_with_its_grid_and_turbulence() {
             assert_eq!(turbulence, 0, "{name}");
         }
         if name.contains("grid") {
-            let points = (block[14] * block[15] * block[16]) as usize;
+            let points =
+                (block[GRID_COUNT] * block[GRID_COUNT + 1] * block[GRID_COUNT + 2]) as usize;
             let end = if turbulence > 0 {
                 turbulence
             } else {

@@ -270,11 +270,17 @@ pub struct AirwakeSpec {
     pub crossflow: Option<CrossflowSpec>,
     pub grid: Option<GridSpec>,
     pub turbulence: Option<TurbulenceSpec>,
+    /// s: the wind comes up from calm over this time (a half-cosine); 0 (the default, the
+    /// thesis's start): in full from t = 0.
+    #[serde(default)]
+    pub wind_onset_s: f64,
 }
 
 /// Allowed range of κ. [U] The thesis uses 0.25 only; 0…1 keeps the vertical gust below the
 /// free stream.
 pub const GUST_FACTOR_RANGE: (f64, f64) = (0.0, 1.0);
+/// The longest wind onset, s.
+pub const WIND_ONSET_MAX_S: f64 = 1000.0;
 /// Allowed wind speeds, kn.
 pub const WIND_KN_RANGE: (f64, f64) = (0.0, 200.0);
 
@@ -320,6 +326,9 @@ pub struct Airwake {
     inv_radius: f64,
     vertical: Vertical,
     turbulence: Option<Turbulence>,
+    /// The time over which the wind comes up from calm ([`Airwake::onset_factor`]); 0: it is
+    /// there in full from t = 0.
+    onset_s: f64,
 }
 
 impl Airwake {
@@ -372,7 +381,39 @@ impl Airwake {
             inv_radius: 1.0 / radius_m,
             vertical,
             turbulence: None,
+            onset_s: 0.0,
         }
+    }
+
+    /// This airwake with the wind coming up over `onset_s` ([`Airwake::onset_factor`]).
+    pub fn with_onset(mut self, onset_s: f64) -> Self {
+        self.onset_s = onset_s;
+        self
+    }
+
+    /// The wind's onset time, s (0: a step at t = 0).
+    pub fn onset_s(&self) -> f64 {
+        self.onset_s
+    }
+
+    /// The fraction of the air velocity present at `t_s`: a half-cosine from 0 at t = 0 to 1
+    /// at the onset time, then 1. The thesis starts its wind in full at t = 0 (its three
+    /// seconds of "initialization" before the run-up settle the blade in it, §9.3): that is
+    /// the default, onset 0.
+    pub fn onset_factor(&self, t_s: f64) -> f64 {
+        if t_s < self.onset_s {
+            0.5 * (1.0 - (std::f64::consts::PI * t_s / self.onset_s).cos())
+        } else {
+            1.0
+        }
+    }
+
+    /// The wind as it settles: no turbulence, no onset.
+    fn settled(&self) -> Airwake {
+        let mut quiet = self.clone();
+        quiet.turbulence = None;
+        quiet.onset_s = 0.0;
+        quiet
     }
 
     pub fn model(&self) -> AirwakeModel {
@@ -461,7 +502,7 @@ impl Airwake {
             let [u, vt, w] = turb.frozen(t_s, along);
             out += Vec3::new(u * wx - vt * wy, u * wy + vt * wx, w);
         }
-        out
+        out * self.onset_factor(t_s)
     }
 
     /// The air velocity at radius `r_m` on a blade at azimuth `psi_rad` (from the bow, in the
@@ -483,8 +524,7 @@ impl Airwake {
     /// dynamic actuation strategy puts its positive twist. Sampled every 0.1° at r = R, with the
     /// ship still and without turbulence.
     pub fn downwash_azimuth(&self, rotation: super::speed_schedule::RotationSense) -> f64 {
-        let mut quiet = self.clone();
-        quiet.turbulence = None;
+        let quiet = self.settled();
         let radius_m = 1.0 / self.inv_radius;
         let samples = 3600;
         (0..samples)
@@ -510,8 +550,7 @@ impl Airwake {
     /// (first, spacing, count) per axis, points relative to the hub.
     pub fn grid_csv(&self, axes: [(f64, f64, usize); 3], ship: &ShipState, header: &str) -> String {
         use std::fmt::Write;
-        let mut quiet = self.clone();
-        quiet.turbulence = None;
+        let quiet = self.settled();
         let mut out = String::new();
         for line in header.lines() {
             let _ = writeln!(out, "# {line}");
@@ -944,6 +983,7 @@ impl AirwakeSpec {
         )?;
         src.within(&k("wod_deg"), self.wod_deg, 0.0, 360.0)?;
         src.within(&k("ship_speed_kn"), self.ship_speed_kn, 0.0, 60.0)?;
+        src.within(&k("wind_onset_s"), self.wind_onset_s, 0.0, WIND_ONSET_MAX_S)?;
         if !(rotor_radius_m.is_finite() && rotor_radius_m > 0.0) {
             return Err(src.error(
                 key,
@@ -1076,6 +1116,7 @@ impl AirwakeSpec {
             }
         };
         wake.ship_speed_m_s = self.ship_speed_kn * KNOT_M_S;
+        wake.onset_s = self.wind_onset_s;
         if let Some(t) = &self.turbulence {
             wake.turbulence = Some(t.build(src, &k("turbulence"), v)?);
         }

@@ -63,7 +63,8 @@ pub const GEOMETRY_LEN: usize = 5;
 
 /// Airwake block: model kind (0 the deck patterns horizontal/constant/step/linear, 1 ship_linear,
 /// 2 crossflow, 3 grid), wind (m/s), WOD (rad), the unit vector the wind blows toward (x, y),
-/// ship speed (m/s), 1/R, the turbulence block's offset (0: none), then the model's parameters
+/// ship speed (m/s), 1/R, the turbulence block's offset (0: none), the wind's onset time (s; 0:
+/// none, [`Airwake::onset_factor`](crate::physics::airwake::Airwake::onset_factor)), then the model's parameters
 /// from [`AIRWAKE_MODEL`]: pattern `a, b, c` (V_z = a + b·s + c·\[s < 0\]); ship_linear `κ, weight`
 /// (0 |sin ψ_L|, 1 literal Eq. 9.16); crossflow `1/h, deck roll (rad)` and the
 /// [`CrossflowSpec`] fields in order; grid from
@@ -75,14 +76,15 @@ pub const AIRWAKE_TOWARD: usize = 3;
 pub const AIRWAKE_SHIP_SPEED: usize = 5;
 pub const AIRWAKE_INV_RADIUS: usize = 6;
 pub const AIRWAKE_TURBULENCE: usize = 7;
-pub const AIRWAKE_MODEL: usize = 8;
+pub const AIRWAKE_ONSET: usize = 8;
+pub const AIRWAKE_MODEL: usize = 9;
 /// Grid: origin, 1/spacing, point counts, hub position (3 each), then `[u, v, w]` per point,
 /// x slowest, z fastest.
-pub const GRID_ORIGIN: usize = 8;
-pub const GRID_INV_SPACING: usize = 11;
-pub const GRID_COUNT: usize = 14;
-pub const GRID_HUB: usize = 17;
-pub const GRID_VALUES: usize = 20;
+pub const GRID_ORIGIN: usize = AIRWAKE_MODEL;
+pub const GRID_INV_SPACING: usize = GRID_ORIGIN + 3;
+pub const GRID_COUNT: usize = GRID_ORIGIN + 6;
+pub const GRID_HUB: usize = GRID_ORIGIN + 9;
+pub const GRID_VALUES: usize = GRID_ORIGIN + 12;
 /// Turbulence block: time step (s), sample count n, 1/Ū (s/m), then n × `[u, v, w]`.
 pub const TURBULENCE_TIME_STEP: usize = 0;
 pub const TURBULENCE_SAMPLES: usize = 1;
@@ -219,6 +221,7 @@ pub fn pack_airwake(wake: &Airwake) -> Result<Vec<f64>> {
         wake.ship_speed_m_s(),
         wake.inv_radius_per_m(),
         0.0,
+        wake.onset_s(),
     ];
     debug_assert_eq!(out.len(), AIRWAKE_MODEL);
     out.extend(model);
