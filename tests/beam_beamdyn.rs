@@ -4,7 +4,7 @@
 use bladesail::model::beam_input;
 use bladesail::spec::beam::BeamFile;
 use bladesail::spec::SourceMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 #[test]
 fn a_segment_section_table_takes_the_nrel_5mw_root_station() {
@@ -54,14 +54,88 @@ fn the_nrel_5mw_case_file_reads_key_points_twist_and_tables() {
         (length - 61.5).abs() < 1e-9,
         "61.5 m blade (bd_primary_nrel_5mw.inp), got {length}"
     );
-    // The twist falls from 13.308° at the root to 0 at the tip.
+    // The file's twist falls from 13.308° at the root to 0 at the tip; BeamDyn turns the
+    // section by its negative, so the frame turns back by +13.308° about b1 along the span.
     let twist: f64 = elements
         .iter()
         .map(|e| e.curvature_per_m[0] * e.length_m)
         .sum();
     assert!(
-        (twist.to_degrees() - -13.308).abs() < 1e-6,
+        (twist.to_degrees() - 13.308).abs() < 1e-6,
         "total twist {} deg",
         twist.to_degrees()
     );
+}
+
+/// A BeamDyn primary file (straight along z, constant `twist_deg`) and its blade file of two
+/// equal stations with the 6×6 `stiffness`, written to `dir`.
+fn write_beamdyn(dir: &Path, length: f64, twist_deg: f64, stiffness: [[f64; 6]; 6]) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let primary = format!(
+        "--- test primary ---\n3 kp_total - key points\n1 3 - member\nkp_xr kp_yr kp_zr initial_twist\n(m) (m) (m) (deg)\n\
+         0 0 0 {twist_deg}\n0 0 {} {twist_deg}\n0 0 {length} {twist_deg}\n\"blade.inp\" BldFile - blade\n",
+        0.5 * length
+    );
+    let matrix = |m: [[f64; 6]; 6]| -> String {
+        m.iter()
+            .map(|r| r.map(|x| format!("{x:e}")).join(" ") + "\n")
+            .collect()
+    };
+    let mut mass = [[0.0; 6]; 6];
+    for (i, row) in mass.iter_mut().enumerate() {
+        row[i] = if i < 3 { 1.0 } else { 0.01 };
+    }
+    let station = |eta: f64| format!("{eta}\n{}\n{}\n", matrix(stiffness), matrix(mass));
+    let blade = format!(
+        "--- test blade ---\n2 station_total - stations\n------ Distributed Properties ------\n{}{}",
+        station(0.0),
+        station(1.0)
+    );
+    std::fs::write(dir.join("primary.inp"), primary).unwrap();
+    std::fs::write(dir.join("blade.inp"), blade).unwrap();
+    dir.join("primary.inp")
+}
+
+#[test]
+fn a_twisted_beamdyn_blade_bends_as_beamdyn_turns_its_sections() {
+    // BeamDyn turns a section by −initial_twist about the reference line z (it negates the
+    // file's value on reading). For a section flap-soft about its own y (K55) and stiff about x
+    // (K44), turned by α = −φ, a small tip force along x gives the tip a lateral y deflection:
+    // u = (L³/3)·B·F with B = R_z(α) diag(1/K55, 1/K44) R_z(α)ᵀ (force along x is resisted by
+    // bending about y), so u_y/u_x = (a − b) sin α cos α / (a cos²α + b sin²α), a = 1/K55,
+    // b = 1/K44. In our axes (b2 = −y, b3 = x): u_b2/u_b3 = −u_y/u_x.
+    let dir = std::env::temp_dir().join(format!("bladesail-beamdyn-twist-{}", std::process::id()));
+    let (length, phi_deg) = (2.0, 30.0);
+    let (k44, k55) = (1.0e6, 1.0e5);
+    let mut k = [[0.0; 6]; 6];
+    for (i, v) in [1e10, 1e10, 1e10, k44, k55, 1e6].into_iter().enumerate() {
+        k[i][i] = v;
+    }
+    let primary = write_beamdyn(&dir, length, phi_deg, k);
+    let text = format!(
+        "[beamdyn]\nprimary = \"{}\"\nelements = 20\n[load]\ntip_force_n = [0.0, 0.0, 1.0]\ntip_load_frame = \"fixed\"\n[analysis]\nkind = \"static\"\n",
+        primary.display()
+    );
+    let path = dir.join("twisted.toml");
+    std::fs::write(&path, &text).unwrap();
+    let report = bladesail::commands::beam::run(&path, Some(&dir.join("out"))).unwrap();
+    let bladesail::commands::beam::BeamReport::Static(report) = report else {
+        panic!("a static analysis gives a static report")
+    };
+    let u = report.tip_displacement_m;
+    let alpha = (-phi_deg).to_radians();
+    let (a, b) = (1.0 / k55, 1.0 / k44);
+    let (s, c) = alpha.sin_cos();
+    let uy_over_ux = (a - b) * s * c / (a * c * c + b * s * s);
+    let expected = -uy_over_ux;
+    let got = u[1] / u[2];
+    assert!(
+        (got - expected).abs() < 0.02 * expected.abs(),
+        "u_b2/u_b3 = {got} (BeamDyn's frame gives {expected}; the mirrored twist {})",
+        -expected
+    );
+    // And the flap deflection itself: u_x = (L³/3)(a cos²α + b sin²α) for F = 1.
+    let ux = length.powi(3) / 3.0 * (a * c * c + b * s * s);
+    assert!((u[2] - ux).abs() < 0.02 * ux, "u_b3 = {} vs {ux}", u[2]);
+    let _ = std::fs::remove_dir_all(&dir);
 }

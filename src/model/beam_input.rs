@@ -318,6 +318,10 @@ fn beamdyn_elements(
         ));
     }
     let length = kp.last().map(|p| p[2]).unwrap_or(0.0) - kp[0][2];
+    // BeamDyn negates the file's `initial_twist` as it reads it (BeamDyn_IO) and turns the
+    // section frame by that angle about the reference line, z, which is our b1 (the axes map of
+    // `beamdyn::to_bladesail_frame` is a proper rotation): the section frame is turned by
+    // −initial_twist about b1.
     let twist_at = |s: f64| -> f64 {
         let z = kp[0][2] + s;
         let hi = kp
@@ -327,7 +331,7 @@ fn beamdyn_elements(
             .max(1);
         let (a, b) = (kp[hi - 1], kp[hi]);
         let w = ((z - a[2]) / (b[2] - a[2])).clamp(0.0, 1.0);
-        (a[3] * (1.0 - w) + b[3] * w).to_radians()
+        -(a[3] * (1.0 - w) + b[3] * w).to_radians()
     };
     let n = bd.elements;
     let dx = length / n as f64;

@@ -30,7 +30,8 @@ pub enum TipLoadFrame {
     /// Given in the deformed tip frame B: it turns with the tip.
     #[default]
     Follower,
-    /// Given in the root frame: a dead load. Its tip components follow the tip orientation
+    /// Given in the root frame (the frame of gravity and of the recovered shape, in which the
+    /// root section frame is set): a dead load. Its tip components follow the tip orientation
     /// recovered from the unknowns, and so depend on every element's curvature: that
     /// dependence enters the Newton matrix as a [`Border`] on the tip block.
     Fixed,
@@ -201,7 +202,7 @@ impl<'a> BeamSystem<'a> {
             .collect();
         // Prefix A_k (before element k's rotation) and suffix S_k (after it).
         let mut prefix = Vec::with_capacity(n);
-        let mut frame = Mat3::identity();
+        let mut frame = model.root_section_frame();
         for k in 0..n {
             if k > 0 {
                 frame *= model.elements[k - 1].frame_break;
@@ -275,8 +276,9 @@ impl<'a> BeamSystem<'a> {
 }
 
 #[allow(clippy::needless_range_loop)] // element k pairs nodes k and k+1 of several arrays
-/// Deformed tip frame (B components → root components) from the current unknowns, by the Cayley
-/// recursion of Eq. C.3 with `tip` as the tip node's F, M.
+/// Deformed tip frame (B components → root-frame components: the frame the root section frame
+/// is given in, as gravity and the recovered shape are) from the current unknowns, by the
+/// Cayley recursion of Eq. C.3 with `tip` as the tip node's F, M.
 fn tip_frame(
     model: &BeamModel,
     y: &[NodeValues],
@@ -285,7 +287,7 @@ fn tip_frame(
     tip: (Vec3, Vec3),
 ) -> Mat3 {
     let n = model.element_count();
-    let mut frame = Mat3::identity();
+    let mut frame = model.root_section_frame();
     for k in 0..n {
         if k > 0 {
             frame *= model.elements[k - 1].frame_break;
