@@ -139,3 +139,41 @@ fn a_twisted_beamdyn_blade_bends_as_beamdyn_turns_its_sections() {
     assert!((u[2] - ux).abs() < 0.02 * ux, "u_b3 = {} vs {ux}", u[2]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_nrel_5mw_static_sag_converges_monotonically_at_second_order() {
+    // Element properties averaged over the element (not sampled at its midpoint): the flapwise
+    // gravity sag of the NREL 5 MW blade converges monotonically as the mesh is halved, the
+    // error falling about fourfold per halving (midpoint sampling went 48 → 96 → 192 elements
+    // as −1.1017, −1.0964, −1.0980 m against −1.0974 converged).
+    let dir = std::env::temp_dir().join(format!("bladesail-beamdyn-conv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let primary = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/beams/nrel5mw/bd_primary_nrel_5mw.inp"
+    );
+    let sag = |elements: usize| -> f64 {
+        let path = dir.join(format!("n{elements}.toml"));
+        std::fs::write(
+            &path,
+            format!("[beamdyn]\nprimary = \"{primary}\"\nelements = {elements}\n[load]\ngravity = [0.0, 0.0, -9.8]\n[analysis]\nkind = \"static\"\n"),
+        )
+        .unwrap();
+        match bladesail::commands::beam::run(&path, Some(&dir.join("out"))).unwrap() {
+            bladesail::commands::beam::BeamReport::Static(r) => r.tip_displacement_m[2],
+            _ => unreachable!("a static analysis"),
+        }
+    };
+    let converged = sag(768);
+    let errors: Vec<f64> = [12, 24, 48, 96, 192]
+        .iter()
+        .map(|&n| sag(n) - converged)
+        .collect();
+    for pair in errors.windows(2) {
+        assert!(
+            pair[0].signum() == pair[1].signum() && pair[1].abs() * 3.0 < pair[0].abs(),
+            "errors against 768 elements {errors:?}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -62,7 +62,10 @@ pub fn elements(
                             .map(|e| {
                                 table_section(
                                     &stations,
-                                    (e as f64 + 0.5) / seg.elements as f64,
+                                    (
+                                        e as f64 / seg.elements as f64,
+                                        (e + 1) as f64 / seg.elements as f64,
+                                    ),
                                     src,
                                     &key("section_table"),
                                 )
@@ -274,25 +277,55 @@ fn section_from_file(
     })
 }
 
-/// The section of a BeamDyn station table at `eta`, in bladesail's section axes.
+/// The section of a BeamDyn station table over `[eta0, eta1]`, in bladesail's section axes: the
+/// compliance and the mass matrix averaged over the element (3-point Gauss–Legendre on each
+/// piece between stations, where the tables are linear), so that an element spanning a change
+/// of properties is as flexible and as heavy as that stretch of blade. A sample at the
+/// midpoint alone misses what lies between the stations it does not fall on, and refinement
+/// does not converge monotonically.
 fn table_section(
     stations: &[beamdyn::BeamDynStation],
-    eta: f64,
+    (eta0, eta1): (f64, f64),
     src: &SourceMap,
     key: &str,
 ) -> Result<SectionConstants> {
-    let (stiff, mass) = beamdyn::interpolate(stations, eta);
-    let compliance = Stiffness::Matrix(beamdyn::to_bladesail_frame(&stiff))
-        .compliance()
-        .ok_or_else(|| {
-            src.error(
-                key,
-                format!("the blade file's stiffness at η = {eta:.4} is not positive definite"),
-            )
-        })?;
+    const GAUSS: [(f64, f64); 3] = [
+        (-0.774_596_669_241_483_4, 5.0 / 9.0),
+        (0.0, 8.0 / 9.0),
+        (0.774_596_669_241_483_4, 5.0 / 9.0),
+    ];
+    let mut breaks = vec![eta0];
+    breaks.extend(
+        stations
+            .iter()
+            .map(|s| s.eta)
+            .filter(|&e| e > eta0 && e < eta1),
+    );
+    breaks.push(eta1);
+    let (mut compliance, mut mass) = (Mat6::zeros(), Mat6::zeros());
+    for piece in breaks.windows(2) {
+        let (a, b) = (piece[0], piece[1]);
+        for (x, w) in GAUSS {
+            let eta = 0.5 * (a + b) + 0.5 * (b - a) * x;
+            let weight = 0.5 * (b - a) * w / (eta1 - eta0);
+            let (stiff, m) = beamdyn::interpolate(stations, eta);
+            let c = Stiffness::Matrix(beamdyn::to_bladesail_frame(&stiff))
+                .compliance()
+                .ok_or_else(|| {
+                    src.error(
+                        key,
+                        format!(
+                            "the blade file's stiffness at η = {eta:.4} is not positive definite"
+                        ),
+                    )
+                })?;
+            compliance += weight * c;
+            mass += weight * beamdyn::to_bladesail_frame(&m);
+        }
+    }
     Ok(SectionConstants {
         compliance,
-        inertia: beamdyn::to_bladesail_frame(&mass),
+        inertia: mass,
         actuation: Vec6::zeros(),
     })
 }
@@ -337,11 +370,15 @@ fn beamdyn_elements(
     let dx = length / n as f64;
     (0..n)
         .map(|k| {
-            let mid = (k as f64 + 0.5) * dx;
             let twist_rate = (twist_at((k + 1) as f64 * dx) - twist_at(k as f64 * dx)) / dx;
             Ok(ElementSpec {
                 length_m: dx,
-                section: table_section(&stations, mid / length, src, "beamdyn.primary")?,
+                section: table_section(
+                    &stations,
+                    (k as f64 * dx / length, (k + 1) as f64 * dx / length),
+                    src,
+                    "beamdyn.primary",
+                )?,
                 curvature_per_m: Vec3::new(twist_rate, 0.0, 0.0),
                 kink: if k == 0 {
                     twist_frame(twist_at(0.0))
