@@ -14,21 +14,8 @@ const AERO_TWO_PI: f64 = 6.283185307179586lf;
 const V_MIN_M_S: f64 = 1e-3lf;
 
 // Airfoil block: kind, then the fit options or the table's counts, then the table data.
-const AIRFOIL_KIND: u32 = 0u; // 0 NACA 0012, 1 NACA 64A010, 2 table
-const AIRFOIL_CD0: u32 = 1u;
-const AIRFOIL_REVERSE_LIFT_END_DEG: u32 = 2u;
-const AIRFOIL_CM_REVERSE_FIT: u32 = 3u; // 0 bridge, 1 literal
-const AIRFOIL_TABLE_ALPHAS: u32 = 1u;
-const AIRFOIL_TABLE_MACHS: u32 = 2u;
-const AIRFOIL_HEADER: u32 = 4u; // table: α nodes, Mach nodes, [cl, cd, cm] per (Mach, α), derived per Mach
 
 // Load-model block (`AeroConfig`).
-const CONFIG_KIND: u32 = 0u; // 0 quasi-steady, 1 unsteady, 2 Leishman–Beddoes
-const CONFIG_DENSITY_FACTOR: u32 = 1u;
-const CONFIG_IN_PLANE: u32 = 2u;
-const CONFIG_NONCIRCULATORY: u32 = 3u;
-const CONFIG_SPANWISE_DRAG_MOMENT: u32 = 4u;
-const CONFIG_LB: u32 = 5u; // LbConstants in field order, cn1 as (given 0/1, value)
 
 // App. D.1: the 64A010 lift slope in 1/deg (4.8701·π/180) and stall angle.
 const A_64A010_PER_DEG: f64 = 0.08499927990137583lf;

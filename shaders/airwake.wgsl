@@ -5,26 +5,8 @@
 // writes the block at `airwake`, offsets inside it relative to its start (docs/gpu-aero.md).
 // The ship state enters as its C^SI (`ShipState::rotation_si`) and attitude (roll, pitch, yaw).
 
-const AIRWAKE_KIND: u32 = 0u; // 0 pattern (horizontal/constant/step/linear), 1 ship_linear, 2 crossflow, 3 grid
-const AIRWAKE_WIND: u32 = 1u;
-const AIRWAKE_WOD: u32 = 2u;
-const AIRWAKE_TOWARD: u32 = 3u; // x, y
-const AIRWAKE_SHIP_SPEED: u32 = 5u;
-const AIRWAKE_INV_RADIUS: u32 = 6u;
-const AIRWAKE_TURBULENCE: u32 = 7u; // offset of the turbulence block from the airwake's start; 0: none
-const AIRWAKE_ONSET: u32 = 8u; // the wind's onset time, s; 0: none
-const AIRWAKE_MODEL: u32 = 9u; // the model's parameters
 // Grid: origin, 1/spacing, counts, hub (3 each), then the values (x slowest, z fastest).
-const GRID_ORIGIN: u32 = 9u;
-const GRID_INV_SPACING: u32 = 12u;
-const GRID_COUNT: u32 = 15u;
-const GRID_HUB: u32 = 18u;
-const GRID_VALUES: u32 = 21u;
 // Turbulence block: time step, samples n, 1/Ū, then n × (u, v, w).
-const TURBULENCE_TIME_STEP: u32 = 0u;
-const TURBULENCE_SAMPLES: u32 = 1u;
-const TURBULENCE_INV_MEAN_SPEED: u32 = 2u;
-const TURBULENCE_DATA: u32 = 3u;
 
 fn aero_vec3(at: u32) -> Vec3 {
     return Vec3(aero_data[at], aero_data[at + 1u], aero_data[at + 2u]);

@@ -10,17 +10,6 @@
 // curvature, strain, gravity. ElementMatrix is row-major (`m[15 * row + col]`). The element is
 // bilinear: only +, −, × on f64.
 
-const NODE_DOF: u32 = 15u;
-const FORCE: u32 = 0u;
-const MOMENT: u32 = 3u;
-const VELOCITY: u32 = 6u;
-const ANGULAR_VELOCITY: u32 = 9u;
-const GRAVITY: u32 = 12u;
-const ROW_FORCE: u32 = 0u;
-const ROW_MOMENT: u32 = 3u;
-const ROW_CURVATURE: u32 = 6u;
-const ROW_STRAIN: u32 = 9u;
-const ROW_GRAVITY: u32 = 12u;
 
 alias NodeValues = array<f64, 15>;
 alias ElementMatrix = array<f64, 225>;

@@ -7,10 +7,6 @@
 // column-major from its offset (entry (i, j) at `j·15 + i`, as nalgebra stores it), block k of
 // a band at `band + 225·k`, the 15 pivots of block k at `pivots + 15·k` (as f64).
 
-const BLOCK: u32 = 15u;
-const BLOCK_ENTRIES: u32 = 225u;
-const LOWER_COLUMNS_START: u32 = 6u; // VELOCITY..NODE_DOF
-const UPPER_COLUMNS_END: u32 = 6u; // FORCE..VELOCITY
 
 // In-place LU with partial pivoting (P·A = L·U, unit L); false for a singular or non-finite
 // matrix. The inner loops run over all 15 rows with a guard instead of from j: constant trip

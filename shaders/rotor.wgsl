@@ -41,8 +41,6 @@ const BIG: f64 = 1.0e300lf;
 const MODEL_ROOT_SECTION: u32 = 24u;
 const MODEL_TIP_FRAME: u32 = 33u;
 const MODEL_TIP_POSITION: u32 = 42u;
-const MODEL_ELEMENTS: u32 = 45u;
-const ELEMENT_STRIDE: u32 = 355u;
 const ELEMENT_RATE_MATRIX: u32 = 121u;
 const ELEMENT_ACTUATION: u32 = 346u;
 const ELEMENT_STEP: u32 = 352u;
@@ -71,7 +69,6 @@ const LANE_AERO_LOADED: u32 = 106u; // N flags
 const LANE_AERO_NODES: u32 = 107u; // (N + 1) node positions
 
 // Requests.
-const REQUEST_COMPONENTS: u32 = 47u;
 const REQUEST_ACTIVE: u32 = 0u;
 const REQUEST_DT: u32 = 1u;
 const REQUEST_TIME: u32 = 2u;
@@ -92,9 +89,6 @@ const REQUEST_PREV_ATTITUDE: u32 = 41u;
 const REQUEST_PREV_TRANSLATION: u32 = 44u; // C^SI·velocity
 
 // Outputs.
-const OUTPUT_COMPONENTS: u32 = 19u;
-const OUTPUT_SAMPLE: u32 = 4u;
-const OUTPUT_SENTINEL: u32 = 18u;
 
 const REFRESH_RATIO: f64 = 0.1lf;
 
@@ -948,15 +942,12 @@ fn newton_pass(level: ptr<function, RotorLevel>, p: ptr<function, NewtonProgress
 }
 
 // Control components (control_get).
-const CONTROL_STAGE: u32 = 0u;
-const CONTROL_REQUEST: u32 = 1u;
 const CONTROL_PROGRESS: u32 = 2u; // 10 values, NewtonProgress's fields in order
 
 const STAGE_START: u32 = 0u;
 const STAGE_NEWTON: u32 = 1u;
 const STAGE_END: u32 = 2u;
 // Nothing left in this batch: the requests are done, or one failed.
-const STAGE_IDLE: u32 = 3u;
 
 fn flag(b: bool) -> f64 {
     return select(0.0lf, 1.0lf, b);

@@ -7,7 +7,7 @@
 //! passes the block's start (`base: u32`) to the WGSL functions. Blocks of several cases are
 //! simply concatenated.
 
-use super::{shader_source, GpuContext, LINALG_WGSL};
+use super::{shader_source, wgsl_constants, GpuContext, Layout, LINALG_WGSL};
 use crate::error::{Error, Result};
 use crate::physics::aero::{
     AeroConfig, AeroModel, AeroState, Airfoil, AirfoilTable, CmReverseFit, Coefficients,
@@ -26,13 +26,19 @@ pub const AIRWAKE_WGSL: &str = include_str!("../../../shaders/airwake.wgsl");
 /// The twin-check entry point `aero_twin`.
 pub const AERO_TWIN_WGSL: &str = include_str!("../../../shaders/aero_twin.wgsl");
 
-/// The aerodynamic shaders in dependency order; a kernel appends its own source that declares
-/// `var<storage, read> aero_data: array<f64>`.
+/// The aerodynamic shaders in dependency order with their layout constants; a kernel appends
+/// its own source that declares `var<storage, read> aero_data: array<f64>`.
 pub fn aero_source() -> String {
-    shader_source(&[LINALG_WGSL, MATH_WGSL, AERO_WGSL, AIRWAKE_WGSL])
+    shader_source(&[
+        &wgsl_constants(&AERO_LAYOUTS),
+        LINALG_WGSL,
+        MATH_WGSL,
+        AERO_WGSL,
+        AIRWAKE_WGSL,
+    ])
 }
 
-// Layouts, shared with the shaders' constants of the same names.
+// Layouts: the shaders read them by these names, declared from [`AERO_LAYOUTS`].
 
 /// Airfoil block: `[kind, …]`, kind 0 NACA 0012, 1 NACA 64A010, 2 table.
 pub const AIRFOIL_KIND: usize = 0;
@@ -90,6 +96,47 @@ pub const TURBULENCE_TIME_STEP: usize = 0;
 pub const TURBULENCE_SAMPLES: usize = 1;
 pub const TURBULENCE_INV_MEAN_SPEED: usize = 2;
 pub const TURBULENCE_DATA: usize = 3;
+
+/// The airfoil, load-model and airwake blocks' offsets, as aero.wgsl and airwake.wgsl read them.
+pub const AERO_LAYOUTS: [Layout; 3] = [
+    layout![
+        AIRFOIL_KIND,
+        AIRFOIL_CD0,
+        AIRFOIL_REVERSE_LIFT_END_DEG,
+        AIRFOIL_CM_REVERSE_FIT,
+        AIRFOIL_TABLE_ALPHAS,
+        AIRFOIL_TABLE_MACHS,
+        AIRFOIL_HEADER,
+    ],
+    layout![
+        CONFIG_KIND,
+        CONFIG_DENSITY_FACTOR,
+        CONFIG_IN_PLANE,
+        CONFIG_NONCIRCULATORY,
+        CONFIG_SPANWISE_DRAG_MOMENT,
+        CONFIG_LB,
+    ],
+    layout![
+        AIRWAKE_KIND,
+        AIRWAKE_WIND,
+        AIRWAKE_WOD,
+        AIRWAKE_TOWARD,
+        AIRWAKE_SHIP_SPEED,
+        AIRWAKE_INV_RADIUS,
+        AIRWAKE_TURBULENCE,
+        AIRWAKE_ONSET,
+        AIRWAKE_MODEL,
+        GRID_ORIGIN,
+        GRID_INV_SPACING,
+        GRID_COUNT,
+        GRID_HUB,
+        GRID_VALUES,
+        TURBULENCE_TIME_STEP,
+        TURBULENCE_SAMPLES,
+        TURBULENCE_INV_MEAN_SPEED,
+        TURBULENCE_DATA,
+    ],
+];
 
 fn flag(b: bool) -> f64 {
     f64::from(u8::from(b))

@@ -1,14 +1,31 @@
 //! The beam element on the GPU: the WGSL twins of [`crate::physics::beam`] and the kernel that
 //! evaluates them for many independent elements, which the CPU↔GPU twin test drives.
 
-use super::{shader_source, GpuContext, LINALG_WGSL};
+use super::{shader_source, wgsl_constants, GpuContext, Layout, LINALG_WGSL};
 use crate::physics::beam::{
-    ElementConstants, ElementHistory, ElementLoad, ElementMatrix, NodeValues, StepWeights, NODE_DOF,
+    ElementConstants, ElementHistory, ElementLoad, ElementMatrix, NodeValues, StepWeights,
+    ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF, ROW_CURVATURE, ROW_FORCE, ROW_GRAVITY,
+    ROW_MOMENT, ROW_STRAIN, VELOCITY,
 };
 use crate::Result;
 
 /// `shaders/beam.wgsl`: the element functions, twin for twin.
 pub const BEAM_WGSL: &str = include_str!("../../../shaders/beam.wgsl");
+/// The nodal unknowns' and the element rows' layout of `physics::beam`, as beam.wgsl reads them.
+pub const NODE_LAYOUT: Layout = layout![
+    NODE_DOF,
+    FORCE,
+    MOMENT,
+    VELOCITY,
+    ANGULAR_VELOCITY,
+    GRAVITY,
+    ROW_FORCE,
+    ROW_MOMENT,
+    ROW_CURVATURE,
+    ROW_STRAIN,
+    ROW_GRAVITY,
+];
+
 /// `shaders/beam_twin.wgsl`: the entry point `beam_twin` over independent elements.
 pub const BEAM_TWIN_WGSL: &str = include_str!("../../../shaders/beam_twin.wgsl");
 
@@ -117,7 +134,12 @@ pub struct BeamTwinKernel {
 
 /// The `beam_twin` module.
 pub fn beam_twin_source() -> String {
-    shader_source(&[LINALG_WGSL, BEAM_WGSL, BEAM_TWIN_WGSL])
+    shader_source(&[
+        &wgsl_constants(&[NODE_LAYOUT]),
+        LINALG_WGSL,
+        BEAM_WGSL,
+        BEAM_TWIN_WGSL,
+    ])
 }
 
 impl BeamTwinKernel {

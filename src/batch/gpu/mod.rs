@@ -5,6 +5,18 @@
 //! WGSL has no includes: a kernel's source is its shader files concatenated in dependency order
 //! ([`shader_source`]), `linalg.wgsl` first.
 
+/// Layout constants that the packing code writes by and the shaders read by, as
+/// `(name, value)` pairs: each is a Rust `const` and reaches WGSL only through
+/// [`wgsl_constants`], so no offset is typed twice.
+pub type Layout = &'static [(&'static str, usize)];
+
+/// The [`Layout`] of the named `usize` constants in scope.
+macro_rules! layout {
+    ($($name:ident),* $(,)?) => {
+        &[$((stringify!($name), $name)),*]
+    };
+}
+
 pub mod aero;
 pub mod beam;
 mod context;
@@ -21,6 +33,16 @@ pub const LINALG_WGSL: &str = include_str!("../../../shaders/linalg.wgsl");
 /// One WGSL module from shader files given in dependency order.
 pub fn shader_source(parts: &[&str]) -> String {
     parts.join("\n")
+}
+
+/// The WGSL declarations (`const NAME: u32 = Nu;`) of every constant of `layouts`; a kernel's
+/// source starts with them (module-scope WGSL constants may be used before they are declared).
+pub fn wgsl_constants(layouts: &[Layout]) -> String {
+    layouts
+        .iter()
+        .flat_map(|l| l.iter())
+        .map(|(name, value)| format!("const {name}: u32 = {value}u;\n"))
+        .collect()
 }
 
 /// Every WGSL module the program compiles, with its label and precision: the sources the
@@ -56,6 +78,38 @@ pub fn compiled_modules() -> Vec<(&'static str, Precision, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shader files use the shared layout constants but never declare them.
+    #[test]
+    fn no_shader_file_declares_a_shared_layout_constant() {
+        let files = [
+            LINALG_WGSL,
+            aero::MATH_WGSL,
+            aero::AERO_WGSL,
+            aero::AIRWAKE_WGSL,
+            aero::AERO_TWIN_WGSL,
+            beam::BEAM_WGSL,
+            beam::BEAM_TWIN_WGSL,
+            rotor::ARTICULATION_WGSL,
+            rotor::STOPS_WGSL,
+            rotor::BLOCK_TRIDIAGONAL_WGSL,
+            rotor::ROTOR_WGSL,
+            rotor::ROTOR_TWIN_WGSL,
+        ];
+        for layout in aero::AERO_LAYOUTS
+            .iter()
+            .chain([&beam::NODE_LAYOUT, &rotor::ROTOR_LAYOUT])
+        {
+            for (name, _) in layout.iter() {
+                for file in files {
+                    assert!(
+                        !file.contains(&format!("const {name}:")),
+                        "a shader declares {name}, which comes from Rust"
+                    );
+                }
+            }
+        }
+    }
 
     /// naga (wgpu's own shader compiler) parses and validates every module on the CPU, so a
     /// broken shader fails here and not only on an adapter.

@@ -13,7 +13,7 @@
 //!
 //! [`RotorTransient`]: crate::solver::rotor_solver::RotorTransient
 
-use super::{shader_source, to_f32, GpuContext, Precision, LINALG_WGSL};
+use super::{shader_source, to_f32, wgsl_constants, GpuContext, Layout, Precision, LINALG_WGSL};
 use crate::batch::case::{BladeRun, Case};
 use crate::batch::gpu::beam::BEAM_WGSL;
 use crate::batch::metrics::MetricAccumulator;
@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::model::rotor::RotorModel;
 use crate::physics::aero::AeroState;
 use crate::physics::articulation::HubGeometry;
-use crate::physics::beam::NODE_DOF;
+use crate::physics::beam::{NODE_DOF, VELOCITY};
 use crate::physics::recovery::DisplacementRule;
 use crate::physics::ship_motion::ShipState;
 use crate::solver::beam_solver::StepStatistics;
@@ -40,9 +40,16 @@ pub const ROTOR_WGSL: &str = include_str!("../../../shaders/rotor.wgsl");
 /// The twin-check entry point `rotor_twin` (appended to [`rotor_source`]).
 pub const ROTOR_TWIN_WGSL: &str = include_str!("../../../shaders/rotor_twin.wgsl");
 
-/// The rotor kernel's module: every shader it needs, in dependency order.
+/// The rotor kernel's module: the layout constants and every shader it needs, in dependency
+/// order.
 pub fn rotor_source() -> String {
+    let layouts = [
+        &super::aero::AERO_LAYOUTS[..],
+        &[super::beam::NODE_LAYOUT, ROTOR_LAYOUT],
+    ]
+    .concat();
     shader_source(&[
+        &wgsl_constants(&layouts),
         LINALG_WGSL,
         super::aero::MATH_WGSL,
         super::aero::AERO_WGSL,
@@ -123,7 +130,8 @@ impl Default for F32Newton {
     }
 }
 
-// Layouts shared with rotor.wgsl (its constants of the same names).
+// Layouts: those the host and rotor.wgsl share reach the shader through [`ROTOR_LAYOUT`]; the
+// shader-internal offsets of the model and state blocks are declared in rotor.wgsl alone.
 const MODEL_ELEMENTS: usize = 45;
 const ELEMENT_STRIDE: usize = 355;
 const LANE_COMPONENTS: usize = 108;
@@ -166,8 +174,33 @@ pub(crate) fn work_components(n: usize) -> usize {
 const CONTROL_COMPONENTS: usize = 12;
 const CONTROL_STAGE: usize = 0;
 const CONTROL_REQUEST: usize = 1;
-/// rotor.wgsl's `STAGE_IDLE`: the lane has nothing left to do in its batch.
-const STAGE_IDLE: f64 = 3.0;
+/// The stage of a lane with nothing left to do in its batch.
+const STAGE_IDLE: usize = 3;
+
+/// The block-tridiagonal solve's blocks (block_tridiagonal.wgsl): the beam's nodal blocks, whose
+/// off-diagonal blocks are nonzero in `VELOCITY..NODE_DOF` (lower) and `FORCE..VELOCITY`
+/// (upper) only, as `BeamSystem::jacobian` sets them.
+const BLOCK: usize = NODE_DOF;
+const BLOCK_ENTRIES: usize = NODE_DOF * NODE_DOF;
+const LOWER_COLUMNS_START: usize = VELOCITY;
+const UPPER_COLUMNS_END: usize = VELOCITY;
+
+/// The rotor kernel's buffer offsets that the host packs and reads by.
+pub const ROTOR_LAYOUT: Layout = layout![
+    MODEL_ELEMENTS,
+    ELEMENT_STRIDE,
+    REQUEST_COMPONENTS,
+    OUTPUT_COMPONENTS,
+    OUTPUT_SAMPLE,
+    OUTPUT_SENTINEL,
+    CONTROL_STAGE,
+    CONTROL_REQUEST,
+    STAGE_IDLE,
+    BLOCK,
+    BLOCK_ENTRIES,
+    LOWER_COLUMNS_START,
+    UPPER_COLUMNS_END,
+];
 
 fn push_row_major<const R: usize, const C: usize>(
     out: &mut Vec<f64>,
@@ -715,7 +748,7 @@ impl LaneRun<'_> {
         if self.absorbed == self.planned.len() {
             return None;
         }
-        let idle = control(CONTROL_STAGE) == STAGE_IDLE;
+        let idle = control(CONTROL_STAGE) == STAGE_IDLE as f64;
         let request = control(CONTROL_REQUEST) as usize;
         // An idle lane ended its batch at request `request`: done with all, or failed there.
         let upto = if idle {
