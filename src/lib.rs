@@ -11,6 +11,7 @@ pub mod error;
 pub mod model;
 pub mod output;
 pub mod physics;
+pub mod records;
 pub mod section;
 pub mod solver;
 pub mod spec;

@@ -4,7 +4,7 @@
 //! strategy's phase are checked in `env_airwake` and `env_actuation`.
 
 use bladesail::batch::case::Case;
-use bladesail::solver::rotor_solver::BladeSample;
+use bladesail::records::BladeSample;
 use std::path::Path;
 
 fn iatr() -> String {

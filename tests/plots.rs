@@ -2,12 +2,12 @@
 //! one cell per grid point, threshold crossings outlined, failed cases grey, the strategy
 //! comparison's numbers, atomic writes, and the summary naming the worst case.
 
-use bladesail::batch::metrics::CaseMetrics;
 use bladesail::output::plots::{
     history_plot, matched_percent_change, percent_change, shol_polar, strategy_comparison, Panel,
     PolarPoint, Series, Threshold,
 };
 use bladesail::output::report::{write_report, ReportOptions, ReportRow};
+use bladesail::records::CaseMetrics;
 use bladesail::Error;
 use std::path::{Path, PathBuf};
 

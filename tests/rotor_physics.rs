@@ -414,7 +414,7 @@ fn a_constant_upward_ship_acceleration_acts_as_more_gravity() {
     // the record's growing inertial velocity enters through them while the gravity step does
     // not. That excites an undamped elastic flap vibration of ~0.07 mm at the tip (the IATR
     // has no structural damping), and the stop contacts after 1.1 s amplify the difference.
-    let worst = |until: f64, get: fn(&bladesail::solver::rotor_solver::BladeSample) -> f64| {
+    let worst = |until: f64, get: fn(&bladesail::records::BladeSample) -> f64| {
         ha.iter()
             .zip(hb.iter())
             .filter(|(x, _)| x.time_s < until)

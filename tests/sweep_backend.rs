@@ -248,10 +248,10 @@ fn a_failing_case_fails_on_the_gpu_with_the_cpu_reason() {
     let run = |backend: &str| sweep_table(&dir, backend).0;
     let (cpu, gpu) = (run("cpu"), run("gpu"));
     assert_eq!(cpu.len(), 2);
-    assert_eq!(cpu[0].status, bladesail::batch::metrics::CaseStatus::Ok);
+    assert_eq!(cpu[0].status, bladesail::records::CaseStatus::Ok);
     assert_eq!(gpu[0].status, cpu[0].status);
     let reason = |row: &CaseRow| match &row.status {
-        bladesail::batch::metrics::CaseStatus::Failed(text) => text.clone(),
+        bladesail::records::CaseStatus::Failed(text) => text.clone(),
         other => panic!("case {} should fail: {other:?}", row.id),
     };
     let (c, g) = (reason(&cpu[1]), reason(&gpu[1]));
@@ -406,7 +406,7 @@ fn f32_lanes_of_different_manoeuvres_run_side_by_side() {
     for case in &cases {
         assert_eq!(
             case.status,
-            bladesail::batch::metrics::CaseStatus::Ok,
+            bladesail::records::CaseStatus::Ok,
             "{}",
             case.id
         );

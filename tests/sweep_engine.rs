@@ -4,8 +4,8 @@
 use bladesail::batch::backend::BackendChoice;
 use bladesail::batch::case::Case;
 use bladesail::batch::engine::{run_sweep, SweepOptions};
-use bladesail::batch::metrics::CaseStatus;
 use bladesail::output::cases::{read_cases, CaseRow};
+use bladesail::records::CaseStatus;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

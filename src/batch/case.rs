@@ -1,7 +1,7 @@
 //! One case, loaded and run: the rotor, its prescribed inputs and numerics from a case file, and
 //! the march of every blade through the manoeuvre, with the plotted histories and the metrics.
 
-use super::metrics::{CaseMetrics, MetricAccumulator};
+use super::metrics::MetricAccumulator;
 use crate::error::{Error, Result};
 use crate::model::rotor::RotorModel;
 use crate::model::rotor_input::rotor_model;
@@ -10,9 +10,10 @@ use crate::physics::aero::SectionGeometry;
 use crate::physics::linalg::Vec3;
 use crate::physics::ship_motion::ShipMotion;
 use crate::physics::speed_schedule::RotationSense;
+use crate::records::{BladeSample, CaseMetrics};
 use crate::solver::beam_solver::StepStatistics;
 use crate::solver::newton::NewtonOptions;
-use crate::solver::rotor_solver::{AeroCase, BladeLane, BladeSample, RotorCase, RotorTransient};
+use crate::solver::rotor_solver::{AeroCase, BladeLane, RotorCase, RotorTransient};
 use crate::spec::airfoil::check_aero_config;
 use crate::spec::case::CaseFile;
 use crate::spec::rotor::RotorFile;

@@ -12,7 +12,7 @@
 use super::backend::{Backend, BackendChoice, GpuPrecision, LaneJob, SweepBackend};
 use super::case::{BladeRun, Case};
 use super::grid::CaseSpec;
-use super::metrics::{CaseMetrics, CaseStatus, MetricAccumulator};
+use super::metrics::MetricAccumulator;
 use crate::error::{Error, Result};
 use crate::output::cases::{read_cases, write_cases, CaseRow};
 use crate::output::history::{write_histories, BladeHistory};
@@ -20,6 +20,7 @@ use crate::output::manifest::{
     finished_cases, utc_now, write_manifest, Manifest, CASES_FILE, HISTORIES_FILE, MANIFEST_FILE,
 };
 use crate::output::report::{write_report, ReportOptions, ReportRow, ReportSummary};
+use crate::records::{CaseMetrics, CaseStatus};
 use crate::spec::case::CASE_SECTIONS;
 use crate::spec::sweep::Sweep;
 use rayon::prelude::*;

@@ -1,60 +1,6 @@
-//! Per-case results of one manoeuvre (thesis Eq. 9.8 and Ch. 9's SHOL quantities): what the
-//! single-case run prints and what the sweep writes, one row per case, under the same names.
+//! The per-case results of one manoeuvre ([`CaseMetrics`]) gathered from a blade's samples.
 
-use serde::{Deserialize, Serialize};
-
-/// Worst values over the run and over the blades of one case. Signed deflections follow the
-/// thesis's plots: downward tip deflection is negative.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct CaseMetrics {
-    /// Minimum (most downward) total tip transverse displacement, % of the rotor radius (Eq. 9.8).
-    pub tip_down_pct_r: f64,
-    pub tip_down_time_s: f64,
-    /// Maximum (most upward) total tip transverse displacement, %R.
-    pub tip_up_pct_r: f64,
-    pub tip_up_time_s: f64,
-    /// Extremes of the flap hinge angle (positive up).
-    pub flap_angle_max_deg: f64,
-    pub flap_angle_min_deg: f64,
-    /// Largest |lead-lag hinge angle|.
-    pub lag_angle_max_deg: f64,
-    /// Largest |transverse force| carried by the flap link.
-    pub flap_link_force_max_n: f64,
-    /// Contact onsets with any stop, summed over the blades.
-    pub stop_impacts: u32,
-    /// Deepest stop penetration at the contact point.
-    pub stop_penetration_max_m: f64,
-    /// `tip_down_pct_r` below minus the strike threshold.
-    pub tunnel_strike: bool,
-    /// The blade (0-based) that gave `tip_down_pct_r`.
-    pub worst_blade: u32,
-}
-
-impl CaseMetrics {
-    /// The real-valued metrics with their names (the cases table's columns), to compare runs.
-    pub fn values(&self) -> [(&'static str, f64); 9] {
-        [
-            ("tip_down_pct_r", self.tip_down_pct_r),
-            ("tip_down_time_s", self.tip_down_time_s),
-            ("tip_up_pct_r", self.tip_up_pct_r),
-            ("tip_up_time_s", self.tip_up_time_s),
-            ("flap_angle_max_deg", self.flap_angle_max_deg),
-            ("flap_angle_min_deg", self.flap_angle_min_deg),
-            ("lag_angle_max_deg", self.lag_angle_max_deg),
-            ("flap_link_force_max_n", self.flap_link_force_max_n),
-            ("stop_penetration_max_m", self.stop_penetration_max_m),
-        ]
-    }
-}
-
-/// How a case ended.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "status", content = "reason", rename_all = "kebab-case")]
-pub enum CaseStatus {
-    Ok,
-    /// The lane stopped; the reason names the time and what did not converge.
-    Failed(String),
-}
+use crate::records::{BladeSample, CaseMetrics};
 
 /// Running extremes of one blade's samples, as [`CaseMetrics`] of that blade.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +25,7 @@ impl Default for MetricAccumulator {
 }
 
 impl MetricAccumulator {
-    pub fn add(&mut self, s: &crate::solver::rotor_solver::BladeSample) {
+    pub fn add(&mut self, s: &BladeSample) {
         let m = &mut self.metrics;
         if s.tip_total_pct_r < m.tip_down_pct_r {
             m.tip_down_pct_r = s.tip_total_pct_r;

@@ -2,12 +2,12 @@
 //! four standard history plots (as Fig. 9.14) and the case metrics under the sweep's names.
 
 use crate::batch::case::{BladeRun, Case};
-use crate::batch::metrics::CaseMetrics;
 use crate::error::Result;
 use crate::output::history::{write_histories, BladeHistory};
 use crate::output::plots::{history_plot, Panel, Series};
+use crate::records::BladeSample;
+use crate::records::CaseMetrics;
 use crate::solver::beam_solver::StepStatistics;
-use crate::solver::rotor_solver::BladeSample;
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -2,9 +2,9 @@
 //! values, its metrics ([`CaseMetrics`], same names) and how it ended. The column layout is
 //! documented in `docs/sweeps.md`.
 
-use crate::batch::metrics::{CaseMetrics, CaseStatus};
 use crate::error::{Error, Result};
 use crate::output::parquet::write_batch;
+use crate::records::{CaseMetrics, CaseStatus};
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt32Type, UInt64Type};
 use arrow_array::{

@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::output::parquet;
-use crate::solver::rotor_solver::BladeSample;
+use crate::records::BladeSample;
 use std::path::Path;
 
 type Field = (&'static str, fn(&BladeSample) -> f64);

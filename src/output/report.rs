@@ -3,13 +3,13 @@
 //! curves per manoeuvre (Keller's convention, strategies side by side, the strike ring on the
 //! downward one), the strategy comparisons against the baseline strategy, and `summary.md`.
 
-use crate::batch::metrics::CaseMetrics;
 use crate::error::{Error, Result};
 use crate::output::atomic::write_atomic;
 use crate::output::plots::{
     matched_percent_change, percent_change, shol_curves, shol_polar, strategy_comparison,
     PolarPoint, Threshold,
 };
+use crate::records::CaseMetrics;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::{self, Write as _};

@@ -27,6 +27,7 @@ use crate::physics::linalg::{cayley, skew, Mat6, Vec3, Vec6};
 use crate::physics::recovery::{recover_shape, DisplacementRule};
 use crate::physics::ship_motion::ShipMotion;
 use crate::physics::speed_schedule::SpeedSchedule;
+use crate::records::BladeSample;
 
 /// Everything prescribed about a case that all its blades share.
 #[derive(Clone, Debug)]
@@ -95,57 +96,6 @@ impl RotorState {
             b.fixed_rows::<3>(FORCE).into_owned(),
             b.fixed_rows::<3>(MOMENT).into_owned(),
         )
-    }
-}
-
-/// The quantities the thesis plots (Fig. 9.14, Eq. 9.8), for one blade at one time.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct BladeSample {
-    pub time_s: f64,
-    pub hub_speed_rad_s: f64,
-    pub azimuth_rad: f64,
-    /// Tip height above the hub plane (ship z), % R: rigid flap plus elastic deflection.
-    pub tip_total_pct_r: f64,
-    /// The elastic part alone.
-    pub tip_elastic_pct_r: f64,
-    pub flap_angle_deg: f64,
-    pub lag_angle_deg: f64,
-    /// Flapwise (R1 e3) component of the hub's reaction on the flap link.
-    pub flap_link_force_n: f64,
-    pub root_force_n: [f64; 3],
-    pub root_moment_nm: [f64; 3],
-    pub tip_twist_deg: f64,
-    pub voltage_v: f64,
-    /// Penetration of whichever stop is in contact (0 if none).
-    pub stop_penetration_m: f64,
-}
-
-impl BladeSample {
-    /// How many [`BladeSample::values`] there are.
-    pub const VALUE_COUNT: usize = 15;
-
-    /// The time and the plotted quantities with their names (the root load by component), to
-    /// compare runs.
-    pub fn values(&self) -> [(&'static str, f64); Self::VALUE_COUNT] {
-        let [f1, f2, f3] = self.root_force_n;
-        let [m1, m2, m3] = self.root_moment_nm;
-        [
-            ("time_s", self.time_s),
-            ("tip_total_pct_r", self.tip_total_pct_r),
-            ("tip_elastic_pct_r", self.tip_elastic_pct_r),
-            ("flap_angle_deg", self.flap_angle_deg),
-            ("lag_angle_deg", self.lag_angle_deg),
-            ("flap_link_force_n", self.flap_link_force_n),
-            ("tip_twist_deg", self.tip_twist_deg),
-            ("voltage_v", self.voltage_v),
-            ("stop_penetration_m", self.stop_penetration_m),
-            ("root_force_n", f1),
-            ("root_force_n", f2),
-            ("root_force_n", f3),
-            ("root_moment_nm", m1),
-            ("root_moment_nm", m2),
-            ("root_moment_nm", m3),
-        ]
     }
 }
 
