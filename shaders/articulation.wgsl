@@ -65,7 +65,7 @@ fn flap_rotation(beta: f64) -> Mat3 {
     return Mat3(Vec3(sc.y, 0.0lf, sc.x), Vec3(0.0lf, 1.0lf, 0.0lf), Vec3(-sc.x, 0.0lf, sc.y));
 }
 
-// Twin of model::beam::twist_frame: rotation by the twist about e1.
+// Twin of physics::linalg::twist_frame: rotation by the twist about e1.
 fn twist_frame(twist_rad: f64) -> Mat3 {
     let sc = sin_cos(twist_rad);
     return Mat3(Vec3(1.0lf, 0.0lf, 0.0lf), Vec3(0.0lf, sc.y, sc.x), Vec3(0.0lf, -sc.x, sc.y));

@@ -117,9 +117,3 @@ pub fn kink_frame(sweep_rad: f64, anhedral_rad: f64) -> Mat3 {
     let anhedral = Mat3::new(ca, 0.0, sa, 0.0, 1.0, 0.0, -sa, 0.0, ca);
     sweep * anhedral
 }
-
-/// A rotation of the section by `θ` about b1 (nose up toward +b3 for θ > 0).
-pub fn twist_frame(twist_rad: f64) -> Mat3 {
-    let (s, c) = twist_rad.sin_cos();
-    Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
-}

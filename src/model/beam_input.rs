@@ -1,10 +1,11 @@
 //! A beam file's segments (or BeamDyn tables) turned into elements, with every check that needs
 //! more than serde: ranges, positive-definite stiffness, consistent choices.
 
-use super::beam::{kink_frame, twist_frame, ElementSpec};
+use super::beam::{kink_frame, ElementSpec};
 use super::beamdyn;
 use super::section::{MassProperties, SectionConstants, Stiffness};
 use crate::error::Result;
+use crate::physics::linalg::twist_frame;
 use crate::physics::linalg::{Mat3, Mat6, Vec3, Vec6};
 use crate::spec::beam::{BeamDynSpec, SectionSpec, SegmentSpec};
 use crate::spec::{Check, SourceMap};

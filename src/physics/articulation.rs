@@ -91,7 +91,7 @@ impl LinkKinematics {
         let hub_frame = about_e3(q.hub_azimuth_rad);
         let flap_frame = flap_rotation(q.flap_hinge_angle_rad);
         let lag_frame = about_e3(q.lag_hinge_angle_rad);
-        let root_frame = crate::model::beam::twist_frame(geometry.pitch_rad);
+        let root_frame = super::linalg::twist_frame(geometry.pitch_rad);
 
         // Hub (R0): ship rotation plus shaft spin; flap hinge velocity (Eq. 3.101–3.102).
         let w0 =

@@ -13,6 +13,12 @@ pub fn skew(z: &Vec3) -> Mat3 {
     Matrix3::new(0.0, -z[2], z[1], z[2], 0.0, -z[0], -z[1], z[0], 0.0)
 }
 
+/// A rotation of the section by `θ` about b1 (nose up toward +b3 for θ > 0).
+pub fn twist_frame(twist_rad: f64) -> Mat3 {
+    let (s, c) = twist_rad.sin_cos();
+    Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
 /// The Cayley map `(I + W/2)^-1 (I − W/2)` for a skew `W`: the exactly orthogonal
 /// Crank–Nicolson step of `C' = −K~ C` (Eq. C.3).
 pub fn cayley(w: &Mat3) -> Mat3 {
