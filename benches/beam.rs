@@ -6,11 +6,11 @@ use bladesail::commands::beam;
 use bladesail::model::beam::{kink_frame, BeamModel, ElementSpec, StructuralDamping};
 use bladesail::model::section::{MassProperties, SectionConstants, Stiffness};
 use bladesail::physics::linalg::{Mat3, Vec3, Vec6};
-use bladesail::physics::recovery::DisplacementRule;
 use bladesail::solver::beam_solver::{BeamProblem, RootMotion, Transient};
 use bladesail::solver::beam_system::TipLoad;
 use bladesail::solver::gen_alpha::Averaging;
 use bladesail::solver::newton::NewtonOptions;
+use bladesail::solver::recovery::DisplacementRule;
 use criterion::{criterion_group, Criterion};
 use std::time::Instant;
 

@@ -5,12 +5,12 @@ mod common;
 
 use bladesail::model::beam::BeamModel;
 use bladesail::physics::linalg::Vec3;
-use bladesail::physics::recovery::DisplacementRule;
 use bladesail::solver::beam_solver::{BeamProblem, RootMotion, Transient};
 use bladesail::solver::beam_system::TipLoad;
 use bladesail::solver::gen_alpha::Averaging;
 use bladesail::solver::modal::modes;
 use bladesail::solver::newton::NewtonOptions;
+use bladesail::solver::recovery::DisplacementRule;
 
 fn problem(model: BeamModel, gravity: Vec3, tip_moment: Vec3) -> BeamProblem {
     let n = model.element_count();

@@ -5,11 +5,11 @@ mod common;
 use bladesail::model::beam::{BeamModel, ElementSpec, StructuralDamping};
 use bladesail::model::section::{MassProperties, SectionConstants, Stiffness};
 use bladesail::physics::linalg::{Mat3, Mat6, Vec3, Vec6};
-use bladesail::physics::recovery::DisplacementRule;
 use bladesail::solver::beam_solver::{BeamProblem, RootMotion};
 use bladesail::solver::beam_system::{TipLoad, TipLoadFrame};
 use bladesail::solver::modal::modes;
 use bladesail::solver::newton::NewtonOptions;
+use bladesail::solver::recovery::DisplacementRule;
 
 fn problem(model: BeamModel, rpm: f64, hub_offset: f64, gravity: Vec3) -> BeamProblem {
     let n = model.element_count();

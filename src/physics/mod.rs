@@ -1,5 +1,5 @@
 //! Pure functions of one lane: the beam element, articulation, aerodynamics, airwake, ship
-//! motion, speed schedules, actuation and kinematic recovery.
+//! motion, speed schedules and actuation.
 
 pub mod actuation;
 pub mod aero;
@@ -7,7 +7,6 @@ pub mod airwake;
 pub mod articulation;
 pub mod beam;
 pub mod linalg;
-pub mod recovery;
 pub mod ship_motion;
 pub mod speed_schedule;
 pub mod stops;

@@ -12,7 +12,7 @@ use crate::physics::beam::{
     ANGULAR_VELOCITY, GRAVITY, NODE_DOF, VELOCITY,
 };
 use crate::physics::linalg::{Mat3, Vec3};
-use crate::physics::recovery::{recover_shape, DeformedShape, DisplacementRule};
+use crate::solver::recovery::{recover_shape, DeformedShape, DisplacementRule};
 
 /// Prescribed root motion: spinning about the root's e3 (the hub axis) through a hub centre
 /// `hub_offset_m` inboard of the root.

@@ -24,10 +24,10 @@ use crate::physics::beam::{
     ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF, VELOCITY,
 };
 use crate::physics::linalg::{cayley, skew, Mat6, Vec3, Vec6};
-use crate::physics::recovery::{recover_shape, DisplacementRule};
 use crate::physics::ship_motion::ShipMotion;
 use crate::physics::speed_schedule::SpeedSchedule;
 use crate::records::BladeSample;
+use crate::solver::recovery::{recover_shape, DisplacementRule};
 
 /// Everything prescribed about a case that all its blades share.
 #[derive(Clone, Debug)]

@@ -1,9 +1,9 @@
 //! `bladesail beam FILE.toml`: one beam problem, written so that any beam from the literature can
 //! be put down (see `docs/beam.md` for every key).
 
-use crate::physics::recovery::DisplacementRule;
 use crate::solver::beam_system::TipLoadFrame;
 use crate::solver::gen_alpha::Averaging;
+use crate::solver::recovery::DisplacementRule;
 use serde::Deserialize;
 use std::path::PathBuf;
 

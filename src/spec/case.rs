@@ -4,10 +4,10 @@
 use crate::physics::actuation::ActuationSpec;
 use crate::physics::aero::AeroConfig;
 use crate::physics::airwake::AirwakeSpec;
-use crate::physics::recovery::DisplacementRule;
 use crate::physics::ship_motion::ShipMotionSpec;
 use crate::physics::speed_schedule::SpeedScheduleSpec;
 use crate::solver::gen_alpha::Averaging;
+use crate::solver::recovery::DisplacementRule;
 use serde::Deserialize;
 use std::path::PathBuf;
 

@@ -1,8 +1,8 @@
 //! Recovery of rotations and displacements from the intrinsic solution (App. C.2, Eq. C.2–C.8).
 
-use super::beam::{section_strains, ElementLoad, NodeValues};
-use super::linalg::{cayley, skew, Mat3, Vec3};
 use crate::model::beam::BeamModel;
+use crate::physics::beam::{section_strains, ElementLoad, NodeValues};
+use crate::physics::linalg::{cayley, skew, Mat3, Vec3};
 
 /// Which rotation carries the strained tangent over an element in Eq. C.8 ([U]: the thesis does
 /// not say).
@@ -34,7 +34,7 @@ impl DeformedShape {
     /// The elastic rotation of the tip `C^{Bb}` as a rotation vector in root components.
     pub fn tip_rotation(&self, model: &BeamModel) -> Vec3 {
         let rot = self.tip_elastic_rotation(model);
-        super::linalg::rotation_vector(&rot)
+        crate::physics::linalg::rotation_vector(&rot)
     }
 
     /// `C^{Bb}` at the tip, rotating the undeformed tip frame into the deformed one (root comps).
