@@ -43,8 +43,26 @@ fn active_beam(elements: usize) -> BeamModel {
     let mut actuation = Vec6::zeros();
     actuation[0] = -2.024539e3;
     actuation[4] = -4.843369;
+    uniform_beam(
+        elements,
+        0.2,
+        Stiffness::Matrix(k),
+        actuation,
+        Vec3::zeros(),
+    )
+}
+
+/// A uniform beam of `elements` equal elements: the `stiffness` with unit mass per length and
+/// small rotary inertia, `actuation` and the initial curvature `curvature_per_m` (b components).
+fn uniform_beam(
+    elements: usize,
+    length: f64,
+    stiffness: Stiffness,
+    actuation: Vec6,
+    curvature_per_m: Vec3,
+) -> BeamModel {
     let section = SectionConstants {
-        compliance: Stiffness::Matrix(k).compliance().unwrap(),
+        compliance: stiffness.compliance().unwrap(),
         inertia: MassProperties {
             mass_per_length: 1.0,
             i_flap: 1e-4,
@@ -57,9 +75,9 @@ fn active_beam(elements: usize) -> BeamModel {
     };
     let specs: Vec<ElementSpec> = (0..elements)
         .map(|_| ElementSpec {
-            length_m: 0.2 / elements as f64,
+            length_m: length / elements as f64,
             section: section.clone(),
-            curvature_per_m: Vec3::zeros(),
+            curvature_per_m,
             kink: Mat3::identity(),
         })
         .collect();
@@ -163,44 +181,22 @@ fn steady_rotation_root_tension_is_the_centrifugal_force() {
     );
 }
 
-/// A uniform shear-rigid cantilever of `elements` elements with isotropic bending stiffness `ei`
-/// and initial curvature `curvature_per_m` (b components).
+/// A uniform shear-rigid cantilever with isotropic bending stiffness `ei`.
 fn uniform_cantilever(
     elements: usize,
     length: f64,
     (ea, gj, ei): (f64, f64, f64),
     curvature_per_m: Vec3,
 ) -> BeamModel {
-    let section = SectionConstants {
-        compliance: Stiffness::Classical {
-            ea,
-            gj,
-            ei_flap: ei,
-            ei_lag: ei,
-            ga2: None,
-            ga3: None,
-        }
-        .compliance()
-        .unwrap(),
-        inertia: MassProperties {
-            mass_per_length: 1.0,
-            i_flap: 1e-4,
-            i_lag: 1e-4,
-            i_cross: 0.0,
-            cg_offset: [0.0, 0.0],
-        }
-        .inertia_matrix(),
-        actuation: Vec6::zeros(),
+    let stiffness = Stiffness::Classical {
+        ea,
+        gj,
+        ei_flap: ei,
+        ei_lag: ei,
+        ga2: None,
+        ga3: None,
     };
-    let specs: Vec<ElementSpec> = (0..elements)
-        .map(|_| ElementSpec {
-            length_m: length / elements as f64,
-            section: section.clone(),
-            curvature_per_m,
-            kink: Mat3::identity(),
-        })
-        .collect();
-    BeamModel::new(&specs, StructuralDamping::default())
+    uniform_beam(elements, length, stiffness, Vec6::zeros(), curvature_per_m)
 }
 
 fn with_dead_tip_force(mut p: BeamProblem, force: Vec3) -> BeamProblem {

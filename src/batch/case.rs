@@ -2,7 +2,7 @@
 //! the march of every blade through the manoeuvre, with the plotted histories and the metrics.
 
 use super::metrics::MetricAccumulator;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::rotor::RotorModel;
 use crate::model::rotor_input::rotor_model;
 use crate::physics::actuation::{Actuation, ActuationContext};
@@ -63,13 +63,7 @@ pub struct CaseRun {
 impl Case {
     /// Reads and checks a case file and the rotor file it names.
     pub fn load(path: &Path) -> Result<Case> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Input {
-            file: path.to_path_buf(),
-            line: None,
-            key: String::new(),
-            message: format!("cannot read: {e}"),
-        })?;
-        Case::parse(path, &text)
+        Case::parse(path, &crate::spec::source::read_input(path, "case file")?)
     }
 
     /// A case from its text; `path` names it in errors and anchors its relative paths.

@@ -840,9 +840,10 @@ pub fn read_grid(path: &Path, scale: f64, hub: [f64; 3]) -> Result<Grid> {
     {
         read_grid_parquet(path)?
     } else {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| grid_error(path, None, format!("cannot read airwake grid: {e}")))?;
-        read_grid_csv(path, &text)?
+        read_grid_csv(
+            path,
+            &crate::spec::source::read_input(path, "airwake grid")?,
+        )?
     };
     grid_from_rows(path, &rows, scale, hub)
 }

@@ -32,13 +32,7 @@ pub fn line_error(path: &Path, line: usize, message: impl std::fmt::Display) -> 
 
 /// Reads the file at `path`; `what` names the table in messages ("airfoil table").
 pub fn read(path: &Path, what: &str) -> Result<NumericCsv> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Input {
-        file: path.to_path_buf(),
-        line: None,
-        key: String::new(),
-        message: format!("cannot read {what}: {e}"),
-    })?;
-    parse(path, &text, what)
+    parse(path, &super::source::read_input(path, what)?, what)
 }
 
 /// [`read`] on text already in memory (`path` names it in errors).

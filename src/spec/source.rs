@@ -20,17 +20,21 @@ pub struct SourceMap {
 /// finite.
 pub const MAX_INPUT_MAGNITUDE: f64 = 1e20;
 
+/// The text of the input file at `path`; `what` names it in the error ("cannot read {what}: …").
+pub fn read_input(path: &Path, what: &str) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::Input {
+        file: path.to_path_buf(),
+        line: None,
+        key: String::new(),
+        message: format!("cannot read {what}: {e}"),
+    })
+}
+
 impl SourceMap {
     /// Reads and types `path`. Unknown keys, missing keys and wrong types come back as
     /// [`Error::Input`] with the line the TOML parser points at.
     pub fn load<T: DeserializeOwned>(path: &Path) -> Result<(T, SourceMap)> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Input {
-            file: path.to_path_buf(),
-            line: None,
-            key: String::new(),
-            message: format!("cannot read file: {e}"),
-        })?;
-        Self::parse(path, &text)
+        Self::parse(path, &read_input(path, "file")?)
     }
 
     /// Like [`SourceMap::load`] on text already in memory (`path` is used in messages and to
