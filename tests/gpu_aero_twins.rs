@@ -17,9 +17,10 @@ use bladesail::physics::aero::{
     section_loads, AeroConfig, AeroModel, AeroState, Airfoil, AirfoilTable, CmReverseFit,
     DynamicPressure, FitOptions, LbConstants, SectionGeometry, V_MIN_M_S,
 };
-use bladesail::physics::airwake::{Airwake, AirwakeSpec};
+use bladesail::physics::airwake::Airwake;
 use bladesail::physics::linalg::Vec3;
 use bladesail::physics::ship_motion::ShipState;
+use bladesail::spec::environment::AirwakeSpec;
 use bladesail::spec::SourceMap;
 use common::Lcg;
 use std::f64::consts::PI;

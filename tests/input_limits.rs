@@ -430,7 +430,7 @@ fn sizes_are_bounded_before_anything_is_allocated() {
     }
     let grid = dir.join("diagonal.csv");
     std::fs::write(&grid, csv).unwrap();
-    let message = bladesail::physics::airwake::read_grid(&grid, 1.0, [0.0; 3])
+    let message = bladesail::spec::environment::read_grid(&grid, 1.0, [0.0; 3])
         .unwrap_err()
         .to_string();
     assert!(

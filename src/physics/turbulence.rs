@@ -17,10 +17,7 @@
 //! The random phases come from [`SplitMix64`], a 64-bit integer generator, so the same seed
 //! gives the same series on every machine.
 
-use crate::error::Result;
-use crate::spec::{Check, SourceMap};
 use rustfft::{num_complex::Complex64, FftPlanner};
-use serde::Deserialize;
 use std::f64::consts::PI;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny, fast, portable 64-bit generator.
@@ -180,88 +177,6 @@ impl Turbulence {
     /// 1/Ū, s/m: the frozen-turbulence delay per metre along the wind (0 without a mean wind).
     pub fn inv_mean_speed_s_m(&self) -> f64 {
         self.inv_mean_speed
-    }
-}
-
-fn default_intensity() -> f64 {
-    0.15
-}
-fn default_length_scale() -> f64 {
-    1.0
-}
-fn default_time_step() -> f64 {
-    0.002
-}
-fn default_duration() -> f64 {
-    40.0
-}
-fn default_true() -> bool {
-    true
-}
-
-/// An `[environment.turbulence]` table. Placeholder defaults: σ/V∞ = 0.15 in the wake,
-/// L of the order of the hangar height (1 m at the IATR's 1/6 scale).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TurbulenceSpec {
-    pub seed: u64,
-    /// σ/V∞ for all three components (used where the per-component keys are absent).
-    #[serde(default = "default_intensity")]
-    pub intensity: f64,
-    pub intensity_u: Option<f64>,
-    pub intensity_v: Option<f64>,
-    pub intensity_w: Option<f64>,
-    #[serde(default = "default_length_scale")]
-    pub length_scale_m: f64,
-    #[serde(default = "default_time_step")]
-    pub time_step_s: f64,
-    /// Length of the generated (periodic) record, s.
-    #[serde(default = "default_duration")]
-    pub duration_s: f64,
-    #[serde(default = "default_true")]
-    pub normalize_variance: bool,
-}
-
-impl TurbulenceSpec {
-    /// Checks ranges (errors name `key`.field and the range) and generates the history for a
-    /// free stream of `wind_m_s`.
-    pub fn build(&self, src: &SourceMap, key: &str, wind_m_s: f64) -> Result<Turbulence> {
-        let k = |f: &str| format!("{key}.{f}");
-        src.within(&k("intensity"), self.intensity, 0.0, 1.0)?;
-        let mut sigma = [0.0; 3];
-        for (c, (name, v)) in [
-            ("intensity_u", self.intensity_u),
-            ("intensity_v", self.intensity_v),
-            ("intensity_w", self.intensity_w),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let i = v.unwrap_or(self.intensity);
-            src.within(&k(name), i, 0.0, 1.0)?;
-            sigma[c] = i * wind_m_s;
-        }
-        src.within(&k("length_scale_m"), self.length_scale_m, 1e-3, 1e3)?;
-        src.within(&k("time_step_s"), self.time_step_s, 1e-5, 0.1)?;
-        let samples = (self.duration_s / self.time_step_s).round();
-        if !(64.0..=2e7).contains(&samples) {
-            return Err(src.error(
-                &k("duration_s"),
-                format!(
-                    "must hold 64 to 2·10⁷ time steps of {} s (got {})",
-                    self.time_step_s, self.duration_s
-                ),
-            ));
-        }
-        Ok(Turbulence::generate(&TurbulenceParams {
-            sigma_m_s: sigma,
-            length_scale_m: self.length_scale_m,
-            mean_speed_m_s: wind_m_s,
-            time_step_s: self.time_step_s,
-            samples: samples as usize,
-            seed: self.seed,
-            normalize_variance: self.normalize_variance,
-        }))
     }
 }
 

@@ -1,9 +1,9 @@
 //! Case files: one rotor through one manoeuvre in one environment (`bladesail run`; the base of
 //! a sweep). See `docs/run.md` for every key.
 
+use super::environment::AirwakeSpec;
 use crate::physics::actuation::ActuationSpec;
 use crate::physics::aero::AeroConfig;
-use crate::physics::airwake::AirwakeSpec;
 use crate::physics::ship_motion::ShipMotionSpec;
 use crate::physics::speed_schedule::SpeedScheduleSpec;
 use crate::solver::gen_alpha::Averaging;

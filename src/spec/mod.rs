@@ -9,5 +9,6 @@ pub use source::{Check, SourceMap};
 pub mod beam;
 pub mod case;
 pub mod csv;
+pub mod environment;
 pub mod exact;
 pub mod rotor;
