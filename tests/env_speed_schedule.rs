@@ -5,8 +5,9 @@ use bladesail::physics::actuation::{
     critical_time, thesis_omega_critical, CRITICAL_SPEED_TABLES, TABLE_9_6_WIND_KN,
 };
 use bladesail::physics::speed_schedule::{
-    SpeedSchedule, SpeedScheduleSpec, IATR_DURATION_S, IATR_OMEGA_MAX_RAD_S, IATR_START_S,
+    SpeedSchedule, IATR_DURATION_S, IATR_OMEGA_MAX_RAD_S, IATR_START_S,
 };
+use bladesail::spec::manoeuvre::SpeedScheduleSpec;
 use bladesail::spec::SourceMap;
 use std::path::Path;
 

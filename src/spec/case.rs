@@ -2,10 +2,9 @@
 //! a sweep). See `docs/run.md` for every key.
 
 use super::environment::AirwakeSpec;
-use crate::physics::actuation::ActuationSpec;
+use super::manoeuvre::{ActuationSpec, SpeedScheduleSpec};
 use crate::physics::aero::AeroConfig;
 use crate::physics::ship_motion::ShipMotionSpec;
-use crate::physics::speed_schedule::SpeedScheduleSpec;
 use crate::solver::gen_alpha::Averaging;
 use crate::solver::recovery::DisplacementRule;
 use serde::Deserialize;

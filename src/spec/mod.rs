@@ -11,4 +11,5 @@ pub mod case;
 pub mod csv;
 pub mod environment;
 pub mod exact;
+pub mod manoeuvre;
 pub mod rotor;
