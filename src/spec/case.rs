@@ -3,8 +3,8 @@
 
 use super::environment::AirwakeSpec;
 use super::manoeuvre::{ActuationSpec, SpeedScheduleSpec};
+use super::ship_motion::ShipMotionSpec;
 use crate::physics::aero::AeroConfig;
-use crate::physics::ship_motion::ShipMotionSpec;
 use crate::solver::gen_alpha::Averaging;
 use crate::solver::recovery::DisplacementRule;
 use serde::Deserialize;

@@ -2,6 +2,7 @@
 
 pub mod airfoil;
 pub mod section;
+pub mod ship_motion;
 pub mod source;
 pub mod sweep;
 
