@@ -1,6 +1,7 @@
 //! Static airfoil curves (Model A, Eqs 5.2–5.6; NACA 64A010, App. D.1) and user tables.
 
-use bladesail::physics::aero::{Airfoil, AirfoilTable, CmReverseFit, FitOptions};
+use bladesail::physics::aero::{Airfoil, CmReverseFit, FitOptions};
+use bladesail::spec::airfoil::read_airfoil_table;
 use std::path::Path;
 
 fn naca0012() -> Airfoil {
@@ -217,7 +218,7 @@ fn user_table_is_bilinear_in_alpha_and_mach_and_wraps() {
         }
     }
     let path = write("aero_table_ok.csv", &text);
-    let t = AirfoilTable::load(&path).unwrap();
+    let t = read_airfoil_table(&path).unwrap();
     let at = |deg: f64, mach: f64| t.coefficients(deg.to_radians(), mach);
     assert!((at(10.0, 0.1).cl - 0.1).abs() < 1e-12);
     assert!(
@@ -244,13 +245,13 @@ fn user_table_0_to_360_is_accepted() {
     for a in (0..=360).step_by(30) {
         text += &format!("{a},0.2,0.0,0.1,0.0\n");
     }
-    let t = AirfoilTable::load(&write("aero_table_0_360.csv", &text)).unwrap();
+    let t = read_airfoil_table(&write("aero_table_0_360.csv", &text)).unwrap();
     assert!((t.coefficients(-0.5, 0.2).cd - 0.1).abs() < 1e-12);
 }
 
 fn table_error(name: &str, text: &str) -> String {
     let path = write(name, text);
-    let e = AirfoilTable::load(&path)
+    let e = read_airfoil_table(&path)
         .expect_err("bad table must be rejected")
         .to_string();
     assert!(e.contains(name), "error names the file: {e}");

@@ -11,12 +11,12 @@ use bladesail::batch::case::Case;
 use bladesail::batch::engine::build_case;
 use bladesail::commands::{airfoil, beam};
 use bladesail::model::beamdyn::{read_blade, read_primary};
-use bladesail::physics::aero::AirfoilTable;
 use bladesail::physics::airwake::{AirwakeModel, Vertical};
 use bladesail::physics::linalg::Vec3;
 use bladesail::physics::ship_motion::ShipState;
 use bladesail::section::analyze_file;
 use bladesail::solver::rotor_solver::BladeLane;
+use bladesail::spec::airfoil::read_airfoil_table;
 use bladesail::spec::beam::{AnalysisKind, BeamFile};
 use bladesail::spec::case::CASE_SECTIONS;
 use bladesail::spec::ship_motion::read_record;
@@ -391,7 +391,7 @@ fn every_airfoil_file_runs_and_every_table_loads() {
         }
     }
     for path in files(Kind::AirfoilTable) {
-        let table = AirfoilTable::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let table = read_airfoil_table(&path).unwrap_or_else(|e| panic!("{e}"));
         assert!(table.alpha_nodes_rad().len() >= 2, "{}", name(&path));
         assert!(
             tables_used.contains(&path.canonicalize().unwrap()),

@@ -14,8 +14,8 @@ use bladesail::batch::gpu::aero::{
 };
 use bladesail::batch::gpu::GpuContext;
 use bladesail::physics::aero::{
-    section_loads, AeroConfig, AeroModel, AeroState, Airfoil, AirfoilTable, CmReverseFit,
-    DynamicPressure, FitOptions, LbConstants, SectionGeometry, V_MIN_M_S,
+    section_loads, AeroConfig, AeroModel, AeroState, Airfoil, CmReverseFit, DynamicPressure,
+    FitOptions, LbConstants, SectionGeometry, V_MIN_M_S,
 };
 use bladesail::physics::airwake::Airwake;
 use bladesail::physics::linalg::Vec3;
@@ -117,7 +117,8 @@ fn table(name: &str, alpha_start: f64, step: f64, machs: &[f64]) -> Airfoil {
         }
     }
     Airfoil::Table(Arc::new(
-        AirfoilTable::parse(Path::new(name), &text).expect("synthetic table parses"),
+        bladesail::spec::airfoil::parse_airfoil_table(Path::new(name), &text)
+            .expect("synthetic table parses"),
     ))
 }
 

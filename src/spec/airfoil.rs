@@ -3,6 +3,7 @@
 
 use crate::error::Result;
 use crate::physics::aero::{AeroConfig, Airfoil, AirfoilTable, CmReverseFit, FitOptions};
+use crate::spec::csv::NumericCsv;
 use crate::spec::{Check, SourceMap};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -150,7 +151,7 @@ pub fn build_airfoil(map: &SourceMap, prefix: &str, section: &AirfoilSection) ->
                     "cd0, reverse_lift_end_deg and cm_reverse_fit apply to the built-in curves only",
                 ));
             }
-            Ok(Airfoil::Table(Arc::new(AirfoilTable::load(
+            Ok(Airfoil::Table(Arc::new(read_airfoil_table(
                 &map.resolve(table),
             )?)))
         }
@@ -159,4 +160,133 @@ pub fn build_airfoil(map: &SourceMap, prefix: &str, section: &AirfoilSection) ->
             "give exactly one of `name` (\"naca0012\" | \"naca64a010\") and `table` (a CSV path)",
         )),
     }
+}
+
+// ------------------------------------------------------------------------------------------
+// Airfoil tables
+//
+// One row per (α, Mach) point, `#` starts a comment line:
+//
+//     alpha_deg,mach,cl,cd,cm
+//     -180,0.1,0.0,0.02,0.0
+//     ...
+//
+// Rows come in blocks of one Mach number each, Mach increasing from block to block; within a
+// block α increases strictly and covers the full circle, from −180 to 180 or from 0 to 360. All
+// blocks use the same α values.
+
+const HEADER: [&str; 5] = ["alpha_deg", "mach", "cl", "cd", "cm"];
+
+/// Reads and checks an airfoil table (CSV `alpha_deg,mach,cl,cd,cm`, Mach blocks of the same α
+/// nodes over the full circle); errors name the file and line.
+pub fn read_airfoil_table(path: &Path) -> Result<AirfoilTable> {
+    airfoil_table(path, &super::csv::read(path, "airfoil table")?)
+}
+
+/// [`read_airfoil_table`] on text already in memory (`path` names it in errors).
+pub fn parse_airfoil_table(path: &Path, text: &str) -> Result<AirfoilTable> {
+    airfoil_table(path, &super::csv::parse(path, text, "airfoil table")?)
+}
+
+fn airfoil_table(path: &Path, table: &NumericCsv) -> Result<AirfoilTable> {
+    let err = |line: usize, message: String| super::csv::line_error(path, line, message);
+    let header_line = table.header_line;
+    if table.columns != HEADER {
+        return Err(err(
+            header_line,
+            format!(
+                "header must be `{}` (got `{}`)",
+                HEADER.join(","),
+                table.columns.join(",")
+            ),
+        ));
+    }
+
+    let mut alpha_deg: Vec<f64> = Vec::new();
+    let mut mach: Vec<f64> = Vec::new();
+    let mut values: Vec<[f64; 3]> = Vec::new();
+    // Position in the current block's α list and the line where the block started.
+    let mut in_block = 0usize;
+    let mut last_line = header_line;
+    for row in &table.rows {
+        let line = row.line;
+        last_line = line;
+        let v: [f64; 5] = row.values[..]
+            .try_into()
+            .expect("the reader gives one value per header column");
+        let [a, m, cl, cd, cm] = v;
+        let new_block = mach.last().is_none_or(|&last| m != last);
+        if new_block {
+            if let Some(&last) = mach.last() {
+                if m < last {
+                    return Err(err(
+                        line,
+                        format!("Mach {m} after {last}: Mach blocks must increase"),
+                    ));
+                }
+                if in_block != alpha_deg.len() {
+                    return Err(err(
+                        line,
+                        format!(
+                            "the Mach {last} block has {in_block} angles, the first block {}",
+                            alpha_deg.len()
+                        ),
+                    ));
+                }
+            }
+            mach.push(m);
+            in_block = 0;
+        }
+        if mach.len() == 1 {
+            if let Some(&prev) = alpha_deg.last() {
+                if a <= prev {
+                    return Err(err(
+                        line,
+                        format!("alpha_deg {a} after {prev}: α must increase strictly"),
+                    ));
+                }
+            }
+            alpha_deg.push(a);
+        } else if alpha_deg.get(in_block) != Some(&a) {
+            let expected = alpha_deg
+                .get(in_block)
+                .map_or("no further angle".to_string(), |e| format!("alpha_deg {e}"));
+            return Err(err(
+                    line,
+                    format!("alpha_deg {a}: every Mach block must repeat the first block's angles (expected {expected})"),
+                ));
+        }
+        in_block += 1;
+        values.push([cl, cd, cm]);
+    }
+    if mach.is_empty() {
+        return Err(err(last_line, "the table has no data rows".into()));
+    }
+    if in_block != alpha_deg.len() {
+        return Err(err(
+            last_line,
+            format!(
+                "the last Mach block has {in_block} angles, the first block {}",
+                alpha_deg.len()
+            ),
+        ));
+    }
+    let first = alpha_deg[0];
+    let span = alpha_deg[alpha_deg.len() - 1] - first;
+    let starts_right = (first + 180.0).abs() < 1e-9 || first.abs() < 1e-9;
+    if !starts_right || (span - 360.0).abs() > 1e-9 {
+        return Err(err(
+            last_line,
+            format!(
+                "alpha_deg must cover the full circle, −180..180 or 0..360 (got {first}..{})",
+                first + span
+            ),
+        ));
+    }
+    Ok(AirfoilTable::new(
+        path.to_path_buf(),
+        alpha_deg.iter().map(|a| a.to_radians()).collect(),
+        mach,
+        values,
+    ))
 }

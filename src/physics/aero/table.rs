@@ -1,23 +1,10 @@
-//! User airfoil tables: C_l, C_d, C_m over angle of attack and Mach number, read from CSV and
-//! interpolated bilinearly.
-//!
-//! Format (one row per (α, Mach) point, `#` starts a comment line):
-//!
-//! ```text
-//! alpha_deg,mach,cl,cd,cm
-//! -180,0.1,0.0,0.02,0.0
-//! ...
-//! ```
-//!
-//! Rows come in blocks of one Mach number each, Mach increasing from block to block; within a
-//! block α increases strictly and covers the full circle, from −180 to 180 or from 0 to 360. All
-//! blocks use the same α values. Outside the Mach range the nearest block is used.
+//! User airfoil tables: C_l, C_d, C_m over angle of attack and Mach number (read by
+//! `spec::airfoil::read_airfoil_table`, which gives the file format), interpolated bilinearly.
+//! Outside the Mach range the nearest Mach node is used.
 
 use super::airfoil::Coefficients;
-use crate::error::Result;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-const HEADER: [&str; 5] = ["alpha_deg", "mach", "cl", "cd", "cm"];
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
 /// A parsed airfoil table.
@@ -47,114 +34,12 @@ pub struct TableProperties {
 }
 
 impl AirfoilTable {
-    /// Reads and checks a CSV table; errors name the file and line.
-    pub fn load(path: &Path) -> Result<AirfoilTable> {
-        Self::from_csv(path, &crate::spec::csv::read(path, "airfoil table")?)
-    }
-
-    /// Parses table text; `path` is used in messages.
-    pub fn parse(path: &Path, text: &str) -> Result<AirfoilTable> {
-        Self::from_csv(path, &crate::spec::csv::parse(path, text, "airfoil table")?)
-    }
-
-    fn from_csv(path: &Path, table: &crate::spec::csv::NumericCsv) -> Result<AirfoilTable> {
-        let err = |line: usize, message: String| crate::spec::csv::line_error(path, line, message);
-        let header_line = table.header_line;
-        if table.columns != HEADER {
-            return Err(err(
-                header_line,
-                format!(
-                    "header must be `{}` (got `{}`)",
-                    HEADER.join(","),
-                    table.columns.join(",")
-                ),
-            ));
-        }
-
-        let mut alpha_deg: Vec<f64> = Vec::new();
-        let mut mach: Vec<f64> = Vec::new();
-        let mut values: Vec<[f64; 3]> = Vec::new();
-        // Position in the current block's α list and the line where the block started.
-        let mut in_block = 0usize;
-        let mut last_line = header_line;
-        for row in &table.rows {
-            let line = row.line;
-            last_line = line;
-            let v: [f64; 5] = row.values[..]
-                .try_into()
-                .expect("the reader gives one value per header column");
-            let [a, m, cl, cd, cm] = v;
-            let new_block = mach.last().is_none_or(|&last| m != last);
-            if new_block {
-                if let Some(&last) = mach.last() {
-                    if m < last {
-                        return Err(err(
-                            line,
-                            format!("Mach {m} after {last}: Mach blocks must increase"),
-                        ));
-                    }
-                    if in_block != alpha_deg.len() {
-                        return Err(err(
-                            line,
-                            format!(
-                                "the Mach {last} block has {in_block} angles, the first block {}",
-                                alpha_deg.len()
-                            ),
-                        ));
-                    }
-                }
-                mach.push(m);
-                in_block = 0;
-            }
-            if mach.len() == 1 {
-                if let Some(&prev) = alpha_deg.last() {
-                    if a <= prev {
-                        return Err(err(
-                            line,
-                            format!("alpha_deg {a} after {prev}: α must increase strictly"),
-                        ));
-                    }
-                }
-                alpha_deg.push(a);
-            } else if alpha_deg.get(in_block) != Some(&a) {
-                let expected = alpha_deg
-                    .get(in_block)
-                    .map_or("no further angle".to_string(), |e| format!("alpha_deg {e}"));
-                return Err(err(
-                    line,
-                    format!("alpha_deg {a}: every Mach block must repeat the first block's angles (expected {expected})"),
-                ));
-            }
-            in_block += 1;
-            values.push([cl, cd, cm]);
-        }
-        if mach.is_empty() {
-            return Err(err(last_line, "the table has no data rows".into()));
-        }
-        if in_block != alpha_deg.len() {
-            return Err(err(
-                last_line,
-                format!(
-                    "the last Mach block has {in_block} angles, the first block {}",
-                    alpha_deg.len()
-                ),
-            ));
-        }
-        let first = alpha_deg[0];
-        let span = alpha_deg[alpha_deg.len() - 1] - first;
-        let starts_right = (first + 180.0).abs() < 1e-9 || first.abs() < 1e-9;
-        if !starts_right || (span - 360.0).abs() > 1e-9 {
-            return Err(err(
-                last_line,
-                format!(
-                    "alpha_deg must cover the full circle, −180..180 or 0..360 (got {first}..{})",
-                    first + span
-                ),
-            ));
-        }
+    /// A table read from `file`: α nodes over the full circle (rad, increasing, the last = the
+    /// first + 2π), increasing Mach nodes, and `[cl, cd, cm]` per (Mach, α) with α fastest.
+    pub fn new(file: PathBuf, alpha_rad: Vec<f64>, mach: Vec<f64>, values: Vec<[f64; 3]>) -> Self {
         let mut table = AirfoilTable {
-            file: path.to_path_buf(),
-            alpha: alpha_deg.iter().map(|a| a.to_radians()).collect(),
+            file,
+            alpha: alpha_rad,
             mach,
             values,
             derived: Vec::new(),
@@ -162,7 +47,7 @@ impl AirfoilTable {
         table.derived = (0..table.mach.len())
             .map(|i| table.row_properties(i))
             .collect();
-        Ok(table)
+        table
     }
 
     /// The α nodes, rad: strictly increasing over the full circle, the last = the first + 2π.
