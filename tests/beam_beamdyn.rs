@@ -1,8 +1,8 @@
 //! BeamDyn blade files read unchanged: station tables turned into bladesail's section axes
 //! (b1 = z, b2 = −y, b3 = x of BeamDyn's section frame).
 
-use bladesail::model::beam_input;
 use bladesail::spec::beam::BeamFile;
+use bladesail::spec::beam_input;
 use bladesail::spec::SourceMap;
 use std::path::{Path, PathBuf};
 

@@ -10,7 +10,6 @@
 use bladesail::batch::case::Case;
 use bladesail::batch::engine::build_case;
 use bladesail::commands::{airfoil, beam};
-use bladesail::model::beamdyn::{read_blade, read_primary};
 use bladesail::physics::airwake::{AirwakeModel, Vertical};
 use bladesail::physics::linalg::Vec3;
 use bladesail::physics::ship_motion::ShipState;
@@ -18,6 +17,7 @@ use bladesail::section::analyze_file;
 use bladesail::solver::rotor_solver::BladeLane;
 use bladesail::spec::airfoil::read_airfoil_table;
 use bladesail::spec::beam::{AnalysisKind, BeamFile};
+use bladesail::spec::beamdyn::{read_blade, read_primary};
 use bladesail::spec::case::CASE_SECTIONS;
 use bladesail::spec::ship_motion::read_record;
 use bladesail::spec::sweep::Sweep;

@@ -4,7 +4,6 @@
 use super::metrics::MetricAccumulator;
 use crate::error::Result;
 use crate::model::rotor::RotorModel;
-use crate::model::rotor_input::rotor_model;
 use crate::physics::actuation::Actuation;
 use crate::physics::aero::SectionGeometry;
 use crate::physics::linalg::Vec3;
@@ -18,6 +17,7 @@ use crate::spec::airfoil::check_aero_config;
 use crate::spec::case::CaseFile;
 use crate::spec::manoeuvre::ActuationContext;
 use crate::spec::rotor::RotorFile;
+use crate::spec::rotor_input::rotor_model;
 use crate::spec::{Check, SourceMap};
 use rayon::prelude::*;
 use std::path::Path;

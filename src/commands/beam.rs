@@ -2,7 +2,6 @@
 
 use crate::error::Result;
 use crate::model::beam::{BeamModel, StructuralDamping};
-use crate::model::beam_input;
 use crate::output::{parquet, spectrum};
 use crate::physics::linalg::Vec3;
 use crate::solver::beam_solver::{
@@ -12,6 +11,7 @@ use crate::solver::beam_system::TipLoad;
 use crate::solver::modal::{self, Mode};
 use crate::solver::newton::NewtonOptions;
 use crate::spec::beam::{AnalysisKind, BeamFile, GravitySpec, InitialState};
+use crate::spec::beam_input;
 use crate::spec::{Check, SourceMap};
 use serde::Serialize;
 use std::fmt;

@@ -1,8 +1,6 @@
-//! Input specifications turned into constants: sections, meshes, frames.
+//! The constants of a problem: beam meshes, sections, frames, the rotor and its hub (built from
+//! the input by `spec`).
 
 pub mod beam;
-pub mod beam_input;
-pub mod beamdyn;
 pub mod rotor;
-pub mod rotor_input;
 pub mod section;

@@ -2,6 +2,7 @@
 //! everything that is the same for every lane (blade × case) of a batch.
 
 use super::beam::BeamModel;
+use crate::physics::aero::Airfoil;
 use crate::physics::articulation::{HubGeometry, RigidLink};
 use crate::physics::linalg::Vec6;
 use crate::physics::stops::{Retraction, StopLaw, StopPair};
@@ -26,6 +27,15 @@ impl Hinges {
     pub fn lag_free(self) -> bool {
         self == Hinges::FlapLag
     }
+}
+
+/// The blade's aerodynamic description.
+#[derive(Clone, Debug)]
+pub struct BladeAero {
+    pub airfoil: Airfoil,
+    pub chord_m: f64,
+    /// Which elements carry aerodynamic loads.
+    pub loaded: Vec<bool>,
 }
 
 /// The stops of a hub.

@@ -13,8 +13,8 @@ use super::rotor_system::{
     FLAP_RATE, LAG_ANGLE, LAG_RATE,
 };
 use crate::error::Result;
+use crate::model::rotor::BladeAero;
 use crate::model::rotor::{Hinges, HubModel, RotorModel};
-use crate::model::rotor_input::BladeAero;
 use crate::physics::actuation::Actuation;
 use crate::physics::aero::{section_loads, AeroConfig, AeroState, SectionGeometry};
 use crate::physics::airwake::Airwake;

@@ -8,9 +8,12 @@ pub mod sweep;
 
 pub use source::{Check, SourceMap};
 pub mod beam;
+pub mod beam_input;
+pub mod beamdyn;
 pub mod case;
 pub mod csv;
 pub mod environment;
 pub mod exact;
 pub mod manoeuvre;
 pub mod rotor;
+pub mod rotor_input;

@@ -1,14 +1,14 @@
 //! A beam file's segments (or BeamDyn tables) turned into elements, with every check that needs
 //! more than serde: ranges, positive-definite stiffness, consistent choices.
 
-use super::beam::{kink_frame, ElementSpec};
+use super::beam::{BeamDynSpec, SectionSpec, SegmentSpec};
 use super::beamdyn;
-use super::section::{MassProperties, SectionConstants, Stiffness};
+use super::{Check, SourceMap};
 use crate::error::Result;
+use crate::model::beam::{kink_frame, ElementSpec};
+use crate::model::section::{MassProperties, SectionConstants, Stiffness};
 use crate::physics::linalg::twist_frame;
 use crate::physics::linalg::{Mat3, Mat6, Vec3, Vec6};
-use crate::spec::beam::{BeamDynSpec, SectionSpec, SegmentSpec};
-use crate::spec::{Check, SourceMap};
 
 /// The elements root to tip, from `[[segment]]` tables or a `[beamdyn]` table.
 pub fn elements(
@@ -331,10 +331,7 @@ fn table_section(
     })
 }
 
-fn beamdyn_elements(
-    bd: &crate::spec::beam::BeamDynSpec,
-    src: &SourceMap,
-) -> Result<Vec<ElementSpec>> {
+fn beamdyn_elements(bd: &super::beam::BeamDynSpec, src: &SourceMap) -> Result<Vec<ElementSpec>> {
     if !(1..=100_000).contains(&bd.elements) {
         return Err(src.error(
             "beamdyn.elements",

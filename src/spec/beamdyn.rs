@@ -33,7 +33,7 @@ fn err(file: &Path, line: Option<usize>, message: impl Into<String>) -> Error {
 }
 
 fn read(path: &Path) -> Result<String> {
-    crate::spec::source::read_input(path, "file")
+    super::source::read_input(path, "file")
 }
 
 fn numbers(path: &Path, line_no: usize, line: &str, count: usize) -> Result<Vec<f64>> {

@@ -1,29 +1,19 @@
 //! A rotor file turned into a [`RotorModel`], with every check that needs more than serde:
 //! ranges, consistent geometry (links and blade adding up to the radius), stops in order.
 
-use super::beam::{BeamModel, StructuralDamping};
+use super::airfoil::build_airfoil;
 use super::beam_input;
-use super::rotor::{HubModel, HubStops, RotorModel};
+use super::rotor::{LinkSpec, RotorFile};
+use super::{Check, SourceMap};
 use crate::error::Result;
-use crate::physics::aero::Airfoil;
+use crate::model::beam::{BeamModel, StructuralDamping};
+use crate::model::rotor::{BladeAero, HubModel, HubStops, RotorModel};
 use crate::physics::articulation::{HubGeometry, RigidLink};
 use crate::physics::linalg::Vec6;
 use crate::physics::stops::{Retraction, StopLaw, StopPair};
-use crate::spec::airfoil::build_airfoil;
-use crate::spec::rotor::{LinkSpec, RotorFile};
-use crate::spec::{Check, SourceMap};
 
 /// Tolerance on `hub offset + links + blade = radius`.
 const RADIUS_TOLERANCE: f64 = 1e-3;
-
-/// The blade's aerodynamic description.
-#[derive(Clone, Debug)]
-pub struct BladeAero {
-    pub airfoil: Airfoil,
-    pub chord_m: f64,
-    /// Which elements carry aerodynamic loads.
-    pub loaded: Vec<bool>,
-}
 
 fn link(spec: &LinkSpec, src: &SourceMap, key: &str) -> Result<RigidLink> {
     let k = |f: &str| format!("{key}.{f}");
