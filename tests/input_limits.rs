@@ -104,9 +104,18 @@ fn a_second_sweep_into_a_locked_folder_is_refused_before_it_writes() {
         vec![".bladesail.lock".to_string()],
         "nothing else written"
     );
-    // Released with its guard (and by the system when a process ends, killed or not).
+    // Released with its guard (and by the system when a process ends, killed or not). A test
+    // beside this one that starts a process can share the lock's open file between its fork and
+    // exec for an instant, so the release is awaited briefly rather than required at once.
     drop(held);
-    let again = lock_output_dir(&out);
+    let mut again = lock_output_dir(&out);
+    for _ in 0..100 {
+        if again.is_ok() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        again = lock_output_dir(&out);
+    }
     assert!(again.is_ok(), "{again:?}");
 }
 
@@ -408,7 +417,7 @@ fn sizes_are_bounded_before_anything_is_allocated() {
             .replacen(find, replace, 1);
         let path = dir.join(file);
         std::fs::write(&path, text).unwrap();
-        match bladesail::section::analyze_file(&path) {
+        match bladesail::spec::section::analyze_file(&path) {
             Err(Error::Input {
                 key: k, message, ..
             }) => {

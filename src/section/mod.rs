@@ -16,12 +16,10 @@ pub mod laminate;
 pub mod solve;
 pub mod topology;
 
-use crate::error::Result;
 use contour::{gauss_legendre, Piece, Station};
 use laminate::WallMatrices;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::path::Path;
 
 /// A wall: one laminate along a mid-line made of pieces that join end to end.
 #[derive(Clone, Debug)]
@@ -146,18 +144,6 @@ pub struct SectionProperties {
     pub tension_centre_m: [f64; 2],
     /// Open sections only.
     pub warping: Option<Warping>,
-}
-
-/// Reads, validates and analyses a section file.
-pub fn analyze_file(path: &Path) -> Result<SectionProperties> {
-    let (section, map) = crate::spec::section::load(path)?;
-    analyze(&section).map_err(|e| crate::spec::section::solve_error(&map, &section, e))
-}
-
-/// [`analyze_file`] on text already in memory (`path` names it in messages).
-pub fn analyze_str(path: &Path, text: &str) -> Result<SectionProperties> {
-    let (section, map) = crate::spec::section::parse(path, text)?;
-    analyze(&section).map_err(|e| crate::spec::section::solve_error(&map, &section, e))
 }
 
 /// Analyses a validated section.

@@ -243,7 +243,7 @@ fn section_from_file(
             "not allowed together with `from`: the section file gives it",
         ));
     }
-    let p = crate::section::analyze_file(path)?;
+    let p = super::section::analyze_file(path)?;
     if p.mass_per_length_kg_m.is_nan() || p.mass_per_length_kg_m <= 0.0 {
         return Err(src.error(
             &format!("{key}.from"),

@@ -8,7 +8,9 @@ use crate::section::contour::{Airfoil, Piece, Point, Surface};
 use crate::section::laminate::{reduced_stiffness, wall_matrices, Ply};
 use crate::section::solve::SolveError;
 use crate::section::topology::{close_loop, sectorial_starts, LoopError, TreeError, WallEnds};
-use crate::section::{Cell, Options, Section, Topology, VoltageGroup, Wall};
+use crate::section::{
+    analyze, Cell, Options, Section, SectionProperties, Topology, VoltageGroup, Wall,
+};
 use nalgebra::Vector3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -697,4 +699,16 @@ fn topology(file: &SectionFile, map: &SourceMap, walls: &[Wall]) -> Result<Topol
         }
     }
     Ok(Topology::Closed(cells))
+}
+
+/// Reads, validates and analyses a section file; errors name the file, line and key.
+pub fn analyze_file(path: &Path) -> Result<SectionProperties> {
+    let (section, map) = load(path)?;
+    analyze(&section).map_err(|e| solve_error(&map, &section, e))
+}
+
+/// [`analyze_file`] on text already in memory (`path` names it in messages).
+pub fn analyze_str(path: &Path, text: &str) -> Result<SectionProperties> {
+    let (section, map) = parse(path, text)?;
+    analyze(&section).map_err(|e| solve_error(&map, &section, e))
 }

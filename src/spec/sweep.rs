@@ -2,7 +2,7 @@
 //! The format is documented in `docs/sweeps.md`.
 //!
 //! Everything that can be wrong with a sweep short of a bad case is found here, at load time, with
-//! the sweep file's line and key: the expansion ([`crate::batch::grid`]) then cannot fail.
+//! the sweep file's line and key: the expansion (`batch::grid`) then cannot fail.
 
 use crate::error::{Error, Result};
 use crate::spec::source::{Check, SourceMap};
