@@ -186,20 +186,8 @@ impl<'a> BeamSystem<'a> {
         let u = self.tip_columns?;
         let model = self.model;
         let n = model.element_count();
-        let (tip_force, tip_moment) = self.tip_components;
-        let rotation = |k: usize, big_k: &Vec3| -> Mat3 {
-            cayley(&(skew(big_k) * model.elements[k].length_m)).transpose()
-        };
-        let curvatures: Vec<Vec3> = (0..n)
-            .map(|k| {
-                let left = node_values(y, &self.root, &tip_force, &tip_moment, k);
-                let right = node_values(y, &self.root, &tip_force, &tip_moment, k + 1);
-                let e = &model.elements[k];
-                let (mid, _) = element_midpoint(e, &left, &right);
-                let strain = crate::physics::beam::section_strains(e, &mid, &self.loads[k]);
-                e.curvature + strain.fixed_rows::<3>(3)
-            })
-            .collect();
+        let rotation = |k: usize, big_k: &Vec3| element_rotation(model, k, big_k);
+        let curvatures = element_curvatures(model, y, &self.root, self.loads, self.tip_components);
         // Prefix A_k (before element k's rotation) and suffix S_k (after it).
         let mut prefix = Vec::with_capacity(n);
         let mut frame = model.root_section_frame();
@@ -286,21 +274,44 @@ fn tip_frame(
     loads: &[ElementLoad],
     tip: (Vec3, Vec3),
 ) -> Mat3 {
-    let n = model.element_count();
     let mut frame = model.root_section_frame();
-    for k in 0..n {
+    for (k, big_k) in element_curvatures(model, y, root, loads, tip)
+        .iter()
+        .enumerate()
+    {
         if k > 0 {
             frame *= model.elements[k - 1].frame_break;
         }
-        let left = node_values(y, root, &tip.0, &tip.1, k);
-        let right = node_values(y, root, &tip.0, &tip.1, k + 1);
-        let (mid, _) = element_midpoint(&model.elements[k], &left, &right);
-        let e = &model.elements[k];
-        let strain = crate::physics::beam::section_strains(e, &mid, &loads[k]);
-        let big_k = e.curvature + strain.fixed_rows::<3>(3);
-        frame *= cayley(&(skew(&big_k) * e.length_m)).transpose();
+        frame *= element_rotation(model, k, big_k);
     }
     frame
+}
+
+/// Each element's total curvature `K = k + κ` at its midpoint, from the unknowns with `tip` as
+/// the tip node's F, M.
+fn element_curvatures(
+    model: &BeamModel,
+    y: &[NodeValues],
+    root: &RootValues,
+    loads: &[ElementLoad],
+    tip: (Vec3, Vec3),
+) -> Vec<Vec3> {
+    (0..model.element_count())
+        .map(|k| {
+            let left = node_values(y, root, &tip.0, &tip.1, k);
+            let right = node_values(y, root, &tip.0, &tip.1, k + 1);
+            let e = &model.elements[k];
+            let (mid, _) = element_midpoint(e, &left, &right);
+            let strain = crate::physics::beam::section_strains(e, &mid, &loads[k]);
+            e.curvature + strain.fixed_rows::<3>(3)
+        })
+        .collect()
+}
+
+/// Element k's rotation over its length at total curvature `big_k` (the Cayley step of Eq.
+/// C.3): its right end's frame in its left end's.
+fn element_rotation(model: &BeamModel, k: usize, big_k: &Vec3) -> Mat3 {
+    cayley(&(skew(big_k) * model.elements[k].length_m)).transpose()
 }
 
 impl BeamSystem<'_> {
