@@ -79,6 +79,28 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Does this machine's GPU give the CPU's answers, and how fast? Lists the adapters, runs
+    /// the WGSL twins and rotor lanes against the CPU with the tests' tolerances, lane-steps/s
+    /// on both backends and the IATR SHOL sweep on both; exit 1 on any disagreement.
+    /// Reference: docs/gpu.md, "gpu-check".
+    GpuCheck {
+        /// 64 and 256 lanes of 20 steps and iatr-shol-quick.toml (instead of 64/1 024/8 192
+        /// lanes of 100 steps and iatr-shol.toml).
+        #[arg(long)]
+        quick: bool,
+        /// Output folder for gpu-check.json and the sweeps (default: results/gpu-check/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The repository's sweeps/ folder (the IATR rotor, its cases and sweeps).
+        #[arg(long, default_value = "sweeps")]
+        sweeps: PathBuf,
+        /// The sweep timed on both backends (default: iatr-shol.toml, or iatr-shol-quick.toml
+        /// with --quick, in the sweeps folder).
+        #[arg(long)]
+        sweep: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Regenerate a sweep's plots and summary.md from its cases.parquet.
     Report {
         /// The sweep's output folder, e.g. results/iatr-shol-quick.
@@ -153,6 +175,8 @@ fn main() -> ExitCode {
         std::env::set_var("NODEVICE_SELECT", "1");
     }
     let cli = Cli::parse();
+    // A check that ran and disagreed exits 1; an error that stopped a command exits 2.
+    let mut checks_failed = false;
     let outcome = match cli.command {
         Command::Beam { file, json, out } => {
             commands::beam::run(&file, out.as_deref()).and_then(|r| emit(r, json))
@@ -197,6 +221,22 @@ fn main() -> ExitCode {
             },
         )
         .and_then(|r| emit(r, json)),
+        Command::GpuCheck {
+            quick,
+            out,
+            sweeps,
+            sweep,
+            json,
+        } => commands::gpu_check::run(&commands::gpu_check::GpuCheckOptions {
+            sweeps_dir: sweeps,
+            out_dir: out.unwrap_or_else(|| PathBuf::from("results/gpu-check")),
+            quick,
+            sweep,
+        })
+        .and_then(|r| {
+            checks_failed = !r.passed;
+            emit(r, json)
+        }),
         Command::Section { file, json } => {
             commands::section::run(&file).and_then(|r| emit(r, json))
         }
@@ -205,6 +245,7 @@ fn main() -> ExitCode {
         }
     };
     match outcome {
+        Ok(()) if checks_failed => ExitCode::from(1),
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

@@ -11,6 +11,7 @@ use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneRe
 use bladesail::batch::case::Case;
 use bladesail::batch::gpu::rotor::Chunking;
 use bladesail::batch::gpu::GpuContext;
+use bladesail::batch::gpu_check::NewtonIterations;
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
@@ -58,7 +59,7 @@ fn on_a_loop_capped_adapter_lanes_go_stage_by_stage_and_too_large_ones_fail_with
 
     let small = small_blade_cases();
     let lanes = LaneJob::every_blade(&small);
-    let (on_gpu, _) = run_and_compare(&backend, &lanes);
+    let (on_gpu, _) = run_and_compare(&backend, &lanes, NewtonIterations::Free);
 
     // Cut into dispatches of three lanes: the same numbers, bit for bit.
     backend.chunking.max_lanes = 3;
@@ -126,7 +127,11 @@ fn lanes_that_spend_the_loop_budget_beside_others_run_again_alone() {
             ),
         ),
     ];
-    let (on_gpu, _) = run_and_compare(&backend, &LaneJob::every_blade(&cases));
+    let (on_gpu, _) = run_and_compare(
+        &backend,
+        &LaneJob::every_blade(&cases),
+        NewtonIterations::Free,
+    );
     assert_ne!(
         on_gpu[0].statistics.newton_iterations, on_gpu[1].statistics.newton_iterations,
         "the lanes' Newton iterations part, so they meet in different stages"
@@ -165,7 +170,7 @@ fn vacuum_lanes_match_the_cpu_and_chunking_changes_nothing() {
     let cases = vacuum_cases();
     let lanes = LaneJob::every_blade(&cases);
     let mut backend = gpu.lock().unwrap();
-    run_and_compare(&backend, &lanes);
+    run_and_compare(&backend, &lanes, NewtonIterations::Free);
 
     // The first 0.5 s (the engagement's first halvings included) cut other ways: fewer lanes per
     // dispatch and fewer requests per batch, and one stage per dispatch in batches of 7

@@ -4,5 +4,6 @@ pub mod backend;
 pub mod case;
 pub mod engine;
 pub mod gpu;
+pub mod gpu_check;
 pub mod grid;
 pub mod metrics;

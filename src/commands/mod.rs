@@ -3,6 +3,7 @@
 
 pub mod airfoil;
 pub mod beam;
+pub mod gpu_check;
 pub mod run;
 pub mod section;
 pub mod sweep;

@@ -7,19 +7,8 @@ use bladesail::model::beam::{kink_frame, BeamModel, ElementSpec, StructuralDampi
 use bladesail::model::section::{MassProperties, SectionConstants, Stiffness};
 use bladesail::physics::linalg::{Mat3, Vec3, Vec6};
 
-/// A small deterministic generator for random test inputs.
-pub struct Lcg(pub u64);
-
-impl Lcg {
-    /// Uniform in [-1, 1).
-    pub fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        2.0 * ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-    }
-}
+#[allow(unused_imports)]
+pub use bladesail::batch::gpu_check::Lcg;
 
 pub fn classical_section(
     ea: f64,

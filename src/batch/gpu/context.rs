@@ -171,6 +171,46 @@ fn backend_names(backends: wgpu::Backends) -> String {
     }
 }
 
+/// One adapter wgpu offers, as `bladesail gpu-check` lists it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub shader_f64: bool,
+    /// The largest storage binding, bytes.
+    pub max_storage_binding_bytes: u64,
+    pub max_compute_workgroups_per_dimension: u32,
+}
+
+/// Every adapter of the backends bladesail uses (`WGPU_BACKEND` narrows them), without opening
+/// a device.
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    let backends = compute_backends(wgpu::Backends::from_env());
+    desc.backends = backends;
+    let instance = wgpu::Instance::new(desc);
+    pollster::block_on(instance.enumerate_adapters(backends))
+        .into_iter()
+        .map(|a| {
+            let info = a.get_info();
+            let limits = a.limits();
+            AdapterSummary {
+                name: info.name,
+                backend: format!("{:?}", info.backend),
+                device_type: format!("{:?}", info.device_type),
+                driver: format!("{} {}", info.driver, info.driver_info),
+                shader_f64: a.features().contains(wgpu::Features::SHADER_F64),
+                max_storage_binding_bytes: limits
+                    .max_storage_buffer_binding_size
+                    .min(limits.max_buffer_size),
+                max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
+            }
+        })
+        .collect()
+}
+
 impl GpuContext {
     /// Opens the best adapter of the backends wgpu enables (`WGPU_BACKEND` narrows them) in the
     /// order of `preference`. With `require_hardware`, software adapters (lavapipe) are not

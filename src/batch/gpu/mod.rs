@@ -23,8 +23,8 @@ mod context;
 pub mod rotor;
 
 pub use context::{
-    to_f32, AdapterPreference, GpuContext, Precision, LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV,
-    WORKGROUP_SIZE,
+    list_adapters, to_f32, AdapterPreference, AdapterSummary, GpuContext, Precision,
+    LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV, WORKGROUP_SIZE,
 };
 
 /// `shaders/linalg.wgsl`: twins of `physics::linalg`, needed by every physics shader.
