@@ -55,7 +55,7 @@ fn the_report_is_written_with_every_statement() {
     let md = std::fs::read_to_string(&r.markdown_path).unwrap();
     for id in [
         "C1", "C2", "R1", "R1b", "R2", "R2b", "R3", "R4", "S1", "S2", "S3", "S3b", "S4", "D1",
-        "D2a", "D2b", "D2c", "G", "D3", "D3b", "D4", "M", "T",
+        "D2a", "D2b", "D2c", "G", "D3", "D3b", "D4", "D4b", "M", "T",
     ] {
         assert!(md.contains(&format!("| {id} |")), "row {id} missing");
     }

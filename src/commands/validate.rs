@@ -18,11 +18,13 @@ use crate::output::cases::read_cases;
 use crate::output::plots::percent_change;
 use crate::output::report::ReportRow;
 use crate::physics::actuation::{
-    critical_time, thesis_omega_critical, CRITICAL_SPEED_TABLES, TABLE_9_6_WIND_KN,
+    critical_time, thesis_omega_critical, Actuation, Dynamic, CRITICAL_SPEED_TABLES,
+    TABLE_9_6_WIND_KN,
 };
 use crate::physics::speed_schedule::{
-    Manoeuvre, Phase, IATR_DURATION_S, IATR_OMEGA_MAX_RAD_S, IATR_START_S,
+    HubState, Manoeuvre, Phase, IATR_DURATION_S, IATR_OMEGA_MAX_RAD_S, IATR_START_S,
 };
+use crate::spec::manoeuvre::{DYNAMIC_AMPLITUDE_V, DYNAMIC_DC_OFFSET_V};
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -261,6 +263,40 @@ fn peak_time(ring: &[&ReportRow], wod_deg: f64) -> f64 {
     ring.iter()
         .find(|r| (r.wod_deg - wod_deg).abs() < 1e-9)
         .map_or(f64::NAN, |r| r.metrics.tip_down_time_s)
+}
+
+/// When the case of `ring` at `wod_deg` reached its most upward deflection, s.
+fn up_time(ring: &[&ReportRow], wod_deg: f64) -> f64 {
+    ring.iter()
+        .find(|r| (r.wod_deg - wod_deg).abs() < 1e-9)
+        .map_or(f64::NAN, |r| r.metrics.tip_up_time_s)
+}
+
+/// The voltage the default dynamic strategy (Eq. 9.11, 60 kn) commands at `t_s` of the IATR
+/// engagement, written for a row: a number in its slow part, which depends on time only, and
+/// its range in the azimuthal part, which follows the blade.
+fn dynamic_command(engage: &Manoeuvre, multiplier: f64, t_s: f64) -> String {
+    let switch_s = critical_time(engage, thesis_omega_critical(60.0), multiplier);
+    if t_s < switch_s {
+        return format!(
+            "in the azimuthal part ({:+.0}…{:+.0} V)",
+            DYNAMIC_DC_OFFSET_V - DYNAMIC_AMPLITUDE_V,
+            DYNAMIC_DC_OFFSET_V + DYNAMIC_AMPLITUDE_V
+        );
+    }
+    let dynamic = Actuation::Dynamic(Dynamic {
+        phase: Phase::Engage,
+        dc_offset_v: DYNAMIC_DC_OFFSET_V,
+        amplitude_v: DYNAMIC_AMPLITUDE_V,
+        start_s: engage.start_s,
+        end_s: engage.end_s(),
+        switch_s,
+        peak_azimuth_rad: 0.0,
+    });
+    format!(
+        "where its slow part commands {:.0} V",
+        dynamic.at(t_s, &HubState::default()).v
+    )
 }
 
 /// Most downward `tip_down_pct_r` of a ring and its WOD.
@@ -670,8 +706,16 @@ fn chapter9(options: &ValidateOptions) -> Result<ValidationReport> {
             "Figs 9.29–9.30: the dynamic strategy (A = 1, MFC) clearly lowers the downward \
              deflections, and the upward ones below those of static MFC",
             format!(
-                "60 kn worst down {:.2} → {:.2} %R; worst up static MFC {:+.2}, dynamic {:+.2} %R",
-                n.1, d1.1, u_dc.1, u1.1
+                "60 kn worst down {:.2} → {:.2} %R; worst up static MFC (2000 V) {:+.2} %R at \
+                 {:.0}°, dynamic {:+.2} %R at {:.0}°, t = {:.2} s, {}",
+                n.1,
+                d1.1,
+                u_dc.1,
+                u_dc.0,
+                u1.1,
+                u1.0,
+                up_time(&dyn1, u1.0),
+                dynamic_command(&engage, 1.0, up_time(&dyn1, u1.0)),
             ),
             verdict(d1.1 > n.1 && u1.1 < u_dc.1),
             "a smaller worst downward deflection than unactuated and a smaller worst upward \
@@ -689,7 +733,16 @@ fn chapter9(options: &ValidateOptions) -> Result<ValidationReport> {
         checks.push(check(
             "D2a",
             "§9.3.1: switching at 0.5 Ω_critical gives a worse upward deflection than at 1.0",
-            format!("60 kn worst up: x0.5 {:+.2}, x1.0 {:+.2} %R", u05.1, u1.1),
+            format!(
+                "60 kn worst up: x0.5 {:+.2} %R at t = {:.2} s, {}; x1.0 {:+.2} %R at t = {:.2} s, \
+                 {}",
+                u05.1,
+                up_time(&dyn_ring("0.5"), u05.0),
+                dynamic_command(&engage, 0.5, up_time(&dyn_ring("0.5"), u05.0)),
+                u1.1,
+                up_time(&dyn1, u1.0),
+                dynamic_command(&engage, 1.0, up_time(&dyn1, u1.0)),
+            ),
             verdict(u05.1 > u1.1),
             "a larger worst upward deflection at 0.5",
         ));
@@ -810,11 +863,42 @@ fn chapter9(options: &ValidateOptions) -> Result<ValidationReport> {
             "§9.3.1 (Fig. 9.35): in the dynamic disengagement at 60 kn / 270° the largest \
              downward deflection occurs in the steady phase before the run-down",
             format!(
-                "tip down {:.2} %R at t = {:.2} s (run-down 3.00–6.33 s)",
-                r.metrics.tip_down_pct_r, r.metrics.tip_down_time_s
+                "tip down {:.2} %R at t = {:.2} s (run-down 3.00–6.33 s); the lead-lag hinge \
+                 reaches {:.1}° (stops at ±12°, Table 9.4)",
+                r.metrics.tip_down_pct_r, r.metrics.tip_down_time_s, r.metrics.lag_angle_max_deg
             ),
             verdict(r.metrics.tip_down_time_s < 3.0),
             "the downward peak before t = 3 s",
+        ));
+    }
+    // D4b: a peak in the steady phase, where the one blade sweeps every azimuth, is the same at
+    // every WOD: "the uniform patterns seen in Fig. 9.30".
+    if let (Some(worst), Some(mildest)) = (
+        worst_down(&dis_dyn),
+        dis_dyn
+            .iter()
+            .map(|r| (r.wod_deg, down(r)))
+            .max_by(|a, b| a.1.total_cmp(&b.1)),
+    ) {
+        let before_run_down = dis_dyn
+            .iter()
+            .filter(|r| r.metrics.tip_down_time_s < IATR_START_S)
+            .count();
+        checks.push(check(
+            "D4b",
+            "§9.3.1 (Figs 9.30, 9.35): the dynamic disengagement's downward deflections are \
+             uniform over the WOD, their peaks coming in the steady phase",
+            format!(
+                "60 kn: {:.2} %R at {:.0}° to {:.2} %R at {:.0}°; {before_run_down} of {} peaks \
+                 before the run-down",
+                worst.1,
+                worst.0,
+                mildest.1,
+                mildest.0,
+                dis_dyn.len()
+            ),
+            verdict((mildest.1 - worst.1) < 0.1 * worst.1.abs()),
+            "the ring's spread within 10 % of its worst downward deflection",
         ));
     }
 

@@ -266,11 +266,16 @@ pub struct ActuationContext<'a> {
 fn default_dc_voltage() -> f64 {
     2000.0
 }
+/// The dynamic strategy's DC offset and cosine amplitude, V: F_1200 and F_2000 of Eqs. 9.11/9.12
+/// read as 1200 V DC plus a 2000 V cosine (−800…+3200 V).
+pub const DYNAMIC_DC_OFFSET_V: f64 = 1200.0;
+pub const DYNAMIC_AMPLITUDE_V: f64 = 2000.0;
+
 fn default_dc_offset() -> f64 {
-    1200.0
+    DYNAMIC_DC_OFFSET_V
 }
 fn default_amplitude() -> f64 {
-    2000.0
+    DYNAMIC_AMPLITUDE_V
 }
 fn default_multiplier() -> f64 {
     1.0
