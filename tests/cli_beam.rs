@@ -196,25 +196,7 @@ fn a_newton_failure_is_an_error_with_time_iterations_and_residual() {
 }
 
 fn column(path: &Path, name: &str) -> Vec<f64> {
-    use arrow_array::{Array, Float64Array};
-    let file = std::fs::File::open(path).unwrap();
-    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .unwrap()
-        .build()
-        .unwrap();
-    let mut out = Vec::new();
-    for batch in reader {
-        let batch = batch.unwrap();
-        let col = batch
-            .column_by_name(name)
-            .unwrap()
-            .as_any()
-            .downcast_ref::<Float64Array>()
-            .unwrap()
-            .clone();
-        out.extend((0..col.len()).map(|i| col.value(i)));
-    }
-    out
+    bladesail::output::parquet::read_f64_column(path, name).expect("history column")
 }
 
 #[test]

@@ -32,3 +32,21 @@ pub fn write_batch(path: &Path, batch: &RecordBatch) -> Result<()> {
         writer.close().map(|_| ()).map_err(|e| e.to_string())
     })
 }
+
+/// Reads the f64 column `name` of a table [`write_f64_table`] wrote.
+pub fn read_f64_column(path: &Path, name: &str) -> Result<Vec<f64>> {
+    let file = std::fs::File::open(path).map_err(|e| Error::output(path, e))?;
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .and_then(|b| b.build())
+        .map_err(|e| Error::output(path, e))?;
+    let mut out = Vec::new();
+    for batch in reader {
+        let batch = batch.map_err(|e| Error::output(path, e))?;
+        let column = batch
+            .column_by_name(name)
+            .and_then(|c| c.as_any().downcast_ref::<Float64Array>())
+            .ok_or_else(|| Error::output(path, format!("no f64 column `{name}`")))?;
+        out.extend(column.values().iter().copied());
+    }
+    Ok(out)
+}
