@@ -141,3 +141,32 @@ fn no_adapter_is_a_failed_check_with_the_reason() {
     assert!(stdout.contains("CHECKS FAILED"), "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_missing_sweep_or_sweeps_folder_is_named_before_anything_runs() {
+    let dir = scratch("bad-input");
+    for (args, key) in [
+        (vec!["--sweep", "no-such-sweep.toml"], "--sweep"),
+        (vec!["--sweeps", "no-such-folder"], "--sweeps"),
+    ] {
+        let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
+            .current_dir(root())
+            .arg("gpu-check")
+            .args(&args)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(key) && stderr.contains("not found"),
+            "{stderr}"
+        );
+    }
+    assert!(
+        !dir.join("gpu-check.json").exists(),
+        "no report for input that was refused"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -8,6 +8,7 @@
 //! their inputs and tolerances. The report is rewritten after every stage, so a run cut short
 //! keeps what it finished; the command fails (exit 1) on any disagreement.
 
+use super::builtin_input;
 use crate::batch::backend::{BackendChoice, GpuBackend, GpuPrecision, LaneJob};
 use crate::batch::case::Case;
 use crate::batch::engine::{run_sweep, SweepOptions};
@@ -162,25 +163,21 @@ fn outcome(result: Result<Agreement>) -> StageOutcome {
 
 pub fn run(options: &GpuCheckOptions) -> Result<GpuCheckReport> {
     let started = Instant::now();
-    let iatr = options.sweeps_dir.join("rotors/iatr.toml");
-    let vacuum_case = options.sweeps_dir.join("cases/iatr-engage-vacuum.toml");
-    let sweep = options.sweep.clone().unwrap_or_else(|| {
-        options.sweeps_dir.join(if options.quick {
-            "iatr-shol-quick.toml"
-        } else {
-            "iatr-shol.toml"
-        })
-    });
-    for p in [&iatr, &vacuum_case, &sweep] {
-        if !p.is_file() {
+    let iatr = builtin_input(&options.sweeps_dir, "rotors/iatr.toml")?;
+    let vacuum_case = builtin_input(&options.sweeps_dir, "cases/iatr-engage-vacuum.toml")?;
+    let sweep = match &options.sweep {
+        Some(file) if file.is_file() => file.clone(),
+        Some(file) => {
             return Err(Error::Input {
-                file: p.clone(),
+                file: file.clone(),
                 line: None,
-                key: "--sweeps".into(),
-                message: "not found: --sweeps must name the repository's sweeps/ folder".into(),
-            });
+                key: "--sweep".into(),
+                message: "not found: --sweep must name a sweep file".into(),
+            })
         }
-    }
+        None if options.quick => builtin_input(&options.sweeps_dir, "iatr-shol-quick.toml")?,
+        None => builtin_input(&options.sweeps_dir, "iatr-shol.toml")?,
+    };
     std::fs::create_dir_all(&options.out_dir).map_err(|e| Error::output(&options.out_dir, e))?;
     let scratch = options.out_dir.join("scratch");
     let mut report = GpuCheckReport {

@@ -10,6 +10,7 @@
 //! stated in the row. Statements whose inputs this tool does not have (the measured frigate
 //! records and the experimental airwake of §9.3.2) are listed as not checkable, with why.
 
+use super::builtin_input;
 use crate::batch::backend::{BackendChoice, GpuPrecision};
 use crate::batch::case::Case;
 use crate::batch::engine::{report_rows, run_sweep, SweepOptions};
@@ -380,18 +381,8 @@ fn vacuum_twist(rotor: &Path, actuator: &str) -> Result<(f64, f64)> {
 
 fn chapter9(options: &ValidateOptions) -> Result<ValidationReport> {
     let started = std::time::Instant::now();
-    let base = options.sweeps_dir.join("cases/iatr-engage.toml");
-    let rotor = options.sweeps_dir.join("rotors/iatr.toml");
-    for p in [&base, &rotor] {
-        if !p.is_file() {
-            return Err(Error::Input {
-                file: p.clone(),
-                line: None,
-                key: "--sweeps".into(),
-                message: "not found: --sweeps must name the repository's sweeps/ folder".into(),
-            });
-        }
-    }
+    let base = builtin_input(&options.sweeps_dir, "cases/iatr-engage.toml")?;
+    let rotor = builtin_input(&options.sweeps_dir, "rotors/iatr.toml")?;
     let (base, rotor) = (
         std::fs::canonicalize(&base).map_err(|e| Error::output(&base, e))?,
         std::fs::canonicalize(&rotor).map_err(|e| Error::output(&rotor, e))?,
