@@ -85,6 +85,7 @@ pub struct GpuCheckReport {
     pub quick: bool,
     pub targets: Vec<String>,
     pub stages: Vec<Stage>,
+    /// Every stage passed (set from the stages whenever the report is written).
     pub passed: bool,
     pub seconds: f64,
     pub report_json: PathBuf,
@@ -134,7 +135,6 @@ impl GpuCheckReport {
             StageOutcome::Sweep { cases_failed, .. } => *cases_failed == 0,
             StageOutcome::Error { .. } => false,
         };
-        self.passed &= passed;
         self.stages.push(Stage {
             name: name.into(),
             seconds: started.elapsed().as_secs_f64(),
@@ -143,8 +143,22 @@ impl GpuCheckReport {
         });
     }
 
+    /// Records a stage that stops the check (nothing after it can run), and the report.
+    fn stop(
+        mut self,
+        name: &str,
+        stage_started: Instant,
+        message: String,
+        started: Instant,
+    ) -> Result<Self> {
+        self.push(name, stage_started, StageOutcome::Error { message });
+        self.save(started)?;
+        Ok(self)
+    }
+
     /// Writes the report so far; a run cut short keeps the stages it finished.
     fn save(&mut self, started: Instant) -> Result<()> {
+        self.passed = !self.stages.is_empty() && self.stages.iter().all(|s| s.passed);
         self.seconds = started.elapsed().as_secs_f64();
         let json =
             serde_json::to_vec_pretty(self).map_err(|e| Error::output(&self.report_json, e))?;
@@ -187,7 +201,7 @@ pub fn run(options: &GpuCheckOptions) -> Result<GpuCheckReport> {
         quick: options.quick,
         targets: H100_TARGETS.iter().map(|t| t.to_string()).collect(),
         stages: Vec::new(),
-        passed: true,
+        passed: false,
         seconds: 0.0,
         report_json: options.out_dir.join("gpu-check.json"),
     };
@@ -206,16 +220,9 @@ pub fn run(options: &GpuCheckOptions) -> Result<GpuCheckReport> {
         Ok(ctx) if ctx.has_shader_f64() => ctx,
         Ok(ctx) => {
             let message = format!("adapter {} lacks SHADER_F64", ctx.describe());
-            report.push("open an f64 adapter", t, StageOutcome::Error { message });
-            report.save(started)?;
-            return Ok(report);
+            return report.stop("open an f64 adapter", t, message, started);
         }
-        Err(e) => {
-            let message = e.to_string();
-            report.push("open an f64 adapter", t, StageOutcome::Error { message });
-            report.save(started)?;
-            return Ok(report);
-        }
+        Err(e) => return report.stop("open an f64 adapter", t, e.to_string(), started),
     };
     report.adapter = Some(ctx.describe());
     progress(&format!("checking {}", ctx.describe()));
@@ -276,12 +283,7 @@ pub fn run(options: &GpuCheckOptions) -> Result<GpuCheckReport> {
     progress("rotor kernel: compiling …");
     let backend = match GpuBackend::new(ctx) {
         Ok(b) => b,
-        Err(e) => {
-            let message = e.to_string();
-            report.push("rotor kernel", t, StageOutcome::Error { message });
-            report.save(started)?;
-            return Ok(report);
-        }
+        Err(e) => return report.stop("rotor kernel", t, e.to_string(), started),
     };
     progress(&format!(
         "rotor kernel compiled ({:.1} s)",

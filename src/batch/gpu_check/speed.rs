@@ -2,6 +2,7 @@
 //! the same sweep-like batch: IATR disengagements from full speed with dynamic actuation under
 //! harmonic ship roll of different amplitudes, in vacuum, three blades per case.
 
+use super::case_on_rotor;
 use crate::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob};
 use crate::batch::case::Case;
 use crate::error::Result;
@@ -67,15 +68,14 @@ pub fn speed_cases(rotor: &Path, lanes: usize, steps: usize) -> Result<Vec<Case>
     (0..lanes.div_ceil(3))
         .map(|i| {
             let roll = 0.5 + 4.0 * (i as f64 / lanes as f64);
-            let text = format!(
-                "name = \"speed-{i}\"\nrotor = {:?}\n[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
+            let body = format!(
+                "[manoeuvre]\nprofile = \"disengage\"\nstart_s = 0.0\n\
                  [actuation]\nstrategy = \"dynamic\"\n\
                  [ship_motion]\nsource = \"harmonic\"\nroll = [{{ amplitude_deg = {roll}, frequency_hz = 0.1 }}]\n\
                  [numerics]\ndt_s = 1.0e-3\nt_end_s = {}\n[output]\nhistory_every = 1000000\n",
-                rotor.display().to_string(),
                 steps as f64 * 1e-3
             );
-            Case::parse(Path::new("gpu-check-speed.toml"), &text)
+            case_on_rotor(rotor, &format!("speed-{i}"), &body)
         })
         .collect()
 }
