@@ -1,13 +1,15 @@
 // Twins of src/physics/articulation.rs (Ch. 3 §3.5, Eq. 3.94–3.105): the hub's link chain, the
-// hinge generalized forces and the flap hinge reaction. Needs linalg.wgsl and math.wgsl before it.
+// hinge generalized forces and the flap hinge reaction.
 //
 // Its sines and cosines are `sin_cos` of math.wgsl (lavapipe's f64 `sin`/`cos` return garbage).
+// #import linalg
+// #import math
 
 struct HubGeometry {
-    flap_hinge_offset_m: f64,
-    flap_link_length_m: f64,
-    lag_link_length_m: f64,
-    pitch_rad: f64,
+    flap_hinge_offset_m: real,
+    flap_link_length_m: real,
+    lag_link_length_m: real,
+    pitch_rad: real,
 }
 
 struct ShipFrame {
@@ -17,12 +19,12 @@ struct ShipFrame {
 }
 
 struct HingeState {
-    hub_azimuth_rad: f64,
-    hub_speed_rad_s: f64,
-    flap_hinge_angle_rad: f64,
-    flap_hinge_rate_rad_s: f64,
-    lag_hinge_angle_rad: f64,
-    lag_hinge_rate_rad_s: f64,
+    hub_azimuth_rad: real,
+    hub_speed_rad_s: real,
+    flap_hinge_angle_rad: real,
+    flap_hinge_rate_rad_s: real,
+    lag_hinge_angle_rad: real,
+    lag_hinge_rate_rad_s: real,
 }
 
 struct LinkKinematics {
@@ -39,12 +41,12 @@ struct LinkKinematics {
 }
 
 struct RigidLink {
-    mass_kg: f64,
-    length_m: f64,
-    radius_m: f64,
+    mass_kg: real,
+    length_m: real,
+    radius_m: real,
 }
 
-alias LinkState = array<f64, 12>;
+alias LinkState = array<real, 12>;
 
 struct LinkLoads {
     root_force: Vec3,
@@ -54,42 +56,42 @@ struct LinkLoads {
 }
 
 // Rotation about e3 by `a` (child → parent components).
-fn about_e3(a: f64) -> Mat3 {
+fn about_e3(a: real) -> Mat3 {
     let sc = sin_cos(a);
-    return Mat3(Vec3(sc.y, sc.x, 0.0lf), Vec3(-sc.x, sc.y, 0.0lf), Vec3(0.0lf, 0.0lf, 1.0lf));
+    return Mat3(Vec3(sc.y, sc.x, 0.0), Vec3(-sc.x, sc.y, 0.0), Vec3(0.0, 0.0, 1.0));
 }
 
 // The flap link frame for flap angle β: a rotation by −β about e2.
-fn flap_rotation(beta: f64) -> Mat3 {
+fn flap_rotation(beta: real) -> Mat3 {
     let sc = sin_cos(beta);
-    return Mat3(Vec3(sc.y, 0.0lf, sc.x), Vec3(0.0lf, 1.0lf, 0.0lf), Vec3(-sc.x, 0.0lf, sc.y));
+    return Mat3(Vec3(sc.y, 0.0, sc.x), Vec3(0.0, 1.0, 0.0), Vec3(-sc.x, 0.0, sc.y));
 }
 
 // Twin of physics::linalg::twist_frame: rotation by the twist about e1.
-fn twist_frame(twist_rad: f64) -> Mat3 {
+fn twist_frame(twist_rad: real) -> Mat3 {
     let sc = sin_cos(twist_rad);
-    return Mat3(Vec3(1.0lf, 0.0lf, 0.0lf), Vec3(0.0lf, sc.y, sc.x), Vec3(0.0lf, -sc.x, sc.y));
+    return Mat3(Vec3(1.0, 0.0, 0.0), Vec3(0.0, sc.y, sc.x), Vec3(0.0, -sc.x, sc.y));
 }
 
 // LinkKinematics::new, Eq. 3.97–3.104.
 fn link_kinematics(geometry: ptr<function, HubGeometry>, ship: ptr<function, ShipFrame>, q: ptr<function, HingeState>) -> LinkKinematics {
-    let e1 = Vec3(1.0lf, 0.0lf, 0.0lf);
+    let e1 = Vec3(1.0, 0.0, 0.0);
     let hub_frame = about_e3((*q).hub_azimuth_rad);
     let flap_frame = flap_rotation((*q).flap_hinge_angle_rad);
     let lag_frame = about_e3((*q).lag_hinge_angle_rad);
     let root_frame = twist_frame((*geometry).pitch_rad);
 
-    let w0 = transpose(hub_frame) * (*ship).angular_velocity + Vec3(0.0lf, 0.0lf, (*q).hub_speed_rad_s);
+    let w0 = transpose(hub_frame) * (*ship).angular_velocity + Vec3(0.0, 0.0, (*q).hub_speed_rad_s);
     let v_flap_hinge = transpose(hub_frame) * (*ship).hub_velocity + cross(w0, (*geometry).flap_hinge_offset_m * e1);
-    let w1 = transpose(flap_frame) * w0 - Vec3(0.0lf, (*q).flap_hinge_rate_rad_s, 0.0lf);
+    let w1 = transpose(flap_frame) * w0 - Vec3(0.0, (*q).flap_hinge_rate_rad_s, 0.0);
     let v1_hinge = transpose(flap_frame) * v_flap_hinge;
     let r1 = (*geometry).flap_link_length_m * e1;
-    let v_cm1 = v1_hinge + cross(w1, 0.5lf * r1);
+    let v_cm1 = v1_hinge + cross(w1, 0.5 * r1);
     let v_lag_hinge = v1_hinge + cross(w1, r1);
-    let w2 = transpose(lag_frame) * w1 + Vec3(0.0lf, 0.0lf, (*q).lag_hinge_rate_rad_s);
+    let w2 = transpose(lag_frame) * w1 + Vec3(0.0, 0.0, (*q).lag_hinge_rate_rad_s);
     let v2_hinge = transpose(lag_frame) * v_lag_hinge;
     let r2 = (*geometry).lag_link_length_m * e1;
-    let v_cm2 = v2_hinge + cross(w2, 0.5lf * r2);
+    let v_cm2 = v2_hinge + cross(w2, 0.5 * r2);
     let v_attach = v2_hinge + cross(w2, r2);
     return LinkKinematics(hub_frame, flap_frame, lag_frame, root_frame, w1, v_cm1, w2, v_cm2,
         transpose(root_frame) * v_attach, transpose(root_frame) * w2);
@@ -107,7 +109,7 @@ fn root_gravity(k: ptr<function, LinkKinematics>, ship: ptr<function, ShipFrame>
 
 // Position of the blade root relative to the hub centre, S components.
 fn root_position_in_ship(k: ptr<function, LinkKinematics>, geometry: ptr<function, HubGeometry>) -> Vec3 {
-    let e1 = Vec3(1.0lf, 0.0lf, 0.0lf);
+    let e1 = Vec3(1.0, 0.0, 0.0);
     return (*k).hub_frame * ((*geometry).flap_hinge_offset_m * e1
         + (*k).flap_frame * ((*geometry).flap_link_length_m * e1
             + (*k).lag_frame * ((*geometry).lag_link_length_m * e1)));
@@ -132,11 +134,11 @@ fn link_inertia(link: RigidLink) -> Vec3 {
     let m = link.mass_kg;
     let l = link.length_m;
     let r = link.radius_m;
-    return Vec3(0.5lf * m * r * r, m * (3.0lf * r * r + l * l) / 12.0lf, m * (3.0lf * r * r + l * l) / 12.0lf);
+    return Vec3(0.5 * m * r * r, m * (3.0 * r * r + l * l) / 12.0, m * (3.0 * r * r + l * l) / 12.0);
 }
 
 fn link_mass_centre(link: RigidLink) -> Vec3 {
-    return Vec3(0.5lf * link.length_m, 0.0lf, 0.0lf);
+    return Vec3(0.5 * link.length_m, 0.0, 0.0);
 }
 
 // Σ ∂·C·Ẋ and the rest of the flap and lag hinge equations (Kane's form of Eq. 3.94), written
@@ -147,8 +149,8 @@ fn hinge_generalized_forces(
     lag_link: RigidLink,
     x_dot: ptr<function, LinkState>,
     loads: ptr<function, LinkLoads>,
-    rate: ptr<function, vec2<f64>>,
-    rest: ptr<function, vec2<f64>>,
+    rate: ptr<function, vec2<real>>,
+    rest: ptr<function, vec2<real>>,
 ) {
     // inertial_wrench of both links: (I·Ω̇, m·V̇) and (Ω×IΩ, m·Ω×V).
     let i1 = link_inertia(flap_link);
@@ -165,17 +167,17 @@ fn hinge_generalized_forces(
     let gyro2_f = lag_link.mass_kg * cross(w2, (*k).lag_link_cm_velocity);
 
     let applied1_f = flap_link.mass_kg * (*loads).gravity_flap_link;
-    let arm = Vec3(lag_link.length_m, 0.0lf, 0.0lf) - link_mass_centre(lag_link);
+    let arm = Vec3(lag_link.length_m, 0.0, 0.0) - link_mass_centre(lag_link);
     let applied2_m = (*loads).root_moment + cross(arm, (*loads).root_force);
     let applied2_f = lag_link.mass_kg * (*loads).gravity_lag_link + (*loads).root_force;
 
     // partial_velocities.
     let to_lag = transpose((*k).lag_frame);
-    let flap_axis = Vec3(0.0lf, -1.0lf, 0.0lf);
+    let flap_axis = Vec3(0.0, -1.0, 0.0);
     let flap_in_lag = to_lag * flap_axis;
-    let lag_hinge_in_r1 = Vec3(flap_link.length_m, 0.0lf, 0.0lf);
-    let e3 = Vec3(0.0lf, 0.0lf, 1.0lf);
-    let zero = Vec3(0.0lf, 0.0lf, 0.0lf);
+    let lag_hinge_in_r1 = Vec3(flap_link.length_m, 0.0, 0.0);
+    let e3 = Vec3(0.0, 0.0, 1.0);
+    let zero = Vec3(0.0, 0.0, 0.0);
     var p: array<array<Vec3, 4>, 2>;
     p[0] = array<Vec3, 4>(flap_axis, cross(flap_axis, link_mass_centre(flap_link)), flap_in_lag,
         to_lag * cross(flap_axis, lag_hinge_in_r1) + cross(flap_in_lag, link_mass_centre(lag_link)));

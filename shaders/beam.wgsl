@@ -1,6 +1,6 @@
 // Twins of src/physics/beam.rs: the box-scheme residual of one intrinsic beam element and its
 // analytic Jacobian (Ch. 3 Eq. 3.78–3.81, Ch. 4 Eq. 4.4–4.8). Same names, same arguments in the
-// same order; see the Rust file for the equations. Needs shaders/linalg.wgsl before it.
+// same order; see the Rust file for the equations.
 //
 // Where the Rust takes `&T` of a struct or array, the WGSL takes `ptr<function, T>`; where it
 // returns one (NodeValues, ElementMatrix, the Jacobian pair), the WGSL writes through trailing
@@ -9,13 +9,14 @@
 // A node is 15 values [F, M, V, Ω, g] in the section frame B; an element's rows are force, moment,
 // curvature, strain, gravity. ElementMatrix is row-major (`m[15 * row + col]`). The element is
 // bilinear: only +, −, × on f64.
+// #import linalg
 
 
-alias NodeValues = array<f64, 15>;
-alias ElementMatrix = array<f64, 225>;
+alias NodeValues = array<real, 15>;
+alias ElementMatrix = array<real, 225>;
 
 struct ElementConstants {
-    length_m: f64,
+    length_m: real,
     compliance: Mat6,
     inertia: Mat6,
     damping: Mat6,
@@ -31,10 +32,10 @@ struct ElementLoad {
 }
 
 struct StepWeights {
-    rate: f64,
-    rate_gain: f64,
-    spatial: f64,
-    state_average: f64,
+    rate: real,
+    rate_gain: real,
+    spatial: real,
+    state_average: real,
 }
 
 struct ElementHistory {
@@ -44,7 +45,7 @@ struct ElementHistory {
     difference_prev: NodeValues,
 }
 
-const E1: Vec3 = Vec3(1.0lf, 0.0lf, 0.0lf);
+const E1: Vec3 = Vec3(1.0, 0.0, 0.0);
 
 fn part(x: ptr<function, NodeValues>, at: u32) -> Vec3 {
     return Vec3((*x)[at], (*x)[at + 1u], (*x)[at + 2u]);
@@ -89,7 +90,7 @@ fn section_strains(e: ptr<function, ElementConstants>, x: ptr<function, NodeValu
 // A, the constant rate matrix of Eq. 4.4.
 fn element_rate_matrix(e: ptr<function, ElementConstants>, out: ptr<function, ElementMatrix>) {
     for (var k = 0u; k < NODE_DOF * NODE_DOF; k++) {
-        (*out)[k] = 0.0lf;
+        (*out)[k] = 0.0;
     }
     for (var r = 0u; r < 6u; r++) {
         for (var c = 0u; c < 6u; c++) {
@@ -171,11 +172,11 @@ fn element_z_jacobian(e: ptr<function, ElementConstants>, x: ptr<function, NodeV
     let sk_e = skew(E1 + gamma);
     let mu = inertia_matrix[0];
     let zero = Mat3();
-    let identity = Mat3(E1, Vec3(0.0lf, 1.0lf, 0.0lf), Vec3(0.0lf, 0.0lf, 1.0lf));
+    let identity = Mat3(E1, Vec3(0.0, 1.0, 0.0), Vec3(0.0, 0.0, 1.0));
 
     // WGSL has no unary minus on matrices: −a + b is written b − a (the same in floating point).
     for (var k = 0u; k < NODE_DOF * NODE_DOF; k++) {
-        (*out)[k] = 0.0lf;
+        (*out)[k] = 0.0;
     }
     put_block(out, ROW_FORCE, FORCE, sk_f * st - sk_k);
     put_block(out, ROW_FORCE, MOMENT, sk_f * t);
@@ -215,16 +216,16 @@ fn spatial_difference(d: ptr<function, NodeValues>, out: ptr<function, NodeValue
 // ∂(B·dX)/∂dX.
 fn spatial_difference_matrix(out: ptr<function, ElementMatrix>) {
     for (var k = 0u; k < NODE_DOF * NODE_DOF; k++) {
-        (*out)[k] = 0.0lf;
+        (*out)[k] = 0.0;
     }
     for (var i = 0u; i < NODE_DOF; i++) {
-        (*out)[NODE_DOF * i + i] = -1.0lf;
+        (*out)[NODE_DOF * i + i] = -1.0;
     }
     for (var k = 0u; k < 3u; k++) {
-        (*out)[NODE_DOF * (ROW_CURVATURE + k) + VELOCITY + k] = 0.0lf;
-        (*out)[NODE_DOF * (ROW_STRAIN + k) + ANGULAR_VELOCITY + k] = 0.0lf;
-        (*out)[NODE_DOF * (ROW_CURVATURE + k) + ANGULAR_VELOCITY + k] = -1.0lf;
-        (*out)[NODE_DOF * (ROW_STRAIN + k) + VELOCITY + k] = -1.0lf;
+        (*out)[NODE_DOF * (ROW_CURVATURE + k) + VELOCITY + k] = 0.0;
+        (*out)[NODE_DOF * (ROW_STRAIN + k) + ANGULAR_VELOCITY + k] = 0.0;
+        (*out)[NODE_DOF * (ROW_CURVATURE + k) + ANGULAR_VELOCITY + k] = -1.0;
+        (*out)[NODE_DOF * (ROW_STRAIN + k) + VELOCITY + k] = -1.0;
     }
 }
 
@@ -256,7 +257,7 @@ fn element_midpoint(
     var right_local: NodeValues;
     rotate_node((*e).frame_break, right, &right_local);
     for (var i = 0u; i < NODE_DOF; i++) {
-        (*midpoint)[i] = 0.5lf * ((*left)[i] + right_local[i]);
+        (*midpoint)[i] = 0.5 * ((*left)[i] + right_local[i]);
         (*difference)[i] = right_local[i] - (*left)[i];
     }
 }
@@ -281,8 +282,8 @@ fn element_residual(
     var diff_eval: NodeValues;
     var rate: NodeValues;
     for (var i = 0u; i < NODE_DOF; i++) {
-        mid_eval[i] = (1.0lf - s) * midpoint[i] + s * (*history).midpoint_prev[i];
-        diff_eval[i] = (1.0lf - s) * difference[i] + s * (*history).difference_prev[i];
+        mid_eval[i] = (1.0 - s) * midpoint[i] + s * (*history).midpoint_prev[i];
+        diff_eval[i] = (1.0 - s) * difference[i] + s * (*history).difference_prev[i];
         rate[i] = (*weights).rate_gain * midpoint[i] + (*history).rate_offset[i];
     }
 
@@ -290,7 +291,7 @@ fn element_residual(
     element_spatial_residual(e, &mid_eval, &diff_eval, load_eval, &spatial);
     let rate_weight = (*e).length_m * (*weights).rate;
     for (var r = 0u; r < NODE_DOF; r++) {
-        var a_rate = 0.0lf;
+        var a_rate: real = 0.0;
         for (var c = 0u; c < NODE_DOF; c++) {
             a_rate += (*rate_matrix)[NODE_DOF * r + c] * rate[c];
         }
@@ -320,9 +321,9 @@ fn element_jacobian(
     let s = (*weights).state_average;
     var mid_eval: NodeValues;
     for (var i = 0u; i < NODE_DOF; i++) {
-        mid_eval[i] = (1.0lf - s) * midpoint[i] + s * (*history).midpoint_prev[i];
+        mid_eval[i] = (1.0 - s) * midpoint[i] + s * (*history).midpoint_prev[i];
     }
-    let along = (*weights).spatial * (1.0lf - s);
+    let along = (*weights).spatial * (1.0 - s);
 
     // ∂r/∂X̄ and ∂r/∂dX on the dynamic rows, and on the gravity rows evaluated at the new level
     // with unit weight: one pass per row band rather than the Rust's matrix sums (fewer 15×15
@@ -338,13 +339,13 @@ fn element_jacobian(
     for (var k = 0u; k < NODE_DOF * ROW_GRAVITY; k++) {
         let d_mid = rate_weight * (*rate_matrix)[k] + z_weight * z_eval[k];
         let d_diff = along * b[k];
-        (*d_left)[k] = 0.5lf * d_mid - d_diff;
-        (*d_right)[k] = 0.5lf * d_mid + d_diff;
+        (*d_left)[k] = 0.5 * d_mid - d_diff;
+        (*d_right)[k] = 0.5 * d_mid + d_diff;
     }
     for (var k = NODE_DOF * ROW_GRAVITY; k < NODE_DOF * NODE_DOF; k++) {
         let d_mid = (*e).length_m * z_new[k];
-        (*d_left)[k] = 0.5lf * d_mid - b[k];
-        (*d_right)[k] = 0.5lf * d_mid + b[k];
+        (*d_left)[k] = 0.5 * d_mid - b[k];
+        (*d_right)[k] = 0.5 * d_mid + b[k];
     }
     // The right node enters through C^k on each 3-vector: each row triple times C.
     let c = (*e).frame_break;

@@ -1,12 +1,14 @@
 // The CPU↔GPU twin check of shaders/beam.wgsl: every lane is an independent element with its own
 // constants, nodes, loads, weights and history; it writes element_residual and element_jacobian.
-// Needs linalg.wgsl and beam.wgsl before it. Layout (src/batch/gpu/beam.rs packs it): structure
+// Layout (src/batch/gpu/beam.rs packs it): structure
 // of arrays, component k of lane l at `k * lanes + l`, components in the order the entry point
 // `beam_twin` reads them; outputs are the 15 residual rows, then ∂r/∂left and ∂r/∂right row-major.
+// #import linalg
+// #import beam
 
 @group(0) @binding(0) var<uniform> params: vec4<u32>; // x: lanes
-@group(0) @binding(1) var<storage, read> twin_inputs: array<f64>;
-@group(0) @binding(2) var<storage, read_write> twin_outputs: array<f64>;
+@group(0) @binding(1) var<storage, read> twin_inputs: array<real>;
+@group(0) @binding(2) var<storage, read_write> twin_outputs: array<real>;
 
 // A cursor over the components of one lane.
 struct Reader {
@@ -14,7 +16,7 @@ struct Reader {
     next: u32,
 }
 
-fn read_f64(r: ptr<function, Reader>) -> f64 {
+fn read_f64(r: ptr<function, Reader>) -> real {
     let value = twin_inputs[(*r).next * params.x + (*r).lane];
     (*r).next += 1u;
     return value;
@@ -70,7 +72,7 @@ fn read_load(r: ptr<function, Reader>) -> ElementLoad {
     return ElementLoad(force, moment, actuation, actuation_rate);
 }
 
-fn write_output(lane: u32, component: u32, value: f64) {
+fn write_output(lane: u32, component: u32, value: real) {
     twin_outputs[component * params.x + lane] = value;
 }
 

@@ -15,7 +15,7 @@
 fn lu_factor(a: u32, pivots: u32) -> bool {
     for (var j = 0u; j < BLOCK; j++) {
         var p = j;
-        var best = 0.0lf;
+        var best: real = 0.0;
         for (var i = 0u; i < BLOCK; i++) {
             let v = abs(work_get(a + j * BLOCK + i));
             if i >= j && v > best {
@@ -23,10 +23,10 @@ fn lu_factor(a: u32, pivots: u32) -> bool {
                 best = v;
             }
         }
-        if !(best > 0.0lf && best <= F64_MAX) {
+        if !(best > 0.0 && best <= REAL_MAX) {
             return false;
         }
-        work_set(pivots + j, f64(p));
+        work_set(pivots + j, real(p));
         if p != j {
             for (var c = 0u; c < BLOCK; c++) {
                 let t = work_get(a + c * BLOCK + p);
@@ -34,7 +34,7 @@ fn lu_factor(a: u32, pivots: u32) -> bool {
                 work_set(a + c * BLOCK + j, t);
             }
         }
-        let inv = 1.0lf / work_get(a + j * BLOCK + j);
+        let inv = 1.0 / work_get(a + j * BLOCK + j);
         for (var i = 0u; i < BLOCK; i++) {
             if i > j {
                 work_set(a + j * BLOCK + i, work_get(a + j * BLOCK + i) * inv);
@@ -42,7 +42,7 @@ fn lu_factor(a: u32, pivots: u32) -> bool {
         }
         for (var c = 0u; c < BLOCK; c++) {
             let u = work_get(a + c * BLOCK + j);
-            if c > j && u != 0.0lf {
+            if c > j && u != 0.0 {
                 for (var i = 0u; i < BLOCK; i++) {
                     if i > j {
                         work_set(a + c * BLOCK + i, work_get(a + c * BLOCK + i) - work_get(a + j * BLOCK + i) * u);
@@ -64,7 +64,7 @@ fn lu_solve(lu: u32, pivots: u32, b: ptr<function, NodeValues>) {
     }
     for (var j = 0u; j < BLOCK; j++) {
         let xj = (*b)[j];
-        if xj != 0.0lf {
+        if xj != 0.0 {
             for (var i = 0u; i < BLOCK; i++) {
                 if i > j {
                     (*b)[i] -= work_get(lu + j * BLOCK + i) * xj;

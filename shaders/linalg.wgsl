@@ -5,10 +5,10 @@
 // compiler spends ~20 s on each by-value pass of a 15×15 array (docs/gpu.md). Only +, −, × on
 // f64: lavapipe's f64 transcendentals return garbage silently, and nothing here needs them.
 
-alias Vec3 = vec3<f64>;
-alias Mat3 = mat3x3<f64>;
-alias Vec6 = array<f64, 6>;
-alias Mat6 = array<f64, 36>;
+alias Vec3 = vec3<real>;
+alias Mat3 = mat3x3<real>;
+alias Vec6 = array<real, 6>;
+alias Mat6 = array<real, 36>;
 
 // The four 3×3 blocks of a 6×6 matrix (Rust returns them as a tuple).
 struct Blocks {
@@ -20,7 +20,7 @@ struct Blocks {
 
 // The cross-product matrix z~ of App. B (Eq. B.1): skew(z) * b = z × b.
 fn skew(z: Vec3) -> Mat3 {
-    return Mat3(Vec3(0.0lf, z.z, -z.y), Vec3(-z.z, 0.0lf, z.x), Vec3(z.y, -z.x, 0.0lf));
+    return Mat3(Vec3(0.0, z.z, -z.y), Vec3(-z.z, 0.0, z.x), Vec3(z.y, -z.x, 0.0));
 }
 
 // The 3×3 block of `m` whose upper-left entry is (row, col).
@@ -41,7 +41,7 @@ fn mat6_mul_vec6(m: ptr<function, Mat6>, x: Vec6) -> Vec6 {
     var v = x;
     var out: Vec6;
     for (var r = 0u; r < 6u; r++) {
-        var sum = 0.0lf;
+        var sum: real = 0.0;
         for (var c = 0u; c < 6u; c++) {
             sum += (*m)[6u * r + c] * v[c];
         }

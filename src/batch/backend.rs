@@ -229,12 +229,12 @@ impl GpuPrecision {
 
 /// The worst relative error of a per-case metric of the f32 kernel against the f64 CPU on
 /// engagements (the rotor starting at rest), as measured on lavapipe with the IATR cut to one
-/// elastic element: 3.2e-5 (`stop_penetration_max_m`, tests/sweep_backend.rs; docs/gpu.md,
+/// elastic element: 3.2e-5 (`stop_penetration_max_m`, tests/gpu/sweep_backend.rs; docs/gpu.md,
 /// "f32 mode"). A sweep in f32 says so on stderr.
 pub const F32_METRIC_ERROR_ENGAGE: f64 = 3e-5;
 
 /// The same on disengagements (the rotor at full speed): 1.6e-4 to 1.9e-4 in the case measured
-/// first (tests/gpu_rotor_f32.rs), up to 6.4e-2 (`flap_angle_max_deg`) in others, where the f32
+/// first (tests/gpu/gpu_rotor_f32.rs), up to 6.4e-2 (`flap_angle_max_deg`) in others, where the f32
 /// Newton iterations fail on steps the CPU's converge on (docs/gpu.md, "f32 mode").
 pub const F32_METRIC_ERROR_DISENGAGE: f64 = 6e-2;
 
@@ -245,7 +245,7 @@ const SELF_CHECK_STEPS: usize = 20;
 pub const SELF_CHECK_F64: f64 = 1e-6;
 
 /// How closely the f32 kernel must repeat the CPU in the self-check. The worst kept sample of
-/// the f32 kernel measured against the f64 CPU (tests/gpu_rotor_f32.rs, lavapipe, IATR cut to
+/// the f32 kernel measured against the f64 CPU (tests/gpu/gpu_rotor_f32.rs, lavapipe, IATR cut to
 /// one elastic element, relative to the largest |value| of the quantity over the run) was
 /// 1.2e-3; 5e-3 is that test's bound for samples (docs/gpu.md, "f32 mode"). A driver that
 /// computes the kernel wrongly misses by far more.

@@ -7,7 +7,8 @@
 //! passes the block's start (`base: u32`) to the WGSL functions. Blocks of several cases are
 //! simply concatenated.
 
-use super::{shader_source, wgsl_constants, GpuContext, Layout, LINALG_WGSL};
+use super::layout::{Layout, RowMajor3};
+use super::{GpuContext, Precision};
 use crate::error::{Error, Result};
 use crate::physics::aero::{
     AeroConfig, AeroModel, AeroState, Airfoil, AirfoilTable, CmReverseFit, Coefficients,
@@ -16,31 +17,9 @@ use crate::physics::aero::{
 use crate::physics::airwake::{Airwake, Crossflow, CrossflowSpec, Grid, GustWeight, Vertical};
 use crate::physics::linalg::{Mat3, Vec3};
 
-/// `shaders/math.wgsl`: `sin_cos`, `exp_f64`, `log_f64`, `pow_f64`, `atan_f64`, `atan2_f64`.
-/// Kernels include it right after `linalg.wgsl`.
-pub const MATH_WGSL: &str = include_str!("../../../shaders/math.wgsl");
-/// `shaders/aero.wgsl`: airfoil curves, unsteady models and `section_loads`.
-pub const AERO_WGSL: &str = include_str!("../../../shaders/aero.wgsl");
-/// `shaders/airwake.wgsl`: `airwake_velocity` and the turbulence sampling.
-pub const AIRWAKE_WGSL: &str = include_str!("../../../shaders/airwake.wgsl");
-/// The twin-check entry point `aero_twin`.
-pub const AERO_TWIN_WGSL: &str = include_str!("../../../shaders/aero_twin.wgsl");
-
-/// The aerodynamic shaders in dependency order with their layout constants; a kernel appends
-/// its own source that declares `var<storage, read> aero_data: array<f64>`.
-pub fn aero_source() -> String {
-    shader_source(&[
-        &wgsl_constants(&AERO_LAYOUTS),
-        LINALG_WGSL,
-        MATH_WGSL,
-        AERO_WGSL,
-        AIRWAKE_WGSL,
-    ])
-}
-
 // Layouts: the shaders read them by these names, declared from [`AERO_LAYOUTS`].
 
-/// Airfoil block: `[kind, …]`, kind 0 NACA 0012, 1 NACA 64A010, 2 table.
+/// Airfoil block: `[kind, …]`, the kind one of [`AIRFOIL_KINDS`].
 pub const AIRFOIL_KIND: usize = 0;
 /// Fits: C_d0, the end of the reverse-lift plateau (deg), the C_m reverse fit (0 bridge, 1 literal).
 pub const AIRFOIL_CD0: usize = 1;
@@ -53,7 +32,7 @@ pub const AIRFOIL_TABLE_ALPHAS: usize = 1;
 pub const AIRFOIL_TABLE_MACHS: usize = 2;
 pub const AIRFOIL_HEADER: usize = 4;
 
-/// Load-model block (`AeroConfig`): kind (0 quasi-steady, 1 unsteady, 2 L-B), density factor,
+/// Load-model block (`AeroConfig`): kind (one of [`AERO_MODEL_KINDS`]), density factor,
 /// in-plane dynamic pressure (0/1), non-circulatory (0/1), spanwise drag moment (0/1), then the
 /// [`LbConstants`](crate::physics::aero::LbConstants) in field order with `cn1` as
 /// `(given 0/1, value)`.
@@ -66,13 +45,14 @@ pub const CONFIG_LB: usize = 5;
 pub const CONFIG_LEN: usize = CONFIG_LB + 16;
 /// `SectionGeometry` in field order.
 pub const GEOMETRY_LEN: usize = 5;
+/// `AeroState` in field order (in the rotor kernel's state and the twin check's blocks).
+pub const AERO_STATE_COMPONENTS: usize = std::mem::size_of::<AeroState>() / 8;
 
-/// Airwake block: model kind (0 the deck patterns horizontal/constant/step/linear, 1 ship_linear,
-/// 2 crossflow, 3 grid), wind (m/s), WOD (rad), the unit vector the wind blows toward (x, y),
+/// Airwake block: model kind (one of [`AIRWAKE_KINDS`]), wind (m/s), WOD (rad), the unit vector the wind blows toward (x, y),
 /// ship speed (m/s), 1/R, the turbulence block's offset (0: none), the wind's onset time (s; 0:
 /// none, [`Airwake::onset_factor`](crate::physics::airwake::Airwake::onset_factor)), then the model's parameters
 /// from [`AIRWAKE_MODEL`]: pattern `a, b, c` (V_z = a + b·s + c·\[s < 0\]); ship_linear `κ, weight`
-/// (0 |sin ψ_L|, 1 literal Eq. 9.16); crossflow `1/h, deck roll (rad)` and the
+/// (one of [`GUST_WEIGHTS`]); crossflow `1/h, deck roll (rad)` and the
 /// [`CrossflowSpec`] fields in order; grid from
 /// [`GRID_ORIGIN`] on.
 pub const AIRWAKE_KIND: usize = 0;
@@ -97,8 +77,47 @@ pub const TURBULENCE_SAMPLES: usize = 1;
 pub const TURBULENCE_INV_MEAN_SPEED: usize = 2;
 pub const TURBULENCE_DATA: usize = 3;
 
-/// The airfoil, load-model and airwake blocks' offsets, as aero.wgsl and airwake.wgsl read them.
-pub const AERO_LAYOUTS: [Layout; 3] = [
+/// The kinds of airfoil block: the built-in fits and a table.
+pub const AIRFOIL_NACA0012: usize = 0;
+pub const AIRFOIL_NACA64A010: usize = 1;
+pub const AIRFOIL_TABLE: usize = 2;
+pub const AIRFOIL_KINDS: Layout = layout![AIRFOIL_NACA0012, AIRFOIL_NACA64A010, AIRFOIL_TABLE];
+/// The load models ([`AeroModel`]).
+pub const AERO_QUASI_STEADY: usize = 0;
+pub const AERO_UNSTEADY: usize = 1;
+pub const AERO_LEISHMAN_BEDDOES: usize = 2;
+pub const AERO_MODEL_KINDS: Layout =
+    layout![AERO_QUASI_STEADY, AERO_UNSTEADY, AERO_LEISHMAN_BEDDOES];
+/// The airwake models ([`Vertical`]): the deck patterns (horizontal, constant, step, linear),
+/// Eq. 9.13's ship-linear gust, the crossflow, a grid.
+pub const AIRWAKE_PATTERN: usize = 0;
+pub const AIRWAKE_SHIP_LINEAR: usize = 1;
+pub const AIRWAKE_CROSSFLOW: usize = 2;
+pub const AIRWAKE_GRID: usize = 3;
+pub const AIRWAKE_KINDS: Layout = layout![
+    AIRWAKE_PATTERN,
+    AIRWAKE_SHIP_LINEAR,
+    AIRWAKE_CROSSFLOW,
+    AIRWAKE_GRID
+];
+/// The ship-linear gust's azimuth weight ([`GustWeight`]).
+pub const GUST_WEIGHT_ABS_SIN: usize = 0;
+pub const GUST_WEIGHT_LITERAL_EQ_9_16: usize = 1;
+pub const GUST_WEIGHTS: Layout = layout![GUST_WEIGHT_ABS_SIN, GUST_WEIGHT_LITERAL_EQ_9_16];
+
+/// A kind as the blocks carry it (exact in f32 too).
+fn kind(k: usize) -> f64 {
+    k as f64
+}
+
+/// The airfoil, load-model and airwake blocks' offsets and kinds, as aero.wgsl and airwake.wgsl
+/// read them.
+pub const AERO_LAYOUTS: [Layout; 8] = [
+    layout![AERO_STATE_COMPONENTS],
+    AIRFOIL_KINDS,
+    AERO_MODEL_KINDS,
+    AIRWAKE_KINDS,
+    GUST_WEIGHTS,
     layout![
         AIRFOIL_KIND,
         AIRFOIL_CD0,
@@ -154,8 +173,8 @@ pub fn pack_airfoil(airfoil: &Airfoil) -> Result<Vec<f64>> {
         ]
     };
     match airfoil {
-        Airfoil::Naca0012(o) => Ok(fit(0.0, o)),
-        Airfoil::Naca64a010(o) => Ok(fit(1.0, o)),
+        Airfoil::Naca0012(o) => Ok(fit(kind(AIRFOIL_NACA0012), o)),
+        Airfoil::Naca64a010(o) => Ok(fit(kind(AIRFOIL_NACA64A010), o)),
         Airfoil::Table(t) => addressable(
             &format!("airfoil table {}", t.file.display()),
             "use fewer angles or Mach numbers",
@@ -166,7 +185,12 @@ pub fn pack_airfoil(airfoil: &Airfoil) -> Result<Vec<f64>> {
 
 fn pack_table(table: &AirfoilTable) -> Vec<f64> {
     let (alpha, mach) = (table.alpha_nodes_rad(), table.mach_nodes());
-    let mut out = vec![2.0, alpha.len() as f64, mach.len() as f64, 0.0];
+    let mut out = vec![
+        kind(AIRFOIL_TABLE),
+        alpha.len() as f64,
+        mach.len() as f64,
+        0.0,
+    ];
     out.extend(alpha);
     out.extend(mach);
     out.extend(table.values().iter().flatten());
@@ -182,14 +206,14 @@ fn pack_table(table: &AirfoilTable) -> Vec<f64> {
 
 /// The load-model block of `config` (layout at [`CONFIG_KIND`]).
 pub fn pack_aero_config(config: &AeroConfig) -> Vec<f64> {
-    let kind = match config.kind {
-        AeroModel::QuasiSteady => 0.0,
-        AeroModel::Unsteady => 1.0,
-        AeroModel::LeishmanBeddoes => 2.0,
+    let model = match config.kind {
+        AeroModel::QuasiSteady => AERO_QUASI_STEADY,
+        AeroModel::Unsteady => AERO_UNSTEADY,
+        AeroModel::LeishmanBeddoes => AERO_LEISHMAN_BEDDOES,
     };
     let lb = &config.lb;
     let out = vec![
-        kind,
+        kind(model),
         config.density_factor,
         flag(config.dynamic_pressure == DynamicPressure::InPlane),
         flag(config.noncirculatory),
@@ -241,26 +265,29 @@ fn addressable(what: &str, remedy: &str, block: Vec<f64>) -> Result<Vec<f64>> {
 /// The airwake block of `wake` (layout at [`AIRWAKE_KIND`]), its turbulence series appended.
 /// Fails if the block would outgrow the shaders' `u32` offsets.
 pub fn pack_airwake(wake: &Airwake) -> Result<Vec<f64>> {
-    let (kind, model) = match wake.vertical() {
-        Vertical::Pattern { a, b, c } => (0.0, vec![*a, *b, *c]),
+    let (model_kind, model) = match wake.vertical() {
+        Vertical::Pattern { a, b, c } => (AIRWAKE_PATTERN, vec![*a, *b, *c]),
         Vertical::ShipLinear {
             kappa,
             sign,
             weight,
         } => {
             let weight = match weight {
-                GustWeight::AbsSin => 0.0,
-                GustWeight::LiteralEq916 => 1.0,
+                GustWeight::AbsSin => GUST_WEIGHT_ABS_SIN,
+                GustWeight::LiteralEq916 => GUST_WEIGHT_LITERAL_EQ_9_16,
             };
             // The shader's pattern is −κ·(r·h)/R; the sign enters as a signed κ (±1 exact).
-            (1.0, vec![*kappa * sign.windward_edge(), weight])
+            (
+                AIRWAKE_SHIP_LINEAR,
+                vec![*kappa * sign.windward_edge(), kind(weight)],
+            )
         }
-        Vertical::Crossflow(cf) => (2.0, pack_crossflow(cf)),
-        Vertical::Grid(g) => (3.0, pack_grid(g)),
+        Vertical::Crossflow(cf) => (AIRWAKE_CROSSFLOW, pack_crossflow(cf)),
+        Vertical::Grid(g) => (AIRWAKE_GRID, pack_grid(g)),
     };
     let [wx, wy] = wake.toward();
     let mut out = vec![
-        kind,
+        kind(model_kind),
         wake.wind_m_s(),
         wake.wod_rad(),
         wx,
@@ -387,69 +414,101 @@ pub struct TwinOutput {
     pub coefficients: Coefficients,
 }
 
-/// f64 components per lane of the twin kernel's inputs and outputs.
-pub const TWIN_INPUTS: usize = 58;
-pub const TWIN_OUTPUTS: usize = 41;
-
-fn twin_components(x: &TwinInput) -> Vec<f64> {
-    let mut out = Vec::with_capacity(TWIN_INPUTS);
-    out.extend([x.airfoil as f64, x.config as f64]);
-    out.extend(pack_section_geometry(&x.geometry));
-    out.extend(x.v_rel_b.iter());
-    out.extend(x.omega_b.iter());
-    out.extend(bytemuck::cast_slice::<AeroState, f64>(
-        std::slice::from_ref(&x.state),
-    ));
-    out.push(x.dt_s);
-    out.extend([x.airwake as f64, x.t_s]);
-    out.extend(x.point_m.iter());
-    for r in 0..3 {
-        for c in 0..3 {
-            out.push(x.rotation_si[(r, c)]);
-        }
+gpu_block! {
+    /// A [`TwinInput`] as the twin kernel reads it.
+    pub struct AeroTwinIn => AERO_TWIN_IN_COMPONENTS {
+        airfoil: f64 => AERO_TWIN_IN_AIRFOIL,
+        config: f64 => AERO_TWIN_IN_CONFIG,
+        geometry: [f64; GEOMETRY_LEN] => AERO_TWIN_IN_GEOMETRY,
+        v_rel_b: [f64; 3] => AERO_TWIN_IN_V_REL,
+        omega_b: [f64; 3] => AERO_TWIN_IN_OMEGA,
+        state: AeroState => AERO_TWIN_IN_STATE,
+        dt_s: f64 => AERO_TWIN_IN_DT,
+        airwake: f64 => AERO_TWIN_IN_AIRWAKE,
+        t_s: f64 => AERO_TWIN_IN_TIME,
+        point_m: [f64; 3] => AERO_TWIN_IN_POINT,
+        rotation_si: RowMajor3 => AERO_TWIN_IN_ROTATION_SI,
+        attitude_rad: [f64; 3] => AERO_TWIN_IN_ATTITUDE,
+        exp: f64 => AERO_TWIN_IN_EXP,
+        log: f64 => AERO_TWIN_IN_LOG,
+        pow: [f64; 2] => AERO_TWIN_IN_POW,
+        atan2: [f64; 2] => AERO_TWIN_IN_ATAN2,
+        sin_cos: f64 => AERO_TWIN_IN_SIN_COS,
+        sqrt: f64 => AERO_TWIN_IN_SQRT,
+        alpha_rad: f64 => AERO_TWIN_IN_ALPHA,
+        mach: f64 => AERO_TWIN_IN_MACH,
     }
-    out.extend(x.attitude_rad.iter());
-    out.extend([
-        x.exp,
-        x.log,
-        x.pow.0,
-        x.pow.1,
-        x.atan2.0,
-        x.atan2.1,
-        x.sin_cos,
-        x.sqrt,
-        x.alpha_rad,
-        x.mach,
-    ]);
-    debug_assert_eq!(out.len(), TWIN_INPUTS);
-    out
 }
 
-fn twin_output(o: &[f64]) -> TwinOutput {
-    let v3 = |i: usize| Vec3::new(o[i], o[i + 1], o[i + 2]);
+gpu_block! {
+    /// A [`TwinOutput`] as the twin kernel writes it.
+    pub struct AeroTwinOut => AERO_TWIN_OUT_COMPONENTS {
+        force_per_length_n_m: [f64; 3] => AERO_TWIN_OUT_FORCE,
+        moment_per_length_nm_m: [f64; 3] => AERO_TWIN_OUT_MOMENT,
+        alpha_rad: f64 => AERO_TWIN_OUT_ALPHA,
+        mach: f64 => AERO_TWIN_OUT_MACH,
+        cl: f64 => AERO_TWIN_OUT_CL,
+        cd: f64 => AERO_TWIN_OUT_CD,
+        cm: f64 => AERO_TWIN_OUT_CM,
+        state: AeroState => AERO_TWIN_OUT_STATE,
+        airwake_velocity: [f64; 3] => AERO_TWIN_OUT_AIRWAKE,
+        exp: f64 => AERO_TWIN_OUT_EXP,
+        log: f64 => AERO_TWIN_OUT_LOG,
+        pow: f64 => AERO_TWIN_OUT_POW,
+        atan2: f64 => AERO_TWIN_OUT_ATAN2,
+        sin_cos: [f64; 2] => AERO_TWIN_OUT_SIN_COS,
+        sqrt: f64 => AERO_TWIN_OUT_SQRT,
+        /// C_l, C_d, C_m.
+        coefficients: [f64; 3] => AERO_TWIN_OUT_COEFFICIENTS,
+    }
+}
+
+fn twin_block(x: &TwinInput) -> AeroTwinIn {
+    AeroTwinIn {
+        airfoil: x.airfoil as f64,
+        config: x.config as f64,
+        geometry: pack_section_geometry(&x.geometry),
+        v_rel_b: x.v_rel_b.into(),
+        omega_b: x.omega_b.into(),
+        state: x.state,
+        dt_s: x.dt_s,
+        airwake: x.airwake as f64,
+        t_s: x.t_s,
+        point_m: x.point_m.into(),
+        rotation_si: std::array::from_fn(|i| x.rotation_si[(i / 3, i % 3)]),
+        attitude_rad: x.attitude_rad.into(),
+        exp: x.exp,
+        log: x.log,
+        pow: [x.pow.0, x.pow.1],
+        atan2: [x.atan2.0, x.atan2.1],
+        sin_cos: x.sin_cos,
+        sqrt: x.sqrt,
+        alpha_rad: x.alpha_rad,
+        mach: x.mach,
+    }
+}
+
+fn twin_output(o: &AeroTwinOut) -> TwinOutput {
+    let [cl, cd, cm] = o.coefficients;
     TwinOutput {
         loads: SectionLoads {
-            force_per_length_n_m: v3(0),
-            moment_per_length_nm_m: v3(3),
-            alpha_rad: o[6],
-            mach: o[7],
-            cl: o[8],
-            cd: o[9],
-            cm: o[10],
+            force_per_length_n_m: o.force_per_length_n_m.into(),
+            moment_per_length_nm_m: o.moment_per_length_nm_m.into(),
+            alpha_rad: o.alpha_rad,
+            mach: o.mach,
+            cl: o.cl,
+            cd: o.cd,
+            cm: o.cm,
         },
-        state: *bytemuck::from_bytes(bytemuck::cast_slice(&o[11..28])),
-        airwake_velocity: v3(28),
-        exp: o[31],
-        log: o[32],
-        pow: o[33],
-        atan2: o[34],
-        sin_cos: (o[35], o[36]),
-        sqrt: o[37],
-        coefficients: Coefficients {
-            cl: o[38],
-            cd: o[39],
-            cm: o[40],
-        },
+        state: o.state,
+        airwake_velocity: o.airwake_velocity.into(),
+        exp: o.exp,
+        log: o.log,
+        pow: o.pow,
+        atan2: o.atan2,
+        sin_cos: (o.sin_cos[0], o.sin_cos[1]),
+        sqrt: o.sqrt,
+        coefficients: Coefficients { cl, cd, cm },
     }
 }
 
@@ -460,7 +519,12 @@ pub struct AeroTwinKernel {
 
 /// The `aero_twin` module.
 pub fn aero_twin_source() -> String {
-    shader_source(&[&aero_source(), AERO_TWIN_WGSL])
+    let layouts = [
+        &AERO_LAYOUTS[..],
+        &[AeroTwinIn::LAYOUT, AeroTwinOut::LAYOUT],
+    ]
+    .concat();
+    super::shader::compose("aero_twin", Precision::F64, &layouts)
 }
 
 impl AeroTwinKernel {
@@ -477,25 +541,27 @@ impl AeroTwinKernel {
         aero_data: &[f64],
         inputs: &[TwinInput],
     ) -> Result<Vec<TwinOutput>> {
-        let chunk = ctx.max_lanes(TWIN_INPUTS);
+        let chunk = ctx.max_lanes(AeroTwinIn::COMPONENTS.max(AeroTwinOut::COMPONENTS));
         let data = ctx.upload_f64("aero_twin data", aero_data);
         let mut outputs = Vec::with_capacity(inputs.len());
         for part in inputs.chunks(chunk) {
             let lanes = part.len();
-            let mut soa = vec![0.0; TWIN_INPUTS * lanes];
+            let mut soa = vec![0.0; AeroTwinIn::COMPONENTS * lanes];
             for (l, x) in part.iter().enumerate() {
-                for (k, v) in twin_components(x).into_iter().enumerate() {
-                    soa[k * lanes + l] = v;
+                for (k, v) in twin_block(x).values().iter().enumerate() {
+                    soa[k * lanes + l] = *v;
                 }
             }
             let params = ctx.upload_params("aero_twin params", [lanes as u32, 0, 0, 0]);
             let input = ctx.upload_f64("aero_twin inputs", &soa);
-            let output = ctx.output_f64("aero_twin outputs", TWIN_OUTPUTS * lanes);
+            let output = ctx.output_f64("aero_twin outputs", AeroTwinOut::COMPONENTS * lanes);
             ctx.dispatch(&self.pipeline, &[&params, &data, &input, &output], lanes)?;
             let out = ctx.read_f64(&output)?;
             outputs.extend((0..lanes).map(|l| {
-                let lane: Vec<f64> = (0..TWIN_OUTPUTS).map(|k| out[k * lanes + l]).collect();
-                twin_output(&lane)
+                let lane: Vec<f64> = (0..AeroTwinOut::COMPONENTS)
+                    .map(|k| out[k * lanes + l])
+                    .collect();
+                twin_output(&AeroTwinOut::from_values(&lane).expect("a whole output block"))
             }));
         }
         Ok(outputs)

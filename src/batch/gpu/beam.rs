@@ -1,7 +1,8 @@
 //! The beam element on the GPU: the WGSL twins of [`crate::physics::beam`] and the kernel that
 //! evaluates them for many independent elements, which the CPU↔GPU twin test drives.
 
-use super::{shader_source, wgsl_constants, GpuContext, Layout, LINALG_WGSL};
+use super::layout::Layout;
+use super::{GpuContext, Precision};
 use crate::physics::beam::{
     ElementConstants, ElementHistory, ElementLoad, ElementMatrix, NodeValues, StepWeights,
     ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF, ROW_CURVATURE, ROW_FORCE, ROW_GRAVITY,
@@ -9,8 +10,6 @@ use crate::physics::beam::{
 };
 use crate::Result;
 
-/// `shaders/beam.wgsl`: the element functions, twin for twin.
-pub const BEAM_WGSL: &str = include_str!("../../../shaders/beam.wgsl");
 /// The nodal unknowns' and the element rows' layout of `physics::beam`, as beam.wgsl reads them.
 pub const NODE_LAYOUT: Layout = layout![
     NODE_DOF,
@@ -25,9 +24,6 @@ pub const NODE_LAYOUT: Layout = layout![
     ROW_STRAIN,
     ROW_GRAVITY,
 ];
-
-/// `shaders/beam_twin.wgsl`: the entry point `beam_twin` over independent elements.
-pub const BEAM_TWIN_WGSL: &str = include_str!("../../../shaders/beam_twin.wgsl");
 
 /// One independent element evaluation: everything `element_residual` and `element_jacobian` take
 /// (the rate matrix is computed from the constants by `element_rate_matrix` on both sides).
@@ -134,12 +130,7 @@ pub struct BeamTwinKernel {
 
 /// The `beam_twin` module.
 pub fn beam_twin_source() -> String {
-    shader_source(&[
-        &wgsl_constants(&[NODE_LAYOUT]),
-        LINALG_WGSL,
-        BEAM_WGSL,
-        BEAM_TWIN_WGSL,
-    ])
+    super::shader::compose("beam_twin", Precision::F64, &[NODE_LAYOUT])
 }
 
 impl BeamTwinKernel {

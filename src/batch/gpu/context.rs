@@ -15,8 +15,8 @@ pub const WORKGROUP_SIZE: u32 = 64;
 pub const LOOP_PROBE_ITERATIONS: u32 = 1 << 20;
 
 /// The float type of a kernel's arithmetic and buffers. The host always packs and reads f64;
-/// [`Precision::F32`] kernels get their buffers converted at upload and read-back and their
-/// source from [`to_f32`] (docs/gpu.md, "f32 mode").
+/// [`Precision::F32`] kernels get their buffers converted at upload and read-back, and their
+/// module `alias real = f32;` (`gpu::shader`; docs/gpu.md, "f32 mode").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Precision {
     F64,
@@ -29,6 +29,23 @@ impl Precision {
         match self {
             Precision::F64 => "f64",
             Precision::F32 => "f32",
+        }
+    }
+
+    /// The largest finite value (the kernels' `REAL_MAX`).
+    pub fn max_value(self) -> f64 {
+        match self {
+            Precision::F64 => f64::MAX,
+            Precision::F32 => f64::from(f32::MAX),
+        }
+    }
+
+    /// The kernels' stand-in for +∞ (`BIG`; WGSL has no infinity literal): values at least this
+    /// large come back as ∞.
+    pub fn big(self) -> f64 {
+        match self {
+            Precision::F64 => 1.0e300,
+            Precision::F32 => 1.0e30,
         }
     }
 
@@ -70,38 +87,7 @@ impl Precision {
 
 /// The loop-budget probe's module in `precision`.
 pub fn loop_probe_source(precision: Precision) -> String {
-    let source = include_str!("../../../shaders/loop_probe.wgsl");
-    match precision {
-        Precision::F64 => source.to_string(),
-        Precision::F32 => to_f32(source),
-    }
-}
-
-/// The f32 twin of an f64 kernel source: every `f64` (types and the names made of it) becomes
-/// `f32` and every `lf` literal suffix `f`. Literals beyond f32's range must be replaced by the
-/// caller first (see `rotor_source_f32`).
-pub fn to_f32(source: &str) -> String {
-    let renamed = source.replace("f64", "f32");
-    let bytes = renamed.as_bytes();
-    let mut out = String::with_capacity(renamed.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        let suffix = bytes[i] == b'l'
-            && bytes.get(i + 1) == Some(&b'f')
-            && i > 0
-            && (bytes[i - 1].is_ascii_digit() || bytes[i - 1] == b'.')
-            && !bytes
-                .get(i + 2)
-                .is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_');
-        if suffix {
-            out.push('f');
-            i += 2;
-        } else {
-            out.push(bytes[i] as char);
-            i += 1;
-        }
-    }
-    out
+    super::shader::compose("loop_probe", precision, &[])
 }
 
 /// A headless wgpu device with the adapter it came from.

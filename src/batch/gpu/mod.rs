@@ -2,48 +2,21 @@
 //! built from the WGSL twins in `shaders/`, one file per physics module, function for function
 //! with `src/physics`. See `docs/gpu.md`.
 //!
-//! WGSL has no includes: a kernel's source is its shader files concatenated in dependency order
-//! ([`shader_source`]), `linalg.wgsl` first.
+//! WGSL has no includes: a kernel's module is composed from its shader files by
+//! [`shader::compose`].
 
-/// Layout constants that the packing code writes by and the shaders read by, as
-/// `(name, value)` pairs: each is a Rust `const` and reaches WGSL only through
-/// [`wgsl_constants`], so no offset is typed twice.
-pub type Layout = &'static [(&'static str, usize)];
-
-/// The [`Layout`] of the named `usize` constants in scope.
-macro_rules! layout {
-    ($($name:ident),* $(,)?) => {
-        &[$((stringify!($name), $name)),*]
-    };
-}
-
+#[macro_use]
+pub mod layout;
 pub mod aero;
 pub mod beam;
 mod context;
 pub mod rotor;
+pub mod shader;
 
 pub use context::{
-    list_adapters, to_f32, AdapterPreference, AdapterSummary, GpuContext, Precision,
-    LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV, WORKGROUP_SIZE,
+    list_adapters, AdapterPreference, AdapterSummary, GpuContext, Precision, LOOP_PROBE_ITERATIONS,
+    REQUIRE_GPU_ENV, WORKGROUP_SIZE,
 };
-
-/// `shaders/linalg.wgsl`: twins of `physics::linalg`, needed by every physics shader.
-pub const LINALG_WGSL: &str = include_str!("../../../shaders/linalg.wgsl");
-
-/// One WGSL module from shader files given in dependency order.
-pub fn shader_source(parts: &[&str]) -> String {
-    parts.join("\n")
-}
-
-/// The WGSL declarations (`const NAME: u32 = Nu;`) of every constant of `layouts`; a kernel's
-/// source starts with them (module-scope WGSL constants may be used before they are declared).
-pub fn wgsl_constants(layouts: &[Layout]) -> String {
-    layouts
-        .iter()
-        .flat_map(|l| l.iter())
-        .map(|(name, value)| format!("const {name}: u32 = {value}u;\n"))
-        .collect()
-}
 
 /// Every WGSL module the program compiles, with its label and precision: the sources the
 /// pipelines are made from, so that they can be checked without a GPU.
@@ -82,29 +55,24 @@ mod tests {
     /// The shader files use the shared layout constants but never declare them.
     #[test]
     fn no_shader_file_declares_a_shared_layout_constant() {
-        let files = [
-            LINALG_WGSL,
-            aero::MATH_WGSL,
-            aero::AERO_WGSL,
-            aero::AIRWAKE_WGSL,
-            aero::AERO_TWIN_WGSL,
-            beam::BEAM_WGSL,
-            beam::BEAM_TWIN_WGSL,
-            rotor::ARTICULATION_WGSL,
-            rotor::STOPS_WGSL,
-            rotor::BLOCK_TRIDIAGONAL_WGSL,
-            rotor::ROTOR_WGSL,
-            rotor::ROTOR_TWIN_WGSL,
-        ];
-        for layout in aero::AERO_LAYOUTS
+        let layouts = aero::AERO_LAYOUTS
             .iter()
-            .chain([&beam::NODE_LAYOUT, &rotor::ROTOR_LAYOUT])
-        {
+            .chain([
+                &beam::NODE_LAYOUT,
+                &rotor::ROTOR_LAYOUT,
+                &layout::STAGES,
+                &rotor::HubTwinIn::LAYOUT,
+                &rotor::HubTwinOut::LAYOUT,
+                &aero::AeroTwinIn::LAYOUT,
+                &aero::AeroTwinOut::LAYOUT,
+            ])
+            .chain(layout::ROTOR_BLOCKS.iter());
+        for layout in layouts {
             for (name, _) in layout.iter() {
-                for file in files {
+                for (file, source) in shader::FILES {
                     assert!(
-                        !file.contains(&format!("const {name}:")),
-                        "a shader declares {name}, which comes from Rust"
+                        !source.contains(&format!("const {name}:")),
+                        "shaders/{file}.wgsl declares {name}, which comes from Rust"
                     );
                 }
             }
@@ -136,6 +104,20 @@ mod tests {
                         e.emit_to_string(&source)
                     )
                 });
+            // An abstract literal that met no `real` becomes f32: in an f64 kernel that would
+            // be silent precision loss, so no f32 type may appear there.
+            if precision == Precision::F64 {
+                for (_, ty) in module.types.iter() {
+                    let width = match ty.inner {
+                        naga::TypeInner::Scalar(s) | naga::TypeInner::Vector { scalar: s, .. } => {
+                            (s.kind == naga::ScalarKind::Float).then_some(s.width)
+                        }
+                        naga::TypeInner::Matrix { scalar, .. } => Some(scalar.width),
+                        _ => None,
+                    };
+                    assert_ne!(width, Some(4), "{label} (f64) has an f32 type: {ty:?}");
+                }
+            }
         }
     }
 }

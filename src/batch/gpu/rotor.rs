@@ -13,13 +13,16 @@
 //!
 //! [`RotorTransient`]: crate::solver::rotor_solver::RotorTransient
 
-use super::{shader_source, to_f32, wgsl_constants, GpuContext, Layout, Precision, LINALG_WGSL};
+use super::layout::{
+    self, flag, state_components, work_components, LaneConstants, LaneControl, Layout,
+    ModelElement, ModelHub, RowMajor3, StateAero, StateElement, StateHub, StateRoot, StepOutput,
+    StepRequest, STAGES, STAGE_IDLE,
+};
+use super::{shader, GpuContext, Precision};
 use crate::batch::case::{BladeRun, Case};
-use crate::batch::gpu::beam::BEAM_WGSL;
 use crate::batch::metrics::MetricAccumulator;
 use crate::error::{Error, Result};
 use crate::model::rotor::RotorModel;
-use crate::physics::aero::AeroState;
 use crate::physics::articulation::HubGeometry;
 use crate::physics::beam::{NODE_DOF, VELOCITY};
 use crate::physics::ship_motion::ShipState;
@@ -34,81 +37,19 @@ use rayon::prelude::*;
 use std::collections::VecDeque;
 use wgpu::util::DeviceExt;
 
-pub const ARTICULATION_WGSL: &str = include_str!("../../../shaders/articulation.wgsl");
-pub const STOPS_WGSL: &str = include_str!("../../../shaders/stops.wgsl");
-pub const BLOCK_TRIDIAGONAL_WGSL: &str = include_str!("../../../shaders/block_tridiagonal.wgsl");
-pub const ROTOR_WGSL: &str = include_str!("../../../shaders/rotor.wgsl");
-/// The twin-check entry point `rotor_twin` (appended to [`rotor_source`]).
-pub const ROTOR_TWIN_WGSL: &str = include_str!("../../../shaders/rotor_twin.wgsl");
-
-/// The rotor kernel's module: the layout constants and every shader it needs, in dependency
-/// order.
-pub fn rotor_source() -> String {
-    let layouts = [
-        &super::aero::AERO_LAYOUTS[..],
-        &[super::beam::NODE_LAYOUT, ROTOR_LAYOUT],
-    ]
-    .concat();
-    shader_source(&[
-        &wgsl_constants(&layouts),
-        LINALG_WGSL,
-        super::aero::MATH_WGSL,
-        super::aero::AERO_WGSL,
-        super::aero::AIRWAKE_WGSL,
-        BEAM_WGSL,
-        ARTICULATION_WGSL,
-        STOPS_WGSL,
-        BLOCK_TRIDIAGONAL_WGSL,
-        ROTOR_WGSL,
-    ])
-}
-
-/// math.wgsl's functions for f32 kernels: the WGSL built-ins (f32 ones are exact enough on every
-/// adapter; math.wgsl's f64 scalings by 2^±512 do not fit f32). Spelled in f64 for [`to_f32`].
-const MATH_F32_WGSL: &str = "
-fn sin_cos(x: f64) -> vec2<f64> { return vec2<f64>(sin(x), cos(x)); }
-fn exp_f64(x: f64) -> f64 { return exp(x); }
-fn log_f64(x: f64) -> f64 { return log(x); }
-fn pow_f64(x: f64, y: f64) -> f64 {
-    let p = exp_f64(y * log_f64(select(x, 1.0lf, x <= 0.0lf)));
-    return select(select(p, 0.0lf, x <= 0.0lf), 1.0lf, y == 0.0lf);
-}
-fn atan_f64(x: f64) -> f64 { return atan(x); }
-fn atan2_f64(y: f64, x: f64) -> f64 {
-    if y == 0.0lf {
-        return select(y, 3.14159265358979lf, x < 0.0lf);
-    }
-    return atan2(y, x);
-}
-";
-
-/// rotor.wgsl's constants beyond f32's range and their f32 values.
-const F32_CONSTANTS: [(&str, &str); 2] = [
-    (
-        "const F64_MAX: f64 = 1.7976931348623157e308lf;",
-        "const F64_MAX: f64 = 3.4028234663852886e38lf;",
-    ),
-    ("const BIG: f64 = 1.0e300lf;", "const BIG: f64 = 1.0e30lf;"),
-];
-
-/// The rotor kernel's module in f32 ([`Precision::F32`]): [`rotor_source`] with math.wgsl's
-/// functions replaced by the built-ins ([`MATH_F32_WGSL`]), the constants beyond f32's range by
-/// f32 ones ([`F32_CONSTANTS`]), then every `f64` as `f32` ([`to_f32`]).
-pub fn rotor_source_f32() -> String {
-    let mut source = rotor_source().replace(super::aero::MATH_WGSL, MATH_F32_WGSL);
-    for (f64_line, f32_line) in F32_CONSTANTS {
-        debug_assert!(source.contains(f64_line), "rotor.wgsl lacks {f64_line}");
-        source = source.replace(f64_line, f32_line);
-    }
-    to_f32(&source)
-}
-
-/// The kernel source of `precision`.
+/// The rotor kernel's module in `precision`: `shaders/rotor.wgsl` with everything it imports
+/// and the layouts it reads.
 pub fn rotor_source_in(precision: Precision) -> String {
-    match precision {
-        Precision::F64 => rotor_source(),
-        Precision::F32 => rotor_source_f32(),
-    }
+    shader::compose("rotor", precision, &rotor_layouts())
+}
+
+fn rotor_layouts() -> Vec<Layout> {
+    [
+        &super::aero::AERO_LAYOUTS[..],
+        &[super::beam::NODE_LAYOUT, ROTOR_LAYOUT, STAGES],
+        &layout::ROTOR_BLOCKS[..],
+    ]
+    .concat()
 }
 
 /// Newton tolerances f32 kernels use where a case asks for less (f32 cannot reach the f64
@@ -131,53 +72,9 @@ impl Default for F32Newton {
     }
 }
 
-// Layouts: those the host and rotor.wgsl share reach the shader through [`ROTOR_LAYOUT`]; the
-// shader-internal offsets of the model and state blocks are declared in rotor.wgsl alone.
-const MODEL_ELEMENTS: usize = 45;
-const ELEMENT_STRIDE: usize = 355;
-const LANE_COMPONENTS: usize = 108;
-pub(crate) const REQUEST_COMPONENTS: usize = 47;
-pub(crate) const OUTPUT_COMPONENTS: usize = 19;
-const OUTPUT_SAMPLE: usize = 4;
-const OUTPUT_SENTINEL: usize = 18;
 /// Passes of the kernel's loop-budget sentinel (`params.w`); fewer come back when the step
 /// spent the adapter's loop budget.
 const SENTINEL_PASSES: u32 = 2;
-/// Values ≥ this come back from the kernel as +∞ (WGSL has no infinity literal): rotor.wgsl's
-/// `BIG` of each precision.
-fn big(precision: Precision) -> f64 {
-    match precision {
-        Precision::F64 => 1.0e300,
-        Precision::F32 => 1.0e30,
-    }
-}
-
-/// f64 components per lane of the state buffer for a beam of `n` elements.
-fn state_components(n: usize) -> usize {
-    (n + 1) * NODE_DOF + 60 * n + 32 + 23 * n + 12
-}
-
-/// f64 components per lane of the work buffer: y, residual, increment, histories, the three
-/// Jacobian bands, pivots, the recovered shape (12 per node), the aerodynamic loads, slopes,
-/// references and advanced states (65 per element).
-pub(crate) fn work_components(n: usize) -> usize {
-    let blocks = n + 1;
-    3 * blocks * NODE_DOF
-        + 30 * n
-        + 3 * blocks * NODE_DOF * NODE_DOF
-        + blocks * NODE_DOF
-        + 12 * blocks
-        + 65 * n
-}
-
-/// Per lane after the requests' outputs: the stage, the request and the Newton solve's
-/// progress (rotor.wgsl's `CONTROL_*`); all zero is the start of the batch's first request.
-const CONTROL_COMPONENTS: usize = 12;
-const CONTROL_STAGE: usize = 0;
-const CONTROL_REQUEST: usize = 1;
-/// The stage of a lane with nothing left to do in its batch.
-const STAGE_IDLE: usize = 3;
-
 /// The block-tridiagonal solve's blocks (block_tridiagonal.wgsl): the beam's nodal blocks, whose
 /// off-diagonal blocks are nonzero in `VELOCITY..NODE_DOF` (lower) and `FORCE..VELOCITY`
 /// (upper) only, as `BeamSystem::jacobian` sets them.
@@ -186,89 +83,69 @@ const BLOCK_ENTRIES: usize = NODE_DOF * NODE_DOF;
 const LOWER_COLUMNS_START: usize = VELOCITY;
 const UPPER_COLUMNS_END: usize = VELOCITY;
 
-/// The rotor kernel's buffer offsets that the host packs and reads by.
-pub const ROTOR_LAYOUT: Layout = layout![
-    MODEL_ELEMENTS,
-    ELEMENT_STRIDE,
-    REQUEST_COMPONENTS,
-    OUTPUT_COMPONENTS,
-    OUTPUT_SAMPLE,
-    OUTPUT_SENTINEL,
-    CONTROL_STAGE,
-    CONTROL_REQUEST,
-    STAGE_IDLE,
-    BLOCK,
-    BLOCK_ENTRIES,
-    LOWER_COLUMNS_START,
-    UPPER_COLUMNS_END,
-];
+/// The block-tridiagonal solve's block sizes (the buffers' blocks are in [`layout`]).
+pub const ROTOR_LAYOUT: Layout =
+    layout![BLOCK, BLOCK_ENTRIES, LOWER_COLUMNS_START, UPPER_COLUMNS_END,];
 
-fn push_row_major<const R: usize, const C: usize>(
-    out: &mut Vec<f64>,
-    m: &nalgebra::SMatrix<f64, R, C>,
-) {
-    for r in 0..R {
-        for c in 0..C {
-            out.push(m[(r, c)]);
-        }
-    }
+fn row_major(m: &nalgebra::Matrix3<f64>) -> RowMajor3 {
+    std::array::from_fn(|i| m[(i / 3, i % 3)])
 }
 
-/// The model buffer: hub, root section frame, undeformed tip frame and position, then per
-/// element its constants, rate matrix, actuation per volt and reference-line step.
+fn row_major_6(m: &nalgebra::Matrix6<f64>) -> [f64; 36] {
+    std::array::from_fn(|i| m[(i / 6, i % 6)])
+}
+
+/// The model buffer: the hub ([`ModelHub`]), then every element ([`ModelElement`]).
 pub fn model_values(rotor: &RotorModel) -> Vec<f64> {
     let hub = &rotor.hub;
     let g = &hub.geometry;
     let blade = &rotor.blade;
-    let mut out = vec![
-        g.flap_hinge_offset_m,
-        g.flap_link_length_m,
-        g.lag_link_length_m,
-        g.pitch_rad,
-        hub.flap_link.mass_kg,
-        hub.flap_link.length_m,
-        hub.flap_link.radius_m,
-        hub.lag_link.mass_kg,
-        hub.lag_link.length_m,
-        hub.lag_link.radius_m,
-        hub.flap_damper_nms,
-        hub.lag_damper_nms,
-        f64::from(u8::from(hub.hinges.flap_free())),
-        f64::from(u8::from(hub.hinges.lag_free())),
-        f64::from(u8::from(hub.stops.is_some())),
-    ];
-    let stops = hub.stops.as_ref();
-    out.extend(stops.map_or([0.0; 7], |s| {
-        [
-            s.law.stiffness_n_m,
-            s.law.damping_n_s_m,
-            s.law.contact_arm_m,
-            s.flap.lower_rad,
-            s.flap.upper_rad,
-            s.lag.lower_rad,
-            s.lag.upper_rad,
-        ]
-    }));
-    out.push(stops.map_or(0.0, |s| f64::from(u8::from(s.law.no_pull))));
-    out.push(0.0);
-    push_row_major(&mut out, &blade.root_section_frame());
     let n = blade.element_count();
-    push_row_major(&mut out, &blade.frame_at_right(n - 1));
-    out.extend(blade.node_position_m[n].iter());
-    debug_assert_eq!(out.len(), MODEL_ELEMENTS);
+    let stops = hub.stops.as_ref();
+    let link = |l: &crate::physics::articulation::RigidLink| [l.mass_kg, l.length_m, l.radius_m];
+    let model = ModelHub {
+        geometry: [
+            g.flap_hinge_offset_m,
+            g.flap_link_length_m,
+            g.lag_link_length_m,
+            g.pitch_rad,
+        ],
+        flap_link: link(&hub.flap_link),
+        lag_link: link(&hub.lag_link),
+        dampers_nms: [hub.flap_damper_nms, hub.lag_damper_nms],
+        hinges_free: [flag(hub.hinges.flap_free()), flag(hub.hinges.lag_free())],
+        has_stops: flag(stops.is_some()),
+        stop_law: stops.map_or([0.0; 4], |s| {
+            [
+                s.law.stiffness_n_m,
+                s.law.damping_n_s_m,
+                s.law.contact_arm_m,
+                flag(s.law.no_pull),
+            ]
+        }),
+        flap_stops_rad: stops.map_or([0.0; 2], |s| [s.flap.lower_rad, s.flap.upper_rad]),
+        lag_stops_rad: stops.map_or([0.0; 2], |s| [s.lag.lower_rad, s.lag.upper_rad]),
+        root_section_frame: row_major(&blade.root_section_frame()),
+        tip_frame: row_major(&blade.frame_at_right(n - 1)),
+        tip_position_m: blade.node_position_m[n].into(),
+    };
+    let mut out = model.values().to_vec();
     for k in 0..n {
         let e = &blade.elements[k];
-        out.push(e.length_m);
-        push_row_major(&mut out, &e.compliance);
-        push_row_major(&mut out, &e.inertia);
-        push_row_major(&mut out, &e.damping);
-        out.extend(e.curvature.iter());
-        push_row_major(&mut out, &e.frame_break);
-        push_row_major(&mut out, &blade.rate_matrices[k]);
-        out.extend(rotor.actuation_per_volt[k].iter());
-        out.extend((blade.node_position_m[k + 1] - blade.node_position_m[k]).iter());
+        let rate = &blade.rate_matrices[k];
+        let element = ModelElement {
+            length_m: e.length_m,
+            compliance: row_major_6(&e.compliance),
+            inertia: row_major_6(&e.inertia),
+            damping: row_major_6(&e.damping),
+            curvature: e.curvature.into(),
+            frame_break: row_major(&e.frame_break),
+            rate_matrix: std::array::from_fn(|i| rate[(i / NODE_DOF, i % NODE_DOF)]),
+            actuation_per_volt: rotor.actuation_per_volt[k].into(),
+            step_m: (blade.node_position_m[k + 1] - blade.node_position_m[k]).into(),
+        };
+        out.extend_from_slice(element.values());
     }
-    debug_assert_eq!(out.len(), MODEL_ELEMENTS + n * ELEMENT_STRIDE);
     out
 }
 
@@ -351,118 +228,120 @@ fn aero_data(
     Ok((data, offsets))
 }
 
-/// The lane-constant components of one blade: scales, Newton options (tolerances at least
-/// `least`, the f32 kernel's), scheme, recovery rule, the aerodynamic blocks.
+/// The lane constants of one blade: scales, Newton options (tolerances at least `least`, the
+/// f32 kernel's), scheme, recovery rule, the aerodynamic blocks.
 fn lane_constants(
     lane: &BladeLane,
     case: &Case,
     aero: Option<AeroOffsets>,
     least: Option<F32Newton>,
-) -> Vec<f64> {
-    let mut out = Vec::with_capacity(LANE_COMPONENTS);
-    for s in &lane.scales {
-        out.extend(s.unknown.iter());
-    }
-    for s in &lane.scales {
-        out.extend(s.equation.iter());
-    }
-    for s in &lane.scales {
-        out.extend(s.equation.map(|e| 1.0 / e).iter());
-    }
+) -> LaneConstants {
+    let both = |part: &dyn Fn(usize) -> [f64; NODE_DOF]| -> [f64; 2 * NODE_DOF] {
+        std::array::from_fn(|i| part(i / NODE_DOF)[i % NODE_DOF])
+    };
+    let scales = &lane.scales;
     let newton = &case.inputs.newton;
     let scheme = GenAlpha::new(case.inputs.rho_inf, case.inputs.averaging);
-    out.extend([
-        lane.root_load_scale.0,
-        lane.root_load_scale.1,
-        least.map_or(newton.tolerance, |l| newton.tolerance.max(l.tolerance)),
-        least.map_or(newton.residual_tolerance, |l| {
+    let o = aero.unwrap_or_default();
+    LaneConstants {
+        unknown_scale: both(&|b| scales[b].unknown.into()),
+        equation_scale: both(&|b| scales[b].equation.into()),
+        row_scale: both(&|b| scales[b].equation.map(|e| 1.0 / e).into()),
+        root_load_scale: [lane.root_load_scale.0, lane.root_load_scale.1],
+        tolerance: least.map_or(newton.tolerance, |l| newton.tolerance.max(l.tolerance)),
+        residual_tolerance: least.map_or(newton.residual_tolerance, |l| {
             newton.residual_tolerance.max(l.residual_tolerance)
         }),
-        newton.max_iterations as f64,
-        f64::from(u8::from(newton.reuse_jacobian)),
-        scheme.alpha_m,
-        scheme.alpha_f,
-        scheme.gamma,
-        f64::from(u8::from(scheme.averaging == Averaging::StateAveraged)),
-        f64::from(u8::from(
-            case.inputs.displacement_rule == DisplacementRule::EndNode,
-        )),
-    ]);
-    let o = aero.unwrap_or_default();
-    out.push(f64::from(u8::from(aero.is_some())));
-    out.extend(
-        [
-            o.config, o.airfoil, o.geometry, o.airwake, o.loaded, o.nodes,
-        ]
-        .map(|x| x as f64),
-    );
-    debug_assert_eq!(out.len(), LANE_COMPONENTS);
-    out
+        max_iterations: newton.max_iterations as f64,
+        reuse_jacobian: flag(newton.reuse_jacobian),
+        alpha_m: scheme.alpha_m,
+        alpha_f: scheme.alpha_f,
+        gamma: scheme.gamma,
+        state_averaged: flag(scheme.averaging == Averaging::StateAveraged),
+        end_node_rule: flag(case.inputs.displacement_rule == DisplacementRule::EndNode),
+        aero: flag(aero.is_some()),
+        aero_config: o.config as f64,
+        aero_airfoil: o.airfoil as f64,
+        aero_geometry: o.geometry as f64,
+        aero_airwake: o.airwake as f64,
+        aero_loaded: o.loaded as f64,
+        aero_nodes: o.nodes as f64,
+    }
 }
 
 /// The state components of a converged level whose loads came from voltage `v`, `v_dot`, of a
-/// blade on a hub of `geometry`.
+/// blade on a hub of `geometry` (the state buffer's layout, [`layout`]).
 fn state_values(state: &RotorState, v: f64, v_dot: f64, geometry: &HubGeometry) -> Vec<f64> {
     let mut out = Vec::new();
     for block in &state.unknowns {
         out.extend(block.iter());
     }
     for e in &state.elements {
-        for node in [&e.midpoint, &e.difference, &e.rate, &e.spatial] {
-            out.extend(node.iter());
-        }
+        let element = StateElement {
+            midpoint: e.midpoint.into(),
+            difference: e.difference.into(),
+            rate: e.rate.into(),
+            spatial: e.spatial.into(),
+        };
+        out.extend_from_slice(element.values());
     }
     let hub = &state.hub;
-    out.extend(hub.angle_rate);
-    out.extend(hub.eval.link_state.iter());
-    out.extend(hub.eval.link_rate.iter());
-    out.extend(hub.eval.inertia_part);
-    out.extend(hub.eval.rest);
-    out.extend([v, v_dot]);
+    let step = StateHub {
+        angle_rate: hub.angle_rate,
+        link_state: hub.eval.link_state.into(),
+        link_rate: hub.eval.link_rate.into(),
+        inertia_part: hub.eval.inertia_part,
+        rest: hub.eval.rest,
+        voltage: [v, v_dot],
+    };
+    out.extend_from_slice(step.values());
     for (aero, load) in state.aero.iter().zip(&state.loads) {
-        out.extend(bytemuck::cast_slice::<AeroState, f64>(
-            std::slice::from_ref(aero),
-        ));
-        out.extend(load.force_per_length.iter());
-        out.extend(load.moment_per_length.iter());
+        let element = StateAero {
+            aero: *aero,
+            force_per_length: load.force_per_length.into(),
+            moment_per_length: load.moment_per_length.into(),
+        };
+        out.extend_from_slice(element.values());
     }
     let k = &hub.eval.kinematics;
-    push_row_major(&mut out, &k.root_in_ship());
-    out.extend(k.root_position_in_ship(geometry).iter());
+    let root = StateRoot {
+        frame: row_major(&k.root_in_ship()),
+        position_m: k.root_position_in_ship(geometry).into(),
+    };
+    out.extend_from_slice(root.values());
     out
 }
 
-/// The request components of one step of `dt` to time `inputs.time_s`, from a level where the
-/// ship was at `ship_prev` (time `t_prev`).
-fn request_values(
+/// The request of one step of `dt` to time `inputs.time_s`, from a level where the ship was at
+/// `ship_prev` (time `t_prev`).
+fn step_request(
     dt: f64,
     inputs: &HubInputs,
     voltage: (f64, f64),
     scheme: &GenAlpha,
     (t_prev, ship_prev): (f64, &ShipState),
-) -> Vec<f64> {
-    let mut out = vec![1.0, dt, inputs.time_s];
-    push_row_major(&mut out, &inputs.ship.orientation);
-    out.extend(inputs.ship.angular_velocity.iter());
-    out.extend(inputs.ship.hub_velocity.iter());
-    out.extend(inputs.gravity.iter());
-    out.extend([
-        inputs.hub.omega_rad_s,
-        inputs.hub.omega_dot_rad_s2,
-        inputs.hub.psi_rad,
-        inputs.stops_engaged,
-        voltage.0,
-        voltage.1,
-    ]);
+) -> StepRequest {
     let w = scheme.weights(dt);
-    out.extend([w.rate, w.rate_gain, w.spatial, w.state_average]);
-    out.push(t_prev);
     let c_si = ship_prev.rotation_si();
-    push_row_major(&mut out, &c_si);
-    out.extend(ship_prev.attitude_rad.iter());
-    out.extend((c_si * ship_prev.velocity_m_s).iter());
-    debug_assert_eq!(out.len(), REQUEST_COMPONENTS);
-    out
+    StepRequest {
+        active: 1.0,
+        dt_s: dt,
+        time_s: inputs.time_s,
+        orientation: row_major(&inputs.ship.orientation),
+        ship_rate_rad_s: inputs.ship.angular_velocity.into(),
+        hub_velocity_m_s: inputs.ship.hub_velocity.into(),
+        gravity_m_s2: inputs.gravity.into(),
+        omega_rad_s: inputs.hub.omega_rad_s,
+        omega_dot_rad_s2: inputs.hub.omega_dot_rad_s2,
+        psi_rad: inputs.hub.psi_rad,
+        stops_engaged: inputs.stops_engaged,
+        voltage: [voltage.0, voltage.1],
+        weights: [w.rate, w.rate_gain, w.spatial, w.state_average],
+        prev_time_s: t_prev,
+        prev_rotation_si: row_major(&c_si),
+        prev_attitude_rad: ship_prev.attitude_rad.into(),
+        prev_translation_m_s: (c_si * ship_prev.velocity_m_s).into(),
+    }
 }
 
 /// The compiled `rotor_step` pipeline. Build it once per process: lavapipe compiles it for
@@ -641,8 +520,9 @@ impl LaneRun<'_> {
         }
     }
 
+    /// The planned requests, then inactive ones up to `count`.
     fn requests(&self, count: usize) -> Vec<f64> {
-        let mut out = vec![0.0; count * REQUEST_COMPONENTS];
+        let mut out = vec![0.0; count * StepRequest::COMPONENTS];
         for (j, p) in self.planned.iter().enumerate() {
             let v_dot = self
                 .case
@@ -651,42 +531,44 @@ impl LaneRun<'_> {
                 .at(p.inputs.time_s, &p.inputs.hub)
                 .v_dot_v_s;
             let ship_prev = self.case.inputs.ship.at(p.t_prev);
-            let values = request_values(
+            let request = step_request(
                 p.dt,
                 &p.inputs,
                 (p.voltage_v, v_dot),
                 &self.scheme,
                 (p.t_prev, &ship_prev),
             );
-            out[j * REQUEST_COMPONENTS..(j + 1) * REQUEST_COMPONENTS].copy_from_slice(&values);
+            out[j * StepRequest::COMPONENTS..(j + 1) * StepRequest::COMPONENTS]
+                .copy_from_slice(request.values());
         }
         out
     }
 
-    /// Takes the outputs of planned requests `absorbed..upto` in order (`output(j, c)`):
+    /// Takes the outputs of planned requests `absorbed..upto` in order (`output(j)`):
     /// converged ones advance the schedule and give samples; the first failure is halved, or
     /// fails the lane.
     fn absorb(
         &mut self,
-        output: impl Fn(usize, usize) -> f64,
+        output: impl Fn(usize) -> StepOutput,
         upto: usize,
         precision: Precision,
     ) -> Result<()> {
         let steps = self.case.steps();
-        let big = big(precision);
+        let big = precision.big();
         let from = std::mem::replace(&mut self.absorbed, upto);
         for (j, p) in self.planned.iter().enumerate().take(upto).skip(from) {
             let next = self.schedule.next(steps, self.case.dt_s);
             debug_assert_eq!(next.map(|n| n.0), Some(p.dt));
             let infinite = |x: f64| if x >= big { f64::INFINITY } else { x };
+            let o = output(j);
             let outcome = NewtonOutcome {
-                converged: output(j, 3) != 0.0,
-                iterations: output(j, 0) as usize,
-                residual: infinite(output(j, 1)),
-                increment: infinite(output(j, 2)),
+                converged: o.converged != 0.0,
+                iterations: o.iterations as usize,
+                residual: infinite(o.residual),
+                increment: infinite(o.increment),
             };
             let t = self.schedule.time_s + p.dt;
-            if output(j, OUTPUT_SENTINEL) != f64::from(SENTINEL_PASSES) {
+            if o.sentinel != f64::from(SENTINEL_PASSES) {
                 return Err(Error::Gpu(format!(
                     "case {}, blade {}: a stage of the rotor step to t = {t:.6} s (one Newton \
                      pass) ran past the adapter's loop budget (llvmpipe: 65535 loop iterations \
@@ -710,22 +592,22 @@ impl LaneRun<'_> {
             statistics.steps += 1;
             self.schedule.time_s = t;
             if let Some(step) = p.completes {
-                let s = |i: usize| output(j, OUTPUT_SAMPLE + i);
                 let pct = 100.0 / self.lane.rotor.radius_m;
+                let [twist_sin, twist_cos] = o.tip_twist_sin_cos;
                 let sample = BladeSample {
                     time_s: t,
                     hub_speed_rad_s: p.inputs.hub.omega_rad_s,
                     azimuth_rad: p.inputs.hub.psi_rad,
-                    tip_total_pct_r: pct * s(0),
-                    tip_elastic_pct_r: pct * s(1),
-                    flap_angle_deg: s(2).to_degrees(),
-                    lag_angle_deg: s(3).to_degrees(),
-                    flap_link_force_n: s(4),
-                    root_force_n: [s(5), s(6), s(7)],
-                    root_moment_nm: [s(8), s(9), s(10)],
-                    tip_twist_deg: s(11).atan2(s(12)).to_degrees(),
+                    tip_total_pct_r: pct * o.tip_total_m,
+                    tip_elastic_pct_r: pct * o.tip_elastic_m,
+                    flap_angle_deg: o.flap_angle_rad.to_degrees(),
+                    lag_angle_deg: o.lag_angle_rad.to_degrees(),
+                    flap_link_force_n: o.flap_link_force_n,
+                    root_force_n: o.root_force_n,
+                    root_moment_nm: o.root_moment_nm,
+                    tip_twist_deg: twist_sin.atan2(twist_cos).to_degrees(),
                     voltage_v: p.voltage_v,
-                    stop_penetration_m: s(13),
+                    stop_penetration_m: o.stop_penetration_m,
                 };
                 self.run.accumulator.add(&sample);
                 if step % self.case.history_every == 0 || step == steps {
@@ -736,21 +618,21 @@ impl LaneRun<'_> {
         Ok(())
     }
 
-    /// Takes a batch's outputs (`output(j, c)`) and the lane's place in it (`control(c)`):
+    /// Takes a batch's outputs (`output(j)`) and the lane's place in it (`control`):
     /// the requests it finished, and the one it failed if it stopped there. Returns the place to
     /// go on from in the next batch, or `None` when the lane is done with its batch (the next
     /// plan starts from zero).
     fn take_batch(
         &mut self,
-        output: impl Fn(usize, usize) -> f64,
-        control: impl Fn(usize) -> f64,
+        output: impl Fn(usize) -> StepOutput,
+        control: LaneControl,
         precision: Precision,
-    ) -> Option<Vec<f64>> {
+    ) -> Option<LaneControl> {
         if self.absorbed == self.planned.len() {
             return None;
         }
-        let idle = control(CONTROL_STAGE) == STAGE_IDLE as f64;
-        let request = control(CONTROL_REQUEST) as usize;
+        let idle = control.stage == STAGE_IDLE as f64;
+        let request = control.request as usize;
         // An idle lane ended its batch at request `request`: done with all, or failed there.
         let upto = if idle {
             (request + 1).min(self.planned.len())
@@ -765,7 +647,7 @@ impl LaneRun<'_> {
             self.absorbed = self.planned.len();
             return None;
         }
-        Some((0..CONTROL_COMPONENTS).map(control).collect())
+        Some(control)
     }
 
     fn finished(&self) -> bool {
@@ -786,15 +668,22 @@ impl LaneRun<'_> {
 }
 
 /// Structure of arrays: component `c` of lane `l` at `c·lanes + l`.
-fn soa(per_lane: &[Vec<f64>], components: usize) -> Vec<f64> {
+fn soa<V: AsRef<[f64]>>(per_lane: &[V], components: usize) -> Vec<f64> {
     let lanes = per_lane.len();
     let mut out = vec![0.0; components * lanes];
     for (l, values) in per_lane.iter().enumerate() {
-        for (c, v) in values.iter().enumerate() {
+        for (c, v) in values.as_ref().iter().enumerate() {
             out[c * lanes + l] = *v;
         }
     }
     out
+}
+
+/// Lane `l`'s `components` values from `at` on in a structure-of-arrays buffer of `lanes`.
+fn lane_values(buffer: &[f64], at: usize, components: usize, lanes: usize, l: usize) -> Vec<f64> {
+    (0..components)
+        .map(|c| buffer[at + c * lanes + l])
+        .collect()
 }
 
 /// How a group is cut into batches and dispatches.
@@ -860,8 +749,8 @@ pub fn run_lanes(
     };
     let n = first.rotor.blade.element_count();
     let per_lane = work_components(n).max(
-        chunking.requests_per_batch * REQUEST_COMPONENTS.max(OUTPUT_COMPONENTS)
-            + CONTROL_COMPONENTS,
+        chunking.requests_per_batch * StepRequest::COMPONENTS.max(StepOutput::COMPONENTS)
+            + LaneControl::COMPONENTS,
     );
     let max_lanes = ctx.max_lanes(per_lane).min(chunking.max_lanes).max(1);
     let model = ctx.upload_in(kernel.precision, "rotor model", &model_values(&first.rotor));
@@ -988,11 +877,12 @@ fn run_chunk(
     let precision = kernel.precision;
     let (aero_values, offsets) = aero_data(&cases, precision)?;
     let least = kernel.least_tolerances();
-    let constants: Vec<Vec<f64>> = running
+    let constants: Vec<LaneConstants> = running
         .iter()
         .zip(offsets)
         .map(|((_, _, r), o)| lane_constants(&r.lane, r.case, o, least))
         .collect();
+    let constants: Vec<&[f64]> = constants.iter().map(LaneConstants::values).collect();
     let aero = ctx.upload_in(precision, "rotor aero data", &aero_values);
     let states: Vec<Vec<f64>> = running.iter().map(|(_, s, _)| s.clone()).collect();
     let params = ctx.upload_params(
@@ -1000,7 +890,11 @@ fn run_chunk(
         [lanes as u32, n as u32, count as u32, SENTINEL_PASSES],
     );
     let pacing = ctx.upload_params("rotor pacing", [chunking.pacing(), 0, 0, 0]);
-    let lane_buffer = ctx.upload_in(precision, "rotor lanes", &soa(&constants, LANE_COMPONENTS));
+    let lane_buffer = ctx.upload_in(
+        precision,
+        "rotor lanes",
+        &soa(&constants, LaneConstants::COMPONENTS),
+    );
     let state = storage(
         ctx,
         precision,
@@ -1017,15 +911,15 @@ fn run_chunk(
         ctx,
         precision,
         "rotor requests",
-        &vec![0.0; count * REQUEST_COMPONENTS * lanes],
+        &vec![0.0; count * StepRequest::COMPONENTS * lanes],
     );
     let outputs = ctx.output_in(
         precision,
         "rotor outputs",
-        (count * OUTPUT_COMPONENTS + CONTROL_COMPONENTS) * lanes,
+        (count * StepOutput::COMPONENTS + LaneControl::COMPONENTS) * lanes,
     );
-    let control_at = count * OUTPUT_COMPONENTS * lanes;
-    let mut control = vec![0.0; CONTROL_COMPONENTS * lanes];
+    let control_at = count * StepOutput::COMPONENTS * lanes;
+    let mut control = vec![0.0; LaneControl::COMPONENTS * lanes];
     let group = bind(
         ctx,
         &kernel.pipeline,
@@ -1066,7 +960,7 @@ fn run_chunk(
         ctx.queue.write_buffer(
             &requests,
             0,
-            &precision.encode(&soa(&packed, count * REQUEST_COMPONENTS)),
+            &precision.encode(&soa(&packed, count * StepRequest::COMPONENTS)),
         );
         ctx.queue.write_buffer(
             &outputs,
@@ -1075,30 +969,106 @@ fn run_chunk(
         );
         run_pipeline(ctx, &kernel.pipeline, &group, lanes, chunking.dispatches())?;
         let out = ctx.read_in(precision, &outputs)?;
-        let places: Vec<Option<Vec<f64>>> = running
+        let places: Vec<Option<LaneControl>> = running
             .par_iter_mut()
             .enumerate()
             .map(|(l, (_, _, run))| {
-                run.take_batch(
-                    |j, c| out[(j * OUTPUT_COMPONENTS + c) * lanes + l],
-                    |c| out[control_at + c * lanes + l],
-                    precision,
-                )
+                let block =
+                    |at: usize, components: usize| lane_values(&out, at, components, lanes, l);
+                let output = |j: usize| {
+                    let at = j * StepOutput::COMPONENTS * lanes;
+                    StepOutput::from_values(&block(at, StepOutput::COMPONENTS))
+                        .expect("a whole output block")
+                };
+                let place = LaneControl::from_values(&block(control_at, LaneControl::COMPONENTS))
+                    .expect("a whole control block");
+                run.take_batch(output, place, precision)
             })
             .collect();
         for (l, place) in places.into_iter().enumerate() {
-            for c in 0..CONTROL_COMPONENTS {
-                control[c * lanes + l] = place.as_ref().map_or(0.0, |p| p[c]);
+            let values = place
+                .as_ref()
+                .map_or(&[0.0; LaneControl::COMPONENTS][..], |p| p.values());
+            for (c, v) in values.iter().enumerate() {
+                control[c * lanes + l] = *v;
             }
         }
     }
 }
 
-/// f64 components per lane of the twin check's inputs and outputs (`shaders/rotor_twin.wgsl`).
-pub const TWIN_INPUTS: usize = 99;
-pub const TWIN_OUTPUTS: usize = 108;
-/// Work components the twin check's three-block system takes (bands, pivots, right-hand side).
-pub const TWIN_WORK: usize = 2070 + 45;
+gpu_block! {
+    /// One lane of the hub twin check (`shaders/rotor_twin.wgsl`): the arguments of the
+    /// articulation, stop and hub functions it calls.
+    pub struct HubTwinIn => HUB_TWIN_IN_COMPONENTS {
+        /// `sin_cos`'s argument.
+        angle_rad: f64 => HUB_TWIN_IN_ANGLE,
+        /// `HubGeometry` in field order.
+        geometry: [f64; 4] => HUB_TWIN_IN_GEOMETRY,
+        /// `ShipFrame`: orientation, angular velocity, hub velocity.
+        orientation: RowMajor3 => HUB_TWIN_IN_ORIENTATION,
+        ship_rate_rad_s: [f64; 3] => HUB_TWIN_IN_SHIP_RATE,
+        hub_velocity_m_s: [f64; 3] => HUB_TWIN_IN_HUB_VELOCITY,
+        /// `HingeState` in field order.
+        hinge: [f64; 6] => HUB_TWIN_IN_HINGE,
+        link_rate: [f64; 12] => HUB_TWIN_IN_LINK_RATE,
+        /// `LinkLoads` in field order.
+        link_loads: [f64; 12] => HUB_TWIN_IN_LINK_LOADS,
+        gravity_m_s2: [f64; 3] => HUB_TWIN_IN_GRAVITY,
+        /// `StopLaw` less `no_pull` (odd lanes), `StopPair`, then the stop angle, rate and
+        /// engagement.
+        stop_law: [f64; 3] => HUB_TWIN_IN_STOP_LAW,
+        stop_pair: [f64; 2] => HUB_TWIN_IN_STOP_PAIR,
+        stop_contact: [f64; 3] => HUB_TWIN_IN_STOP_CONTACT,
+        stops_engaged: f64 => HUB_TWIN_IN_STOPS_ENGAGED,
+        /// The hub's nodal block, `HubHistory` field by field, `StepWeights` in field order.
+        block: [f64; NODE_DOF] => HUB_TWIN_IN_BLOCK,
+        angle_rate_offset: [f64; 2] => HUB_TWIN_IN_ANGLE_RATE_OFFSET,
+        link_rate_offset: [f64; 12] => HUB_TWIN_IN_LINK_RATE_OFFSET,
+        kinematic_offset: [f64; 2] => HUB_TWIN_IN_KINEMATIC_OFFSET,
+        dynamic_offset: [f64; 2] => HUB_TWIN_IN_DYNAMIC_OFFSET,
+        weights: [f64; 4] => HUB_TWIN_IN_WEIGHTS,
+    }
+}
+
+gpu_block! {
+    /// What one lane of the hub twin check returns, a field per quantity compared.
+    pub struct HubTwinOut => HUB_TWIN_OUT_COMPONENTS {
+        sin_cos: [f64; 2] => HUB_TWIN_OUT_SIN_COS,
+        /// Hub, flap, lag and root frames, row-major.
+        link_frames: [f64; 36] => HUB_TWIN_OUT_LINK_FRAMES,
+        /// Angular and centre-of-mass velocities of the flap and lag links, the root's velocity
+        /// and angular velocity.
+        link_velocities: [f64; 18] => HUB_TWIN_OUT_LINK_VELOCITIES,
+        /// The root frame in ship axes (row-major), the gravity at the root, the root position.
+        root: [f64; 15] => HUB_TWIN_OUT_ROOT,
+        /// The hinges' rate and rest forces, the flap hinge reaction.
+        hinge_forces: [f64; 7] => HUB_TWIN_OUT_HINGE_FORCES,
+        /// Moment and penetration.
+        stop_contact: [f64; 2] => HUB_TWIN_OUT_STOP_CONTACT,
+        /// `evaluate_hub`'s root values, inertia part and rest, then `hub_residual`.
+        hub: [f64; 13 + NODE_DOF] => HUB_TWIN_OUT_HUB,
+        /// 1 when the three-block system factored.
+        solved: f64 => HUB_TWIN_OUT_SOLVED,
+    }
+}
+
+/// The hub twin check's three-block system in its work: the lower, diagonal and upper bands
+/// (column-major nodal blocks), the pivots, the right-hand side (solved in place).
+pub const HUB_TWIN_BLOCKS: usize = 3;
+pub const HUB_TWIN_WORK_LOWER: usize = 0;
+pub const HUB_TWIN_WORK_DIAGONAL: usize = HUB_TWIN_BLOCKS * BLOCK_ENTRIES;
+pub const HUB_TWIN_WORK_UPPER: usize = 2 * HUB_TWIN_BLOCKS * BLOCK_ENTRIES;
+pub const HUB_TWIN_WORK_PIVOTS: usize = 3 * HUB_TWIN_BLOCKS * BLOCK_ENTRIES;
+pub const HUB_TWIN_WORK_RHS: usize = HUB_TWIN_WORK_PIVOTS + HUB_TWIN_BLOCKS * BLOCK;
+pub const HUB_TWIN_WORK: usize = HUB_TWIN_WORK_RHS + HUB_TWIN_BLOCKS * BLOCK;
+const HUB_TWIN_WORK_LAYOUT: Layout = layout![
+    HUB_TWIN_BLOCKS,
+    HUB_TWIN_WORK_LOWER,
+    HUB_TWIN_WORK_DIAGONAL,
+    HUB_TWIN_WORK_UPPER,
+    HUB_TWIN_WORK_PIVOTS,
+    HUB_TWIN_WORK_RHS,
+];
 
 /// The compiled `rotor_twin` pipeline: the articulation, stop, hub and block-tridiagonal twins
 /// on per-lane random inputs.
@@ -1107,11 +1077,16 @@ pub struct RotorTwinKernel {
 }
 
 /// Per lane, the twin outputs and the work values after the solve.
-pub type TwinOutputs = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+pub type TwinOutputs = (Vec<HubTwinOut>, Vec<Vec<f64>>);
 
 /// The `rotor_twin` module: the rotor kernel's with the twin entry point.
 pub fn rotor_twin_source() -> String {
-    shader_source(&[&rotor_source(), ROTOR_TWIN_WGSL])
+    let layouts = [
+        &rotor_layouts()[..],
+        &[HubTwinIn::LAYOUT, HubTwinOut::LAYOUT, HUB_TWIN_WORK_LAYOUT],
+    ]
+    .concat();
+    shader::compose("rotor_twin", Precision::F64, &layouts)
 }
 
 impl RotorTwinKernel {
@@ -1121,22 +1096,23 @@ impl RotorTwinKernel {
         })
     }
 
-    /// Runs the twins: per lane its [`TWIN_INPUTS`] inputs and its [`TWIN_WORK`] work values
-    /// (the system to solve); returns per lane the [`TWIN_OUTPUTS`] outputs and the work after
-    /// the solve. `model` is [`model_values`] of the rotor whose hub the hub twins use.
+    /// Runs the twins: per lane its inputs and its [`HUB_TWIN_WORK`] work values (the system
+    /// to solve); returns per lane the outputs and the work after the solve. `model` is
+    /// [`model_values`] of the rotor whose hub the hub twins use.
     pub fn evaluate(
         &self,
         ctx: &GpuContext,
         model: &[f64],
-        inputs: &[Vec<f64>],
+        inputs: &[HubTwinIn],
         work: &[Vec<f64>],
     ) -> Result<TwinOutputs> {
         let lanes = inputs.len();
         let params = ctx.upload_params("twin params", [lanes as u32, 0, 0, 0]);
         let model = ctx.upload_f64("twin model", model);
-        let input = ctx.upload_f64("twin inputs", &soa(inputs, TWIN_INPUTS));
-        let work_buffer = storage(ctx, Precision::F64, "twin work", &soa(work, TWIN_WORK));
-        let output = ctx.output_f64("twin outputs", TWIN_OUTPUTS * lanes);
+        let inputs: Vec<&[f64]> = inputs.iter().map(HubTwinIn::values).collect();
+        let input = ctx.upload_f64("twin inputs", &soa(&inputs, HubTwinIn::COMPONENTS));
+        let work_buffer = storage(ctx, Precision::F64, "twin work", &soa(work, HUB_TWIN_WORK));
+        let output = ctx.output_f64("twin outputs", HubTwinOut::COMPONENTS * lanes);
         let group = bind(
             ctx,
             &self.pipeline,
@@ -1149,14 +1125,15 @@ impl RotorTwinKernel {
             ],
         );
         run_pipeline(ctx, &self.pipeline, &group, lanes, 1)?;
-        let unpack = |soa: Vec<f64>, components: usize| -> Vec<Vec<f64>> {
+        let unpack = |soa: &[f64], components: usize| -> Vec<Vec<f64>> {
             (0..lanes)
-                .map(|l| (0..components).map(|c| soa[c * lanes + l]).collect())
+                .map(|l| lane_values(soa, 0, components, lanes, l))
                 .collect()
         };
-        Ok((
-            unpack(ctx.read_f64(&output)?, TWIN_OUTPUTS),
-            unpack(ctx.read_f64(&work_buffer)?, TWIN_WORK),
-        ))
+        let outputs = unpack(&ctx.read_f64(&output)?, HubTwinOut::COMPONENTS)
+            .iter()
+            .map(|o| HubTwinOut::from_values(o).expect("a whole output block"))
+            .collect();
+        Ok((outputs, unpack(&ctx.read_f64(&work_buffer)?, HUB_TWIN_WORK)))
     }
 }

@@ -6,7 +6,8 @@
 
 use super::{Agreement, Lcg};
 use crate::batch::gpu::rotor::{
-    model_values, RotorTwinKernel, TWIN_INPUTS, TWIN_OUTPUTS, TWIN_WORK,
+    model_values, HubTwinIn, HubTwinOut, RotorTwinKernel, HUB_TWIN_BLOCKS, HUB_TWIN_WORK,
+    HUB_TWIN_WORK_DIAGONAL, HUB_TWIN_WORK_LOWER, HUB_TWIN_WORK_RHS, HUB_TWIN_WORK_UPPER,
 };
 use crate::batch::gpu::GpuContext;
 use crate::error::{Error, Result};
@@ -67,7 +68,8 @@ pub fn hub_and_block_solve(
     let mut expected = Vec::new();
     let mut rng = Lcg(seed);
     for l in 0..lanes {
-        let mut x = Vec::with_capacity(TWIN_INPUTS);
+        // Inputs and expected outputs in the field order of HubTwinIn and HubTwinOut.
+        let mut x = Vec::with_capacity(HubTwinIn::COMPONENTS);
         let mut want = Vec::new();
         // sin_cos: small hinge angles, tiny ones (a lag hinge after one Newton step from zero),
         // and azimuths of a long run.
@@ -253,78 +255,102 @@ pub fn hub_and_block_solve(
         want.extend(eval.inertia_part);
         want.extend(eval.rest);
         want.extend(residual.iter());
+        // Whether the system below factors: the GPU's flag is compared with the CPU's solve.
+        want.push(f64::NAN);
         inputs.push(x);
 
         // A three-block system with the rotor's sparsity.
-        let mut system = BlockTridiagonal::<15>::with_sparsity(3, 6..15, 0..6);
-        for b in 0..3 {
+        let mut system = BlockTridiagonal::<15>::with_sparsity(HUB_TWIN_BLOCKS, 6..15, 0..6);
+        for b in 0..HUB_TWIN_BLOCKS {
             system.diagonal[b] = ElementMatrix::from_fn(|_, _| rng.next());
             system.lower[b] = ElementMatrix::from_fn(|_, c| if c >= 6 { rng.next() } else { 0.0 });
             system.upper[b] = ElementMatrix::from_fn(|_, c| if c < 6 { rng.next() } else { 0.0 });
         }
-        let rhs: Vec<NodeValues> = (0..3)
+        let rhs: Vec<NodeValues> = (0..HUB_TWIN_BLOCKS)
             .map(|_| NodeValues::from_fn(|_, _| rng.next()))
             .collect();
-        let mut w = vec![0.0; TWIN_WORK];
-        for b in 0..3 {
+        let mut w = vec![0.0; HUB_TWIN_WORK];
+        let (entries, dof) = (ElementMatrix::zeros().len(), NodeValues::zeros().len());
+        for b in 0..HUB_TWIN_BLOCKS {
             for (band, m) in [
-                (0, &system.lower[b]),
-                (675, &system.diagonal[b]),
-                (1350, &system.upper[b]),
+                (HUB_TWIN_WORK_LOWER, &system.lower[b]),
+                (HUB_TWIN_WORK_DIAGONAL, &system.diagonal[b]),
+                (HUB_TWIN_WORK_UPPER, &system.upper[b]),
             ] {
-                w[band + 225 * b..band + 225 * (b + 1)].copy_from_slice(m.as_slice());
+                w[band + entries * b..band + entries * (b + 1)].copy_from_slice(m.as_slice());
             }
-            w[2070 + 15 * b..2070 + 15 * (b + 1)].copy_from_slice(rhs[b].as_slice());
+            let at = HUB_TWIN_WORK_RHS + dof * b;
+            w[at..at + dof].copy_from_slice(rhs[b].as_slice());
         }
         works.push(w);
         let mut solution = rhs.clone();
         // A random system that happens to be singular is checked against NaN, which fails.
-        if system.solve(&mut solution).is_none() {
-            solution = vec![NodeValues::from_element(f64::NAN); 3];
+        let solved = system.solve(&mut solution).is_some();
+        if !solved {
+            solution = vec![NodeValues::from_element(f64::NAN); HUB_TWIN_BLOCKS];
         }
+        *want.last_mut().expect("the solved flag") = f64::from(u8::from(solved));
         expected.push((want, solution));
     }
-    let start = std::time::Instant::now();
-    let (outputs, work_after) = kernel.evaluate(ctx, &model_values(rotor), &inputs, &works)?;
     let mut agreement = Agreement::new("hub, stops and block solve (rotor.wgsl)", lanes);
-    agreement.gpu_seconds = start.elapsed().as_secs_f64();
-    if let Some(l) = inputs.iter().position(|x| x.len() != TWIN_INPUTS) {
+    let packed: Vec<Option<HubTwinIn>> = inputs.iter().map(|x| HubTwinIn::from_values(x)).collect();
+    let wanted: Vec<Option<HubTwinOut>> = expected
+        .iter()
+        .map(|(want, _)| HubTwinOut::from_values(want))
+        .collect();
+    if let Some(l) = packed.iter().position(Option::is_none) {
         agreement.fail(format!(
-            "lane {l}: {} inputs packed, the twin reads {TWIN_INPUTS}",
-            inputs[l].len()
+            "lane {l}: {} inputs packed, the twin reads {}",
+            inputs[l].len(),
+            HubTwinIn::COMPONENTS
         ));
+        return Ok(agreement);
     }
+    if let Some(l) = wanted.iter().position(Option::is_none) {
+        agreement.fail(format!(
+            "lane {l}: {} outputs expected, the twin writes {}",
+            expected[l].0.len(),
+            HubTwinOut::COMPONENTS
+        ));
+        return Ok(agreement);
+    }
+    let packed: Vec<HubTwinIn> = packed.into_iter().flatten().collect();
+    let start = std::time::Instant::now();
+    let (outputs, work_after) = kernel.evaluate(ctx, &model_values(rotor), &packed, &works)?;
+    agreement.gpu_seconds = start.elapsed().as_secs_f64();
     if outputs.len() != lanes || work_after.len() != lanes {
         agreement.fail(format!("{} of {lanes} lanes came back", outputs.len()));
     }
     let tol = HUB_TWIN_TOLERANCE;
-    for (l, ((out, work), (want, solution))) in
-        outputs.iter().zip(&work_after).zip(&expected).enumerate()
+    for (l, ((g, work), (c, (_, solution)))) in outputs
+        .iter()
+        .zip(&work_after)
+        .zip(wanted.iter().flatten().zip(&expected))
+        .enumerate()
     {
-        if out.len() < TWIN_OUTPUTS || work.len() < TWIN_WORK {
-            agreement.fail(format!("lane {l}: short output"));
+        if work.len() < HUB_TWIN_WORK {
+            agreement.fail(format!("lane {l}: short work"));
             continue;
         }
-        let at = |a: usize, b: usize| (&out[a..b], &want[a..b]);
-        let (g, c) = at(0, 2);
-        agreement.check_all("sin_cos", l, g, c, 1.0, tol);
-        for (a, b, what) in [
-            (2, 38, "link matrices"),
-            (38, 56, "link velocities"),
-            (56, 71, "root frame, gravity, position"),
+        agreement.check_all("sin_cos", l, &g.sin_cos, &c.sin_cos, 1.0, tol);
+        for (what, g, c) in [
+            ("link matrices", &g.link_frames[..], &c.link_frames[..]),
+            ("link velocities", &g.link_velocities, &c.link_velocities),
+            ("root frame, gravity, position", &g.root, &c.root),
+            (
+                "hinge forces and reaction",
+                &g.hinge_forces,
+                &c.hinge_forces,
+            ),
+            ("stop contact", &g.stop_contact, &c.stop_contact),
+            ("evaluate_hub, hub_residual", &g.hub, &c.hub),
         ] {
-            let (g, c) = at(a, b);
             agreement.check_all(what, l, g, c, vmax(c), tol);
         }
-        let (g, c) = at(71, 78);
-        agreement.check_all("hinge forces and reaction", l, g, c, vmax(c), tol);
-        let (g, c) = at(78, 80);
-        agreement.check_all("stop contact", l, g, c, vmax(c), tol);
-        let (g, c) = at(80, 108);
-        let scale = vmax(&c[13..28]).max(vmax(&c[..13]));
-        agreement.check_all("evaluate_hub, hub_residual", l, g, c, scale, tol);
         let x: Vec<f64> = solution.iter().flat_map(|b| b.iter().copied()).collect();
-        agreement.check_all("block solve", l, &work[2070..2115], &x, vmax(&x), tol);
+        let gpu = &work[HUB_TWIN_WORK_RHS..HUB_TWIN_WORK];
+        agreement.check_all("block solve", l, gpu, &x, vmax(&x), tol);
+        agreement.check_all("block solve", l, &[g.solved], &[c.solved], 1.0, tol);
     }
     agreement.require_quantities(&HUB_TWIN_QUANTITIES);
     Ok(agreement)

@@ -15,7 +15,7 @@ use bladesail::batch::gpu_check::NewtonIterations;
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
-mod common;
+use crate::common;
 use common::gpu_lanes::{case_on, close, iatr_rotor_file, run_and_compare, small_blade_cases};
 
 /// The backend, once per test binary (lavapipe compiles the rotor kernel for minutes). The

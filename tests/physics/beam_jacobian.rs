@@ -1,7 +1,7 @@
 //! The analytic element Jacobian equals finite differences, with
 //! curvature, a kink, actuation, gravity states, a CG offset and coupled 6×6 flexibility.
 
-mod common;
+use crate::common;
 
 use bladesail::model::beam::kink_frame;
 use bladesail::physics::beam::{

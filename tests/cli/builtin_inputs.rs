@@ -127,7 +127,7 @@ fn inventory() -> BTreeMap<Kind, Vec<PathBuf>> {
     }
     assert!(
         unknown.is_empty(),
-        "files under sweeps/ of a kind tests/builtin_inputs.rs does not know (teach it to load \
+        "files under sweeps/ of a kind tests/cli/builtin_inputs.rs does not know (teach it to load \
          and check them): {unknown:?}"
     );
     by_kind

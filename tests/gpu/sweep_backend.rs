@@ -9,7 +9,7 @@ use bladesail::output::cases::{read_cases, CaseRow};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-mod common;
+use crate::common;
 use common::gpu_lanes::{iatr_rotor_file, relative};
 
 /// A folder with a two-case sweep of short one-blade IATR engagements, in vacuum or in wind.

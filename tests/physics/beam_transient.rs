@@ -1,7 +1,7 @@
 //! The generalized-α beam in time: energy conservation of the implicit midpoint variant,
 //! dissipation, second-order accuracy and the gravity-release frequencies of Table 4.1.
 
-mod common;
+use crate::common;
 
 use bladesail::model::beam::BeamModel;
 use bladesail::physics::linalg::Vec3;

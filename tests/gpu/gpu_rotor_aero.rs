@@ -14,7 +14,7 @@ use bladesail::batch::gpu::GpuContext;
 use std::path::Path;
 use std::sync::OnceLock;
 
-mod common;
+use crate::common;
 use bladesail::batch::gpu_check::{ch9_airwake_cases, NewtonIterations};
 use common::gpu_lanes::{case_on, iatr_rotor_file, run_and_compare};
 

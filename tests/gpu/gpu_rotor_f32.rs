@@ -9,7 +9,7 @@
 use bladesail::batch::backend::{Backend, CpuBackend, GpuBackend, LaneJob, LaneResult};
 use bladesail::batch::gpu::{AdapterPreference, GpuContext, Precision, REQUIRE_GPU_ENV};
 
-mod common;
+use crate::common;
 use common::gpu_lanes::{lane_errors, small_blade_cases};
 
 /// The worst relative error of an f32 engagement lane's metric against the f64 CPU allowed here
@@ -111,21 +111,4 @@ fn f32_small_blades_match_the_f64_cpu_within_the_measured_bound() {
             worst.1
         );
     }
-}
-
-/// The derived source has no f64 left and no `lf` literal, while names ending in "lf" survive.
-#[test]
-fn the_f32_source_has_no_f64_left() {
-    use bladesail::batch::gpu::rotor::{rotor_source, rotor_source_f32};
-    use bladesail::batch::gpu::to_f32;
-    let source = rotor_source_f32();
-    assert!(!source.contains("f64"), "f64 left in the f32 kernel");
-    assert!(!source.contains("1.0e300"), "BIG not replaced");
-    assert!(source.contains("const BIG: f32 = 1.0e30f;"));
-    assert!(!source.contains("e308"), "F64_MAX not replaced");
-    assert_ne!(source, rotor_source());
-    assert_eq!(
-        to_f32("let half: f64 = 0.5lf * self_lf + 2lf; vec2<f64>(1.lf, x)"),
-        "let half: f32 = 0.5f * self_lf + 2f; vec2<f32>(1.f, x)"
-    );
 }

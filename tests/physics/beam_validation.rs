@@ -1,6 +1,6 @@
 //! The intrinsic beam against the thesis's validation numbers (Ch. 4 §4.6, App. C.1).
 
-mod common;
+use crate::common;
 
 use bladesail::model::beam::{BeamModel, ElementSpec, StructuralDamping};
 use bladesail::model::section::{MassProperties, SectionConstants, Stiffness};

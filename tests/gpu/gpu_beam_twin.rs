@@ -3,8 +3,9 @@
 //! kinks, actuation and its rate, gravity states, coupled compliance, CG offset, and the three
 //! weight sets. Skips without an f64 adapter unless `BLADESAIL_REQUIRE_GPU=1`.
 
-use bladesail::batch::gpu::beam::{BeamTwinKernel, BEAM_TWIN_WGSL, BEAM_WGSL};
-use bladesail::batch::gpu::{GpuContext, LINALG_WGSL};
+use bladesail::batch::gpu::beam::BeamTwinKernel;
+use bladesail::batch::gpu::shader::FILES;
+use bladesail::batch::gpu::GpuContext;
 use bladesail::batch::gpu_check::{beam_element, BEAM_TWIN_TOLERANCE};
 use std::sync::OnceLock;
 
@@ -43,11 +44,11 @@ fn gpu_element_equals_cpu_for_a_single_element() {
 #[test]
 fn beam_shaders_call_no_transcendental_functions() {
     // lavapipe's f64 sin/cos/exp/log/pow return garbage without an error (docs/gpu.md, "f64").
-    for (name, source) in [
-        ("linalg", LINALG_WGSL),
-        ("beam", BEAM_WGSL),
-        ("beam_twin", BEAM_TWIN_WGSL),
-    ] {
+    let beam_files = FILES
+        .iter()
+        .filter(|(name, _)| ["linalg", "beam", "beam_twin"].contains(name));
+    assert_eq!(beam_files.clone().count(), 3);
+    for (name, source) in beam_files {
         for f in [
             "sin(", "cos(", "tan(", "exp(", "exp2(", "log(", "log2(", "pow(", "sqrt(", "atan",
             "sinh(", "cosh(",

@@ -1,0 +1,393 @@
+//! The rotor kernel's buffer layouts, each written once: a `#[repr(C)]` [`Pod`] struct of `f64`
+//! per block, which the host fills field by field and casts to the buffer's values, and whose
+//! field offsets reach `shaders/rotor.wgsl` as named constants ([`gpu_block!`]'s `LAYOUT`, put
+//! in front of the kernel by [`wgsl_constants`]). A shader file never declares one of these
+//! names (the test in `gpu/mod.rs` checks it), so a field that moves moves on both sides.
+//!
+//! Per-lane blocks are structure of arrays in the buffers (component c of lane l at
+//! `c·lanes + l`); blocks repeated per element or node are laid out one after the other inside
+//! a lane's components, at the stride their struct's size gives.
+//!
+//! [`Pod`]: bytemuck::Pod
+
+use crate::physics::aero::AeroState;
+use crate::physics::beam::NODE_DOF;
+
+/// Layout constants that the packing code writes by and the shaders read by, as
+/// `(name, value)` pairs.
+pub type Layout = &'static [(&'static str, usize)];
+
+/// The [`Layout`] of the named `usize` constants in scope.
+macro_rules! layout {
+    ($($name:ident),* $(,)?) => {
+        &[$((stringify!($name), $name)),*]
+    };
+}
+
+/// A block of `f64` fields shared by the host and a kernel: the struct, its component count
+/// (`COMPONENTS`) and its `LAYOUT` for WGSL: the count under the block's name, and per field
+/// its offset under the field's name and its length under that name with `_LEN`.
+macro_rules! gpu_block {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident => $components:ident {
+            $($(#[$field_meta:meta])* $field:ident: $ty:ty => $constant:ident,)*
+        }
+    ) => {
+        $(#[$meta])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name {
+            $($(#[$field_meta])* pub $field: $ty,)*
+        }
+
+        impl $name {
+            /// `f64` components of the block.
+            pub const COMPONENTS: usize = ::core::mem::size_of::<$name>() / 8;
+            /// The block's size and field offsets (in `f64`s) as WGSL reads them.
+            pub const LAYOUT: Layout = &[
+                (stringify!($components), ::core::mem::size_of::<$name>() / 8),
+                $(
+                    (stringify!($constant), ::core::mem::offset_of!($name, $field) / 8),
+                    (concat!(stringify!($constant), "_LEN"), ::core::mem::size_of::<$ty>() / 8),
+                )*
+            ];
+
+            /// The block's values in field order.
+            pub fn values(&self) -> &[f64] {
+                bytemuck::cast_slice(::core::slice::from_ref(self))
+            }
+
+            /// The block from its values in field order (`None` unless there are exactly
+            /// [`Self::COMPONENTS`]).
+            pub fn from_values(values: &[f64]) -> Option<$name> {
+                bytemuck::try_pod_read_unaligned(bytemuck::cast_slice(values)).ok()
+            }
+        }
+    };
+}
+
+/// A row-major 3×3 matrix.
+pub type RowMajor3 = [f64; 9];
+
+/// A 0/1 flag as the kernels read it.
+pub fn flag(b: bool) -> f64 {
+    f64::from(u8::from(b))
+}
+
+// The model buffer, shared by all lanes of a batch: the hub, then the elements root to tip.
+
+gpu_block! {
+    /// The articulated hub and the blade's end frames (`RotorModel::hub`, `ActiveBlade`).
+    pub struct ModelHub => MODEL_ELEMENTS {
+        /// `HubGeometry` in field order: flap hinge offset, flap and lag link lengths (m),
+        /// pitch (rad).
+        geometry: [f64; 4] => MODEL_HUB_GEOMETRY,
+        /// `RigidLink` in field order: mass (kg), length, radius (m).
+        flap_link: [f64; 3] => MODEL_FLAP_LINK,
+        lag_link: [f64; 3] => MODEL_LAG_LINK,
+        /// Flap and lag hinge dampers (N·m·s).
+        dampers_nms: [f64; 2] => MODEL_DAMPERS,
+        /// Flap and lag hinges free (0/1), stops present (0/1).
+        hinges_free: [f64; 2] => MODEL_HINGES_FREE,
+        has_stops: f64 => MODEL_HAS_STOPS,
+        /// `StopLaw` in field order: stiffness (N/m), damping (N·s/m), contact arm (m), no pull
+        /// (0/1).
+        stop_law: [f64; 4] => MODEL_STOP_LAW,
+        /// Lower and upper stop angles (rad).
+        flap_stops_rad: [f64; 2] => MODEL_FLAP_STOPS,
+        lag_stops_rad: [f64; 2] => MODEL_LAG_STOPS,
+        root_section_frame: RowMajor3 => MODEL_ROOT_SECTION,
+        /// The undeformed tip frame and position.
+        tip_frame: RowMajor3 => MODEL_TIP_FRAME,
+        tip_position_m: [f64; 3] => MODEL_TIP_POSITION,
+    }
+}
+
+gpu_block! {
+    /// One element's constants (`ElementConstants`, the rate matrix, `RotorModel::actuation_per_volt`).
+    pub struct ModelElement => ELEMENT_STRIDE {
+        length_m: f64 => ELEMENT_LENGTH,
+        /// Row-major 6×6 matrices.
+        compliance: [f64; 36] => ELEMENT_COMPLIANCE,
+        inertia: [f64; 36] => ELEMENT_INERTIA,
+        damping: [f64; 36] => ELEMENT_DAMPING,
+        curvature: [f64; 3] => ELEMENT_CURVATURE,
+        frame_break: RowMajor3 => ELEMENT_FRAME_BREAK,
+        /// Row-major.
+        rate_matrix: [f64; NODE_DOF * NODE_DOF] => ELEMENT_RATE_MATRIX,
+        actuation_per_volt: [f64; 6] => ELEMENT_ACTUATION,
+        /// The reference line's step from the element's left node to its right.
+        step_m: [f64; 3] => ELEMENT_STEP,
+    }
+}
+
+gpu_block! {
+    /// One lane's constants: Newton's scales (hub block, then beam blocks) and options, the
+    /// scheme, the recovery rule, where its aerodynamic blocks lie in `aero_data`.
+    pub struct LaneConstants => LANE_COMPONENTS {
+        unknown_scale: [f64; 2 * NODE_DOF] => LANE_UNKNOWN,
+        equation_scale: [f64; 2 * NODE_DOF] => LANE_EQUATION,
+        /// 1/equation scale.
+        row_scale: [f64; 2 * NODE_DOF] => LANE_ROWS,
+        /// Root force and moment scales.
+        root_load_scale: [f64; 2] => LANE_ROOT_LOAD_SCALE,
+        tolerance: f64 => LANE_TOLERANCE,
+        residual_tolerance: f64 => LANE_RESIDUAL_TOLERANCE,
+        max_iterations: f64 => LANE_MAX_ITERATIONS,
+        reuse_jacobian: f64 => LANE_REUSE_JACOBIAN,
+        alpha_m: f64 => LANE_ALPHA_M,
+        alpha_f: f64 => LANE_ALPHA_F,
+        gamma: f64 => LANE_GAMMA,
+        state_averaged: f64 => LANE_STATE_AVERAGED,
+        end_node_rule: f64 => LANE_END_NODE_RULE,
+        /// 1 with aerodynamics; then the offsets of the lane's blocks in `aero_data`.
+        aero: f64 => LANE_AERO,
+        aero_config: f64 => LANE_AERO_CONFIG,
+        aero_airfoil: f64 => LANE_AERO_AIRFOIL,
+        aero_geometry: f64 => LANE_AERO_GEOMETRY,
+        aero_airwake: f64 => LANE_AERO_AIRWAKE,
+        /// N loaded flags.
+        aero_loaded: f64 => LANE_AERO_LOADED,
+        /// The N + 1 undeformed node positions.
+        aero_nodes: f64 => LANE_AERO_NODES,
+    }
+}
+
+gpu_block! {
+    /// One step request: its Δt and time, the prescribed inputs there (`HubInputs`, the
+    /// voltage), the scheme's weights, and the ship at the previous level's time (the
+    /// aerodynamics are explicit from it).
+    pub struct StepRequest => REQUEST_COMPONENTS {
+        /// 1 for a request, 0 past the lane's last.
+        active: f64 => REQUEST_ACTIVE,
+        dt_s: f64 => REQUEST_DT,
+        time_s: f64 => REQUEST_TIME,
+        orientation: RowMajor3 => REQUEST_ORIENTATION,
+        ship_rate_rad_s: [f64; 3] => REQUEST_SHIP_RATE,
+        hub_velocity_m_s: [f64; 3] => REQUEST_HUB_VELOCITY,
+        gravity_m_s2: [f64; 3] => REQUEST_GRAVITY,
+        omega_rad_s: f64 => REQUEST_OMEGA,
+        omega_dot_rad_s2: f64 => REQUEST_OMEGA_DOT,
+        psi_rad: f64 => REQUEST_PSI,
+        stops_engaged: f64 => REQUEST_STOPS_ENGAGED,
+        /// V and dV/dt.
+        voltage: [f64; 2] => REQUEST_VOLTAGE,
+        /// `StepWeights` in field order.
+        weights: [f64; 4] => REQUEST_WEIGHTS,
+        prev_time_s: f64 => REQUEST_PREV_TIME,
+        prev_rotation_si: RowMajor3 => REQUEST_PREV_ROTATION_SI,
+        prev_attitude_rad: [f64; 3] => REQUEST_PREV_ATTITUDE,
+        /// C^SI·velocity.
+        prev_translation_m_s: [f64; 3] => REQUEST_PREV_TRANSLATION,
+    }
+}
+
+gpu_block! {
+    /// What a request gives back: Newton's outcome, the sample quantities of a converged step
+    /// (`BladeSample` less what the host adds), and the loop-budget sentinel.
+    pub struct StepOutput => OUTPUT_COMPONENTS {
+        iterations: f64 => OUTPUT_ITERATIONS,
+        /// ≥ the kernel's `BIG` for +∞.
+        residual: f64 => OUTPUT_RESIDUAL,
+        increment: f64 => OUTPUT_INCREMENT,
+        converged: f64 => OUTPUT_CONVERGED,
+        /// Tip z in ship axes (m): total and the elastic part.
+        tip_total_m: f64 => OUTPUT_TIP_TOTAL,
+        tip_elastic_m: f64 => OUTPUT_TIP_ELASTIC,
+        flap_angle_rad: f64 => OUTPUT_FLAP_ANGLE,
+        lag_angle_rad: f64 => OUTPUT_LAG_ANGLE,
+        flap_link_force_n: f64 => OUTPUT_FLAP_LINK_FORCE,
+        root_force_n: [f64; 3] => OUTPUT_ROOT_FORCE,
+        root_moment_nm: [f64; 3] => OUTPUT_ROOT_MOMENT,
+        /// The tip twist as (sin, cos): the host takes the `atan2`.
+        tip_twist_sin_cos: [f64; 2] => OUTPUT_TIP_TWIST,
+        stop_penetration_m: f64 => OUTPUT_STOP_PENETRATION,
+        /// The passes of the loop-budget sentinel that ran.
+        sentinel: f64 => OUTPUT_SENTINEL,
+    }
+}
+
+gpu_block! {
+    /// Where a lane stands in its batch, after the requests' outputs: all zero is the start of
+    /// the batch's first request.
+    pub struct LaneControl => CONTROL_COMPONENTS {
+        /// One of [`STAGES`].
+        stage: f64 => CONTROL_STAGE,
+        request: f64 => CONTROL_REQUEST,
+        /// rotor.wgsl's `NewtonProgress`, its fields in order.
+        progress: [f64; 10] => CONTROL_PROGRESS,
+    }
+}
+
+/// A request's stages: its start, one Newton pass per assembly, its end; idle: nothing left in
+/// this batch (the requests are done, or one failed).
+pub const STAGE_START: usize = 0;
+pub const STAGE_NEWTON: usize = 1;
+pub const STAGE_END: usize = 2;
+pub const STAGE_IDLE: usize = 3;
+pub const STAGES: Layout = layout![STAGE_START, STAGE_NEWTON, STAGE_END, STAGE_IDLE];
+
+// The state buffer, per lane: the unknowns ((N + 1) nodal blocks, the hub's first), N
+// `StateElement`, one `StateHub`, N `StateAero`, one `StateRoot`.
+
+gpu_block! {
+    /// One element at the converged level (`ElementState`).
+    pub struct StateElement => STATE_ELEMENT_STRIDE {
+        midpoint: [f64; NODE_DOF] => STATE_MIDPOINT,
+        difference: [f64; NODE_DOF] => STATE_DIFFERENCE,
+        rate: [f64; NODE_DOF] => STATE_RATE,
+        spatial: [f64; NODE_DOF] => STATE_SPATIAL,
+    }
+}
+
+gpu_block! {
+    /// The hub's step values at the converged level (`HubStep`) and its voltage.
+    pub struct StateHub => STATE_HUB_COMPONENTS {
+        angle_rate: [f64; 2] => STATE_HUB_ANGLE_RATE,
+        link_state: [f64; 12] => STATE_HUB_LINK_STATE,
+        link_rate: [f64; 12] => STATE_HUB_LINK_RATE,
+        inertia_part: [f64; 2] => STATE_HUB_INERTIA_PART,
+        rest: [f64; 2] => STATE_HUB_REST,
+        /// V and dV/dt.
+        voltage: [f64; 2] => STATE_VOLTAGE,
+    }
+}
+
+gpu_block! {
+    /// One element's aerodynamic state and load per length at the converged level.
+    pub struct StateAero => STATE_AERO_STRIDE {
+        aero: AeroState => STATE_AERO_STATE,
+        force_per_length: [f64; 3] => STATE_AERO_FORCE,
+        moment_per_length: [f64; 3] => STATE_AERO_MOMENT,
+    }
+}
+
+gpu_block! {
+    /// The blade root in ship axes at the converged level, for the next step's aerodynamics.
+    pub struct StateRoot => STATE_ROOT_COMPONENTS {
+        frame: RowMajor3 => STATE_ROOT_FRAME,
+        position_m: [f64; 3] => STATE_ROOT_POSITION,
+    }
+}
+
+// The work buffer, per lane: y, residual, increment ((N + 1) nodal blocks each), N
+// `WorkHistory`, the Jacobian's lower, diagonal and upper bands ((N + 1) column-major nodal
+// blocks each), the pivots ((N + 1) × NODE_DOF), N + 1 `WorkShape`, N `WorkAero`.
+
+gpu_block! {
+    /// One element's `ElementHistory` offsets of the step.
+    pub struct WorkHistory => WORK_HISTORY_STRIDE {
+        rate_offset: [f64; NODE_DOF] => WORK_RATE_OFFSET,
+        residual_offset: [f64; NODE_DOF] => WORK_RESIDUAL_OFFSET,
+    }
+}
+
+gpu_block! {
+    /// One node's recovered shape.
+    pub struct WorkShape => WORK_SHAPE_STRIDE {
+        /// Column-major.
+        frame: [f64; 9] => WORK_SHAPE_FRAME,
+        displacement_m: [f64; 3] => WORK_SHAPE_DISPLACEMENT,
+    }
+}
+
+gpu_block! {
+    /// One element's aerodynamics of the step.
+    pub struct WorkAero => WORK_AERO_STRIDE {
+        /// Force and moment per length.
+        load: [f64; 6] => WORK_AERO_LOAD,
+        /// ∂load/∂(V, Ω), row-major.
+        slope: [f64; 36] => WORK_AERO_SLOPE,
+        /// The [V; Ω] the slope was taken at.
+        reference: [f64; 6] => WORK_AERO_REFERENCE,
+        /// The aerodynamic state advanced by the step.
+        advanced: AeroState => WORK_AERO_ADVANCED,
+    }
+}
+
+/// f64 components per lane of the state buffer for a beam of `n` elements.
+pub fn state_components(n: usize) -> usize {
+    (n + 1) * NODE_DOF
+        + n * StateElement::COMPONENTS
+        + StateHub::COMPONENTS
+        + n * StateAero::COMPONENTS
+        + StateRoot::COMPONENTS
+}
+
+/// f64 components per lane of the work buffer for a beam of `n` elements.
+pub fn work_components(n: usize) -> usize {
+    let blocks = n + 1;
+    3 * blocks * NODE_DOF
+        + n * WorkHistory::COMPONENTS
+        + 3 * blocks * NODE_DOF * NODE_DOF
+        + blocks * NODE_DOF
+        + blocks * WorkShape::COMPONENTS
+        + n * WorkAero::COMPONENTS
+}
+
+/// Every block layout of the rotor kernel.
+pub const ROTOR_BLOCKS: [Layout; 13] = [
+    ModelHub::LAYOUT,
+    ModelElement::LAYOUT,
+    LaneConstants::LAYOUT,
+    StepRequest::LAYOUT,
+    StepOutput::LAYOUT,
+    LaneControl::LAYOUT,
+    StateElement::LAYOUT,
+    StateHub::LAYOUT,
+    StateAero::LAYOUT,
+    StateRoot::LAYOUT,
+    WorkHistory::LAYOUT,
+    WorkShape::LAYOUT,
+    WorkAero::LAYOUT,
+];
+
+/// The WGSL declarations (`const NAME: u32 = Nu;`) of every constant of `layouts`; a kernel's
+/// source starts with them (module-scope WGSL constants may be used before they are declared).
+pub fn wgsl_constants(layouts: &[Layout]) -> String {
+    layouts
+        .iter()
+        .flat_map(|l| l.iter())
+        .map(|(name, value)| format!("const {name}: u32 = {value}u;\n"))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bytemuck::Zeroable;
+
+    /// Each block's fields tile it with no gap (the struct is all `f64`, so none can overlap).
+    #[test]
+    fn the_fields_of_every_block_tile_it() {
+        let twins = [
+            crate::batch::gpu::rotor::HubTwinIn::LAYOUT,
+            crate::batch::gpu::rotor::HubTwinOut::LAYOUT,
+            crate::batch::gpu::aero::AeroTwinIn::LAYOUT,
+            crate::batch::gpu::aero::AeroTwinOut::LAYOUT,
+        ];
+        for layout in ROTOR_BLOCKS.into_iter().chain(twins) {
+            let (block, size) = layout[0];
+            let mut next = 0;
+            for pair in layout[1..].chunks(2) {
+                let ((name, offset), (_, len)) = (pair[0], pair[1]);
+                assert_eq!(offset, next, "{block}: {name} at {offset}, expected {next}");
+                next += len;
+            }
+            assert_eq!(next, size, "{block}: the fields cover {next} of {size}");
+        }
+    }
+
+    /// A block survives the trip through its values.
+    #[test]
+    fn a_block_comes_back_from_its_values() {
+        let mut output = StepOutput::zeroed();
+        output.root_moment_nm = [1.0, 2.0, 3.0];
+        output.sentinel = 2.0;
+        let back = StepOutput::from_values(output.values()).expect("19 values");
+        assert_eq!(back.root_moment_nm, [1.0, 2.0, 3.0]);
+        assert_eq!(back.sentinel, 2.0);
+        assert!(StepOutput::from_values(&output.values()[1..]).is_none());
+    }
+}
