@@ -8,9 +8,9 @@
 //! (default 192). Run with `cargo bench --bench beam_accuracy`; the curve goes to BENCHMARKS.md.
 
 use bladesail::commands::beam::{run_file, BeamReport};
+use bladesail::input::beam::BeamFile;
+use bladesail::input::SourceMap;
 use bladesail::output::parquet::read_f64_column;
-use bladesail::spec::beam::BeamFile;
-use bladesail::spec::SourceMap;
 use std::path::{Path, PathBuf};
 
 const CASE: &str = concat!(

@@ -3,6 +3,12 @@
 
 use super::metrics::MetricAccumulator;
 use crate::error::Result;
+use crate::input::airfoil::check_aero_config;
+use crate::input::case::CaseFile;
+use crate::input::manoeuvre::ActuationContext;
+use crate::input::rotor::RotorFile;
+use crate::input::rotor_input::rotor_model;
+use crate::input::{Check, SourceMap};
 use crate::model::rotor::RotorModel;
 use crate::physics::actuation::Actuation;
 use crate::physics::aero::SectionGeometry;
@@ -13,12 +19,6 @@ use crate::records::{BladeSample, CaseMetrics};
 use crate::solver::beam_solver::StepStatistics;
 use crate::solver::newton::NewtonOptions;
 use crate::solver::rotor_solver::{AeroCase, BladeLane, RotorCase, RotorTransient};
-use crate::spec::airfoil::check_aero_config;
-use crate::spec::case::CaseFile;
-use crate::spec::manoeuvre::ActuationContext;
-use crate::spec::rotor::RotorFile;
-use crate::spec::rotor_input::rotor_model;
-use crate::spec::{Check, SourceMap};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -64,7 +64,7 @@ pub struct CaseRun {
 impl Case {
     /// Reads and checks a case file and the rotor file it names.
     pub fn load(path: &Path) -> Result<Case> {
-        Case::parse(path, &crate::spec::source::read_input(path, "case file")?)
+        Case::parse(path, &crate::input::source::read_input(path, "case file")?)
     }
 
     /// A case from its text; `path` names it in errors and anchors its relative paths.

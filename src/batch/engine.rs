@@ -14,6 +14,8 @@ use super::case::{BladeRun, Case};
 use super::grid::CaseSpec;
 use super::metrics::MetricAccumulator;
 use crate::error::{Error, Result};
+use crate::input::case::CASE_SECTIONS;
+use crate::input::sweep::Sweep;
 use crate::output::cases::{read_cases, write_cases, CaseRow};
 use crate::output::history::{write_histories, BladeHistory};
 use crate::output::manifest::{
@@ -21,8 +23,6 @@ use crate::output::manifest::{
 };
 use crate::output::report::{write_report, ReportOptions, ReportRow, ReportSummary};
 use crate::records::{CaseMetrics, CaseStatus};
-use crate::spec::case::CASE_SECTIONS;
-use crate::spec::sweep::Sweep;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
@@ -401,7 +401,7 @@ pub fn report_folder(dir: &Path) -> Result<ReportSummary> {
                 .find(|(k, _)| k == THRESHOLD_COLUMN)
                 .and_then(|(_, v)| number(Some(v)))
         })
-        .unwrap_or(crate::spec::case::DEFAULT_STRIKE_THRESHOLD_PCT_R);
+        .unwrap_or(crate::input::case::DEFAULT_STRIKE_THRESHOLD_PCT_R);
     let title = dir
         .file_name()
         .map_or("sweep".into(), |n| n.to_string_lossy().into_owned());
@@ -606,7 +606,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
     let histories_path = (!histories.is_empty()).then_some(histories_path);
     let threshold = first_case
         .as_ref()
-        .map_or(crate::spec::case::DEFAULT_STRIKE_THRESHOLD_PCT_R, |c| {
+        .map_or(crate::input::case::DEFAULT_STRIKE_THRESHOLD_PCT_R, |c| {
             c.strike_threshold_pct_r
         });
     let report = write_report(

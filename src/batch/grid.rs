@@ -2,7 +2,7 @@
 //! axis varying fastest (docs/sweeps.md).
 
 use crate::error::{Error, Result};
-use crate::spec::sweep::{case_id, Sweep};
+use crate::input::sweep::{case_id, Sweep};
 use rayon::prelude::*;
 use toml::{Table, Value};
 

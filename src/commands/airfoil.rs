@@ -2,9 +2,9 @@
 //! stream, as an oscillating-airfoil test checks an aerodynamic model.
 
 use crate::error::Result;
+use crate::input::airfoil::{AirfoilCase, Motion};
 use crate::physics::aero::{section_loads, AeroConfig, AeroState, Airfoil, SectionGeometry};
 use crate::physics::linalg::Vec3;
-use crate::spec::airfoil::{AirfoilCase, Motion};
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::fmt;

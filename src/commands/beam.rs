@@ -1,6 +1,9 @@
 //! `bladesail beam FILE.toml`: one static, modal or transient beam problem.
 
 use crate::error::Result;
+use crate::input::beam::{AnalysisKind, BeamFile, GravitySpec, InitialState};
+use crate::input::beam_input;
+use crate::input::{Check, SourceMap};
 use crate::model::beam::{BeamModel, StructuralDamping};
 use crate::output::{parquet, spectrum};
 use crate::physics::linalg::Vec3;
@@ -10,9 +13,6 @@ use crate::solver::beam_solver::{
 use crate::solver::beam_system::TipLoad;
 use crate::solver::modal::{self, Mode};
 use crate::solver::newton::NewtonOptions;
-use crate::spec::beam::{AnalysisKind, BeamFile, GravitySpec, InitialState};
-use crate::spec::beam_input;
-use crate::spec::{Check, SourceMap};
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};

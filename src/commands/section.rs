@@ -2,8 +2,8 @@
 //! thin-walled active cross-section (thesis Ch. 2).
 
 use crate::error::Result;
+use crate::input::section::analyze_file;
 use crate::section::SectionProperties;
-use crate::spec::section::analyze_file;
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};

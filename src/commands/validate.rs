@@ -15,6 +15,7 @@ use crate::batch::backend::{BackendChoice, GpuPrecision};
 use crate::batch::case::Case;
 use crate::batch::engine::{report_rows, run_sweep, SweepOptions};
 use crate::error::{Error, Result};
+use crate::input::manoeuvre::{DYNAMIC_AMPLITUDE_V, DYNAMIC_DC_OFFSET_V};
 use crate::output::cases::read_cases;
 use crate::output::plots::percent_change;
 use crate::output::report::ReportRow;
@@ -25,7 +26,6 @@ use crate::physics::actuation::{
 use crate::physics::speed_schedule::{
     HubState, Manoeuvre, Phase, IATR_DURATION_S, IATR_OMEGA_MAX_RAD_S, IATR_START_S,
 };
-use crate::spec::manoeuvre::{DYNAMIC_AMPLITUDE_V, DYNAMIC_DC_OFFSET_V};
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -475,7 +475,7 @@ fn chapter9(options: &ValidateOptions) -> Result<ValidationReport> {
     ));
 
     // R2: the strike band.
-    let threshold = crate::spec::case::DEFAULT_STRIKE_THRESHOLD_PCT_R;
+    let threshold = crate::input::case::DEFAULT_STRIKE_THRESHOLD_PCT_R;
     let strikes = |ring: &[&ReportRow]| -> Vec<f64> {
         ring.iter()
             .filter(|r| r.metrics.tunnel_strike)

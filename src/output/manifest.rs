@@ -2,8 +2,8 @@
 //! went), and resuming an interrupted sweep from its output folder.
 
 use crate::error::{Error, Result};
+use crate::input::sweep::Sweep;
 use crate::output::cases::{read_cases, CaseRow};
-use crate::spec::sweep::Sweep;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};

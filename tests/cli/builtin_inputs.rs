@@ -10,18 +10,18 @@
 use bladesail::batch::case::Case;
 use bladesail::batch::engine::build_case;
 use bladesail::commands::{airfoil, beam};
+use bladesail::input::airfoil::read_airfoil_table;
+use bladesail::input::beam::{AnalysisKind, BeamFile};
+use bladesail::input::beamdyn::{read_blade, read_primary};
+use bladesail::input::case::CASE_SECTIONS;
+use bladesail::input::section::analyze_file;
+use bladesail::input::ship_motion::read_record;
+use bladesail::input::sweep::Sweep;
+use bladesail::input::SourceMap;
 use bladesail::physics::airwake::{AirwakeModel, Vertical};
 use bladesail::physics::linalg::Vec3;
 use bladesail::physics::ship_motion::ShipState;
 use bladesail::solver::rotor_solver::BladeLane;
-use bladesail::spec::airfoil::read_airfoil_table;
-use bladesail::spec::beam::{AnalysisKind, BeamFile};
-use bladesail::spec::beamdyn::{read_blade, read_primary};
-use bladesail::spec::case::CASE_SECTIONS;
-use bladesail::spec::section::analyze_file;
-use bladesail::spec::ship_motion::read_record;
-use bladesail::spec::sweep::Sweep;
-use bladesail::spec::SourceMap;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
@@ -385,7 +385,7 @@ fn every_airfoil_file_runs_and_every_table_loads() {
                 .all(|v| v.is_finite()),
             "{label}"
         );
-        let (case, _) = bladesail::spec::airfoil::AirfoilCase::load(&path).unwrap();
+        let (case, _) = bladesail::input::airfoil::AirfoilCase::load(&path).unwrap();
         if let Some(t) = &case.airfoil.table {
             tables_used.insert(path.parent().unwrap().join(t).canonicalize().unwrap());
         }

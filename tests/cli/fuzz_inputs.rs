@@ -9,9 +9,9 @@
 
 use bladesail::batch::case::Case;
 use bladesail::commands::beam::build_problem;
-use bladesail::spec::airfoil::AirfoilCase;
-use bladesail::spec::beam::BeamFile;
-use bladesail::spec::SourceMap;
+use bladesail::input::airfoil::AirfoilCase;
+use bladesail::input::beam::BeamFile;
+use bladesail::input::SourceMap;
 use bladesail::Error;
 use proptest::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -184,7 +184,7 @@ fn check(kind: Kind, original: &Path, text: &str, scratch: &Path) -> bladesail::
             let (file, src): (BeamFile, SourceMap) = SourceMap::parse(original, text)?;
             build_problem(&file, &src).map(|_| ())
         }
-        Kind::Section => bladesail::spec::section::analyze_str(original, text).map(|_| ()),
+        Kind::Section => bladesail::input::section::analyze_str(original, text).map(|_| ()),
         Kind::Airfoil => {
             // Beside copies of the original's neighbours, so its relative paths resolve.
             for entry in std::fs::read_dir(original.parent().unwrap()).unwrap() {

@@ -417,7 +417,7 @@ fn sizes_are_bounded_before_anything_is_allocated() {
             .replacen(find, replace, 1);
         let path = dir.join(file);
         std::fs::write(&path, text).unwrap();
-        match bladesail::spec::section::analyze_file(&path) {
+        match bladesail::input::section::analyze_file(&path) {
             Err(Error::Input {
                 key: k, message, ..
             }) => {
@@ -439,7 +439,7 @@ fn sizes_are_bounded_before_anything_is_allocated() {
     }
     let grid = dir.join("diagonal.csv");
     std::fs::write(&grid, csv).unwrap();
-    let message = bladesail::spec::environment::read_grid(&grid, 1.0, [0.0; 3])
+    let message = bladesail::input::environment::read_grid(&grid, 1.0, [0.0; 3])
         .unwrap_err()
         .to_string();
     assert!(

@@ -2,7 +2,7 @@
 //! ids, and every bad input naming the sweep file, the line and the key.
 
 use bladesail::batch::grid::CaseSpec;
-use bladesail::spec::sweep::Sweep;
+use bladesail::input::sweep::Sweep;
 use bladesail::Error;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};

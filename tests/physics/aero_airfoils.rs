@@ -1,7 +1,7 @@
 //! Static airfoil curves (Model A, Eqs 5.2–5.6; NACA 64A010, App. D.1) and user tables.
 
+use bladesail::input::airfoil::read_airfoil_table;
 use bladesail::physics::aero::{Airfoil, CmReverseFit, FitOptions};
-use bladesail::spec::airfoil::read_airfoil_table;
 use std::path::Path;
 
 fn naca0012() -> Airfoil {

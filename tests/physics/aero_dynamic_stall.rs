@@ -2,11 +2,11 @@
 //! and reverse-flow limits.
 
 use bladesail::commands::airfoil::{oscillate, AirfoilReport};
+use bladesail::input::airfoil::Motion;
 use bladesail::physics::aero::{
     section_loads, AeroConfig, AeroModel, AeroState, Airfoil, FitOptions, SectionGeometry,
 };
 use bladesail::physics::linalg::Vec3;
-use bladesail::spec::airfoil::Motion;
 
 fn lb() -> AeroConfig {
     AeroConfig {

@@ -2,12 +2,12 @@
 //! Theodorsen and the Jones approximation (Eqs 5.16–5.17).
 
 use bladesail::commands::airfoil::oscillate;
+use bladesail::input::airfoil::Motion;
 use bladesail::physics::aero::unsteady::wagner;
 use bladesail::physics::aero::{
     section_loads, AeroConfig, AeroModel, AeroState, Airfoil, FitOptions, SectionGeometry,
 };
 use bladesail::physics::linalg::Vec3;
-use bladesail::spec::airfoil::Motion;
 use std::f64::consts::PI;
 
 fn naca0012() -> Airfoil {

@@ -1,9 +1,9 @@
 //! BeamDyn blade files read unchanged: station tables turned into bladesail's section axes
 //! (b1 = z, b2 = −y, b3 = x of BeamDyn's section frame).
 
-use bladesail::spec::beam::BeamFile;
-use bladesail::spec::beam_input;
-use bladesail::spec::SourceMap;
+use bladesail::input::beam::BeamFile;
+use bladesail::input::beam_input;
+use bladesail::input::SourceMap;
 use std::path::{Path, PathBuf};
 
 #[test]

@@ -1,12 +1,12 @@
 //! Actuation voltage schedules (Ch. 9 §9.3.1): static DC, the dynamic strategy
 //! of Eqs. 9.11/9.12 and its lock to the airwake's most downward gust.
 
+use bladesail::input::manoeuvre::{ActuationContext, ActuationSpec, SpeedScheduleSpec};
+use bladesail::input::SourceMap;
 use bladesail::physics::actuation::{Actuation, Voltage};
 use bladesail::physics::airwake::{Airwake, AirwakeModel, GustSign, StepShape};
 use bladesail::physics::ship_motion::{ShipState, KNOT_M_S};
 use bladesail::physics::speed_schedule::{RotationSense, SpeedSchedule};
-use bladesail::spec::manoeuvre::{ActuationContext, ActuationSpec, SpeedScheduleSpec};
-use bladesail::spec::SourceMap;
 use std::f64::consts::PI;
 use std::path::Path;
 

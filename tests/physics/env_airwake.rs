@@ -2,12 +2,12 @@
 //! ship-motion form (Eqs. 9.13–9.16), the constant/step/horizontal models, the cross-flow
 //! substitute for Wall's model, gridded airwakes, and input errors.
 
+use bladesail::input::environment::{grid_file_for, read_grid, AirwakeSpec};
+use bladesail::input::SourceMap;
 use bladesail::physics::airwake::{Airwake, AirwakeModel, GustSign, StepShape};
 use bladesail::physics::linalg::Vec3;
 use bladesail::physics::ship_motion::{ShipState, KNOT_M_S};
 use bladesail::physics::speed_schedule::RotationSense;
-use bladesail::spec::environment::{grid_file_for, read_grid, AirwakeSpec};
-use bladesail::spec::SourceMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 

@@ -2,9 +2,9 @@
 //! Froude/Mach scaling (Table 6.1), synthetic seas named like the thesis's files (Table 9.10), and
 //! record errors.
 
+use bladesail::input::ship_motion::{parse_record, ShipMotionSpec};
+use bladesail::input::SourceMap;
 use bladesail::physics::ship_motion::{thesis_sea_records, Scaling, SeaState, ShipMotion};
-use bladesail::spec::ship_motion::{parse_record, ShipMotionSpec};
-use bladesail::spec::SourceMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 

@@ -1,14 +1,14 @@
 //! Hub speed schedules (App. E.3, Table 9.4, Eq. 9.10) and the
 //! Ω_critical / t_critical tables of the thesis (Tables 9.6–9.9, H.1–H.3).
 
+use bladesail::input::manoeuvre::SpeedScheduleSpec;
+use bladesail::input::SourceMap;
 use bladesail::physics::actuation::{
     critical_time, thesis_omega_critical, CRITICAL_SPEED_TABLES, TABLE_9_6_WIND_KN,
 };
 use bladesail::physics::speed_schedule::{
     SpeedSchedule, IATR_DURATION_S, IATR_OMEGA_MAX_RAD_S, IATR_START_S,
 };
-use bladesail::spec::manoeuvre::SpeedScheduleSpec;
-use bladesail::spec::SourceMap;
 use std::path::Path;
 
 fn iatr_engage() -> SpeedSchedule {

@@ -1,8 +1,8 @@
 //! Closed sections against the thesis's Ch. 2 tables (BB1, BB2t, BB2st; Tables 2.5-2.7) and the
 //! classical two-cell Bredt-Batho torsion.
 
+use bladesail::input::section::{analyze_file, analyze_str};
 use bladesail::section::SectionProperties;
-use bladesail::spec::section::{analyze_file, analyze_str};
 use std::path::{Path, PathBuf};
 
 fn case(name: &str) -> PathBuf {

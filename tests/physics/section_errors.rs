@@ -1,7 +1,7 @@
 //! Bad section input: clear errors naming the file, the key (with its line) and what is allowed,
 //! through the library and through the CLI (exit code 2).
 
-use bladesail::spec::section::analyze_str;
+use bladesail::input::section::analyze_str;
 use bladesail::Error;
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,7 +1,7 @@
 //! The IATR blade section (thesis Ch. 9, Tables 9.1-9.2, Eqs. 9.2-9.6).
 
+use bladesail::input::section::analyze_file;
 use bladesail::section::SectionProperties;
-use bladesail::spec::section::analyze_file;
 use std::path::Path;
 
 fn load(name: &str) -> SectionProperties {

@@ -1,8 +1,8 @@
 //! Open sections against the thesis's Ch. 2 tables: the active I-beam (Tables 2.11-2.16) and the
 //! passive isotropic C-channel (Tables 2.8-2.10).
 
+use bladesail::input::section::{analyze_file, analyze_str};
 use bladesail::section::SectionProperties;
-use bladesail::spec::section::{analyze_file, analyze_str};
 use std::path::{Path, PathBuf};
 
 fn case(name: &str) -> PathBuf {

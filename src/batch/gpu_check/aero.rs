@@ -11,6 +11,9 @@ use crate::batch::gpu::aero::{
 };
 use crate::batch::gpu::GpuContext;
 use crate::error::{Error, Result};
+use crate::input::airfoil::parse_airfoil_table;
+use crate::input::environment::AirwakeSpec;
+use crate::input::SourceMap;
 use crate::physics::aero::{
     section_loads, AeroConfig, AeroModel, AeroState, Airfoil, CmReverseFit, DynamicPressure,
     FitOptions, LbConstants, SectionGeometry, V_MIN_M_S,
@@ -18,9 +21,6 @@ use crate::physics::aero::{
 use crate::physics::airwake::Airwake;
 use crate::physics::linalg::Vec3;
 use crate::physics::ship_motion::ShipState;
-use crate::spec::airfoil::parse_airfoil_table;
-use crate::spec::environment::AirwakeSpec;
-use crate::spec::SourceMap;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::Path;

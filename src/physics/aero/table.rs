@@ -1,5 +1,5 @@
 //! User airfoil tables: C_l, C_d, C_m over angle of attack and Mach number (read by
-//! `spec::airfoil::read_airfoil_table`, which gives the file format), interpolated bilinearly.
+//! `input::airfoil::read_airfoil_table`, which gives the file format), interpolated bilinearly.
 //! Outside the Mach range the nearest Mach node is used.
 
 use super::airfoil::Coefficients;

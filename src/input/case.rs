@@ -52,7 +52,7 @@ pub struct CaseFile {
 #[serde(deny_unknown_fields)]
 pub struct ShipSpec {
     /// Hub centre relative to the ship's motion reference point, ship axes (x bow, y port, z up).
-    #[serde(default, deserialize_with = "crate::spec::exact::array")]
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
     pub hub_position_m: [f64; 3],
     #[serde(default = "default_gravity")]
     pub gravity_m_s2: f64,

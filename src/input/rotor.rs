@@ -113,7 +113,7 @@ pub struct ActuatorsSpec {
     pub law: ActuationLaw,
     /// Named actuation vectors `[F1, F2, F3, M1, M2, M3]` at the reference voltage, in the
     /// section law `law`, e.g. `afc`, `mfc`.
-    #[serde(deserialize_with = "crate::spec::exact::map_of_arrays")]
+    #[serde(deserialize_with = "crate::input::exact::map_of_arrays")]
     pub vectors: std::collections::BTreeMap<String, [f64; 6]>,
     /// The set used when a case names none.
     pub default: String,

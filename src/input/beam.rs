@@ -51,7 +51,7 @@ pub struct SegmentSpec {
     #[serde(default)]
     pub twist_deg: f64,
     /// Initial twist rate and curvatures `k` (Eq. 3.3–3.4), b components.
-    #[serde(default, deserialize_with = "crate::spec::exact::array")]
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
     pub curvature_per_m: [f64; 3],
     pub section: Option<SectionSpec>,
     /// Instead of `section`: a BeamDyn blade property file (stations of 6×6 stiffness and mass
@@ -66,11 +66,11 @@ pub struct SectionSpec {
     /// and mass constants are used; the other keys must then be absent.
     pub from: Option<PathBuf>,
     /// 6×6 stiffness, order `[γ11, 2γ12, 2γ13, κ1, κ2, κ3]` (N, N·m, N·m²).
-    #[serde(default, deserialize_with = "crate::spec::exact::option_matrix")]
+    #[serde(default, deserialize_with = "crate::input::exact::option_matrix")]
     pub stiffness_matrix: Option<[[f64; 6]; 6]>,
     /// Classical (shear-rigid) 4×4 stiffness with couplings, order `[γ11, κ1, κ2, κ3]`, as a
     /// cross-section analysis gives it (e.g. Eq. 9.2).
-    #[serde(default, deserialize_with = "crate::spec::exact::option_matrix")]
+    #[serde(default, deserialize_with = "crate::input::exact::option_matrix")]
     pub classical_stiffness_matrix: Option<[[f64; 4]; 4]>,
     /// Multiplies the stiffness and the mass properties (not the actuation): the IATR's root
     /// cutoff element is the elastic blade's section × 1.5 (§9.2).
@@ -87,10 +87,10 @@ pub struct SectionSpec {
     pub i_lag_kg_m: Option<f64>,
     pub i_cross_kg_m: Option<f64>,
     /// Mass-centre offset (x2 chordwise toward the leading edge, x3 flapwise).
-    #[serde(default, deserialize_with = "crate::spec::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::input::exact::option_array")]
     pub cg_offset_m: Option<[f64; 2]>,
     /// `[F1, F2, F3, M1, M2, M3]` actuation with the section law `F = S·ε − F_a` (N, N·m).
-    #[serde(default, deserialize_with = "crate::spec::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::input::exact::option_array")]
     pub actuation: Option<[f64; 6]>,
 }
 
@@ -129,7 +129,7 @@ impl<'de> Deserialize<'de> for GravitySpec {
                 self,
                 seq: A,
             ) -> Result<GravitySpec, A::Error> {
-                crate::spec::exact::from_seq(seq).map(GravitySpec::Vector)
+                crate::input::exact::from_seq(seq).map(GravitySpec::Vector)
             }
         }
         d.deserialize_any(GravityVisitor)
@@ -145,9 +145,9 @@ impl Default for GravitySpec {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSpec {
-    #[serde(default, deserialize_with = "crate::spec::exact::array")]
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
     pub tip_force_n: [f64; 3],
-    #[serde(default, deserialize_with = "crate::spec::exact::array")]
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
     pub tip_moment_nm: [f64; 3],
     #[serde(default)]
     pub tip_load_frame: TipLoadFrame,
@@ -155,9 +155,9 @@ pub struct LoadSpec {
     /// `initial_state = "steady"`: release from the deflected state); absent: it stays.
     pub tip_load_until_s: Option<f64>,
     /// Follower distributed force and moment per unit length, in B.
-    #[serde(default, deserialize_with = "crate::spec::exact::array")]
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
     pub distributed_force_n_m: [f64; 3],
-    #[serde(default, deserialize_with = "crate::spec::exact::array")]
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
     pub distributed_moment_nm_m: [f64; 3],
     #[serde(default)]
     pub gravity: GravitySpec,

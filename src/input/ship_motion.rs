@@ -395,17 +395,17 @@ fn record_column(name: &str) -> Option<usize> {
 /// columns, then one row per sample. Errors (unknown or missing column, ragged row, unparsable or
 /// non-finite number, non-increasing time) name the file and line.
 pub fn read_record(path: &Path) -> Result<Record> {
-    let table = crate::spec::csv::read(path, "ship-motion record")?;
+    let table = crate::input::csv::read(path, "ship-motion record")?;
     record_from_table(path, &table)
 }
 
 /// [`read_record`] on text already in memory (`path` names it in errors).
 pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
-    let table = crate::spec::csv::parse(path, text, "ship-motion record")?;
+    let table = crate::input::csv::parse(path, text, "ship-motion record")?;
     record_from_table(path, &table)
 }
 
-fn record_from_table(path: &Path, table: &crate::spec::csv::NumericCsv) -> Result<Record> {
+fn record_from_table(path: &Path, table: &crate::input::csv::NumericCsv) -> Result<Record> {
     let hline = table.header_line;
     let mut columns = Vec::new();
     for name in &table.columns {

@@ -5,7 +5,7 @@
 //! the sweep file's line and key: the expansion (`batch::grid`) then cannot fail.
 
 use crate::error::{Error, Result};
-use crate::spec::source::{Check, SourceMap};
+use crate::input::source::{Check, SourceMap};
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};

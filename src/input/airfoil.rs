@@ -2,9 +2,9 @@
 //! (see `docs/aerodynamics.md`).
 
 use crate::error::Result;
+use crate::input::csv::NumericCsv;
+use crate::input::{Check, SourceMap};
 use crate::physics::aero::{AeroConfig, Airfoil, AirfoilTable, CmReverseFit, FitOptions};
-use crate::spec::csv::NumericCsv;
-use crate::spec::{Check, SourceMap};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

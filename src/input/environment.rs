@@ -36,7 +36,7 @@ pub struct GridSpec {
     #[serde(default)]
     pub velocity: GridVelocity,
     /// The hub's position in the grid's coordinates, m (grid axes parallel to S).
-    #[serde(default, deserialize_with = "crate::spec::exact::array")]
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
     pub hub_position_m: [f64; 3],
 }
 
@@ -267,7 +267,7 @@ fn grid_column(name: &str) -> Option<usize> {
 }
 
 fn read_grid_csv(path: &Path, text: &str) -> Result<Vec<(Origin, [f64; 6])>> {
-    let table = crate::spec::csv::parse(path, text, "airwake grid")?;
+    let table = crate::input::csv::parse(path, text, "airwake grid")?;
     let at_header = Some(Origin::Line(table.header_line));
     let mut cols = Vec::new();
     for name in &table.columns {
@@ -383,7 +383,7 @@ pub fn read_grid(path: &Path, scale: f64, hub: [f64; 3]) -> Result<Grid> {
     } else {
         read_grid_csv(
             path,
-            &crate::spec::source::read_input(path, "airwake grid")?,
+            &crate::input::source::read_input(path, "airwake grid")?,
         )?
     };
     grid_from_rows(path, &rows, scale, hub)

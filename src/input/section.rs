@@ -87,7 +87,7 @@ pub struct AirfoilSpec {
     pub naca: String,
     pub chord_m: f64,
     /// Leading-edge position; the chord runs from it along −x2.
-    #[serde(deserialize_with = "crate::spec::exact::array")]
+    #[serde(deserialize_with = "crate::input::exact::array")]
     pub leading_edge_m: [f64; 2],
 }
 
@@ -104,7 +104,7 @@ pub struct AirfoilPointSpec {
 pub struct WallSpec {
     pub name: String,
     pub laminate: String,
-    #[serde(default, deserialize_with = "crate::spec::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::input::exact::option_array")]
     pub start_m: Option<[f64; 2]>,
     pub start: Option<AirfoilPointSpec>,
     #[serde(default)]
@@ -115,7 +115,7 @@ pub struct WallSpec {
 #[derive(Deserialize, Debug)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentSpec {
-    #[serde(default, deserialize_with = "crate::spec::exact::option_array")]
+    #[serde(default, deserialize_with = "crate::input::exact::option_array")]
     pub to_m: Option<[f64; 2]>,
     pub to: Option<AirfoilPointSpec>,
     /// Circular arc of this signed radius (> 0: turning counter-clockwise); straight if absent.
