@@ -70,6 +70,18 @@ impl Case {
     /// A case from its text; `path` names it in errors and anchors its relative paths.
     pub fn parse(path: &Path, text: &str) -> Result<Case> {
         let (file, src): (CaseFile, SourceMap) = SourceMap::parse(path, text)?;
+        Case::build(path, file, src)
+    }
+
+    /// A case from its table (a sweep's case); `path` names it in errors and anchors its
+    /// relative paths.
+    pub fn from_table(path: &Path, table: toml::Table) -> Result<Case> {
+        let (file, src): (CaseFile, SourceMap) = SourceMap::from_table(path, table)?;
+        Case::build(path, file, src)
+    }
+
+    /// The case of a typed case file.
+    fn build(path: &Path, file: CaseFile, src: SourceMap) -> Result<Case> {
         if let Some(name) = &file.name {
             src.plain_name("name", name)?;
         }

@@ -46,7 +46,6 @@ pub struct SweepOptions {
     pub resume: bool,
     /// Worker threads; default all cores.
     pub threads: Option<usize>,
-    pub show_progress: bool,
     pub backend: BackendChoice,
     /// The GPU kernel's precision (ignored on the CPU).
     pub gpu_precision: GpuPrecision,
@@ -100,13 +99,8 @@ impl std::fmt::Display for SweepOutcome {
 
 /// A case of the sweep, built from its table; relative paths resolve against the base's folder.
 pub fn build_case(sweep: &Sweep, spec: &CaseSpec) -> Result<Case> {
-    let text = toml::to_string(&spec.table).map_err(|e| Error::Input {
-        file: sweep.file.clone(),
-        line: None,
-        key: String::new(),
-        message: format!("case {} cannot be written as TOML: {e}", spec.id),
-    })?;
-    let mut case = Case::parse(&sweep.base_dir.join(format!("{}.toml", spec.id)), &text)?;
+    let path = sweep.base_dir.join(format!("{}.toml", spec.id));
+    let mut case = Case::from_table(&path, spec.table.clone())?;
     case.name = format!("{}/{}", sweep.name, spec.id);
     Ok(case)
 }
@@ -424,7 +418,31 @@ struct CaseSize {
 }
 
 /// Runs a sweep file.
-pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
+/// What a running sweep tells whoever runs it: notices (the backend it chose and why) and its
+/// progress. The engine prints nothing itself; the command decides what reaches the terminal.
+pub trait SweepProgress: Sync {
+    /// A line for the user: a fallback's reason, the adapter, a precision's caveat.
+    fn notice(&self, _line: &str) {}
+    /// The work ahead, in lane-steps of the cases left to run.
+    fn start(&self, _lane_steps: u64) {}
+    /// Lane-steps done, from any worker thread.
+    fn advance(&self, _lane_steps: u64) {}
+    /// Cases finished so far (resumed ones included) of `total`, `failed` of them failed.
+    fn cases(&self, _done: usize, _total: usize, _failed: usize) {}
+    /// The last case is written.
+    fn finish(&self) {}
+}
+
+/// A sweep that reports nothing while it runs.
+pub struct Quiet;
+
+impl SweepProgress for Quiet {}
+
+pub fn run_sweep(
+    path: &Path,
+    options: &SweepOptions,
+    progress: &dyn SweepProgress,
+) -> Result<SweepOutcome> {
     let started = std::time::Instant::now();
     let sweep = Sweep::load(path, &CASE_SECTIONS)?;
     // Every case is built once by the validation, before any work, and only its size is kept:
@@ -486,13 +504,13 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
     rows.retain(|_, r| !keep.contains(r.id.as_str()));
     let resumed = rows.len();
     if let Some(notice) = notice {
-        eprintln!("{notice}");
+        progress.notice(&notice);
     }
     if let Some(adapter) = backend.adapter() {
-        eprintln!("GPU backend on {adapter}");
+        progress.notice(&format!("GPU backend on {adapter}"));
     }
     if let Some(notice) = backend.precision_notice() {
-        eprintln!("{notice}");
+        progress.notice(&notice);
     }
     let mut manifest = Manifest::start(
         &sweep,
@@ -517,18 +535,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         .iter()
         .map(|&i| (sizes[i].steps * sizes[i].blades) as u64)
         .sum();
-    let progress = if options.show_progress {
-        indicatif::ProgressBar::new(steps_total)
-    } else {
-        indicatif::ProgressBar::hidden()
-    }
-    .with_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} [{bar:30}] {percent:>3}% {msg}, ETA {eta}",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
+    progress.start(steps_total);
     let mut histories: Vec<(usize, Vec<BladeRun>)> = Vec::new();
     let histories_path = out_dir.join(HISTORIES_FILE);
     let mut failed = failed_before;
@@ -556,7 +563,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
             SweepBackend::Cpu => pool.install(|| {
                 lanes
                     .par_iter()
-                    .map(|&(i, b)| cases[i].run_blade(b, &|| progress.inc(1)))
+                    .map(|&(i, b)| cases[i].run_blade(b, &|| progress.advance(1)))
                     .collect()
             }),
             SweepBackend::Gpu(gpu) => {
@@ -568,7 +575,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
                     })
                     .collect();
                 let results = gpu.run(&jobs);
-                progress.inc(lanes.iter().map(|&(i, _)| cases[i].steps() as u64).sum());
+                progress.advance(lanes.iter().map(|&(i, _)| cases[i].steps() as u64).sum());
                 results
             }
         };
@@ -587,7 +594,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
             rows.insert(i, row);
             done += 1;
         }
-        progress.set_message(format!("{done}/{} cases, {failed} failed", sizes.len()));
+        progress.cases(done, sizes.len(), failed);
         let table: Vec<CaseRow> = rows.values().cloned().collect();
         if histories_changed {
             write_history_file(&histories_path, &histories)?;
@@ -598,7 +605,7 @@ pub fn run_sweep(path: &Path, options: &SweepOptions) -> Result<SweepOutcome> {
         manifest.wall_time_s = started.elapsed().as_secs_f64();
         write_manifest(&manifest_path, &manifest)?;
     }
-    progress.finish_and_clear();
+    progress.finish();
     let table: Vec<CaseRow> = rows.values().cloned().collect();
     if todo.is_empty() {
         write_cases(&cases_path, &table)?;

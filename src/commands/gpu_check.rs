@@ -385,10 +385,10 @@ fn sweep_stage(sweep: &Path, out_dir: &Path, choice: BackendChoice) -> StageOutc
             out_dir: Some(out),
             resume: false,
             threads: None,
-            show_progress: false,
             backend: choice,
             gpu_precision: GpuPrecision::F64,
         },
+        &super::TerminalProgress::new(false),
     ) {
         Ok(o) => StageOutcome::Sweep {
             file: sweep.to_path_buf(),

@@ -3,6 +3,7 @@
 
 use crate::batch::backend::{BackendChoice, GpuPrecision};
 use crate::batch::engine::{report_folder, run_sweep, SweepOptions, SweepOutcome};
+use crate::commands::TerminalProgress;
 use crate::error::Result;
 use crate::output::report::ReportSummary;
 use std::io::IsTerminal;
@@ -22,10 +23,10 @@ pub fn run(
             out_dir: out.map(Path::to_path_buf),
             resume,
             threads,
-            show_progress: std::io::stderr().is_terminal(),
             backend,
             gpu_precision,
         },
+        &TerminalProgress::new(std::io::stderr().is_terminal()),
     )
 }
 

@@ -205,10 +205,10 @@ fn run_grid(
             out_dir: Some(dir.join("results")),
             resume: true,
             threads: options.threads,
-            show_progress: options.show_progress,
             backend: BackendChoice::Cpu,
             gpu_precision: GpuPrecision::Auto,
         },
+        &super::TerminalProgress::new(options.show_progress),
     )?;
     Ok(report_rows(&read_cases(&outcome.cases_path)?))
 }

@@ -51,19 +51,14 @@ impl SourceMap {
                 if let DeValue::Float(f) = value {
                     let written = f.to_string();
                     let message = if written.contains("inf") || written.contains("nan") {
-                        Some(format!("must be a finite number (got {written})"))
+                        Some(not_finite(&written))
                     } else {
                         written
                             .replace('_', "")
                             .parse::<f64>()
                             .ok()
                             .filter(|v| v.abs() > MAX_INPUT_MAGNITUDE)
-                            .map(|_| {
-                                format!(
-                                    "{written} is beyond any input this program takes \
-                                     (|x| ≤ {MAX_INPUT_MAGNITUDE:e} in SI units)"
-                                )
-                            })
+                            .map(|_| beyond_any_input(&written))
                     };
                     if let (None, Some(message)) = (&out_of_bounds, message) {
                         out_of_bounds = Some((key.to_string(), line, message));
@@ -106,6 +101,39 @@ impl SourceMap {
         ))
     }
 
+    /// Types a table already in memory as [`SourceMap::parse`] types a file's text: a sweep's
+    /// case, its base file with the axis values set, with no TOML written and read again.
+    /// `path` names it in messages and anchors its relative paths. The map has no lines (a
+    /// sweep points an error at a swept key to that axis's line in the sweep file).
+    pub fn from_table<T: DeserializeOwned>(
+        path: &Path,
+        table: toml::Table,
+    ) -> Result<(T, SourceMap)> {
+        let map = SourceMap {
+            file: path.to_path_buf(),
+            lines: Vec::new(),
+        };
+        let table = toml::Value::Table(table);
+        if let Some((key, message)) = first_out_of_bounds("", &table) {
+            return Err(map.error(&key, message));
+        }
+        let value = T::deserialize(table).map_err(|e| {
+            // toml names the key on the message's last line: "… \nin `environment.wind_kn`".
+            let text = e.to_string();
+            let (message, key) = match text.trim_end().rsplit_once("\nin `") {
+                Some((message, key)) => (message, key.trim_end_matches('`')),
+                None => (text.as_str(), ""),
+            };
+            Error::Input {
+                file: path.to_path_buf(),
+                line: None,
+                key: list_key(key).to_string(),
+                message: message.trim().to_string(),
+            }
+        })?;
+        Ok((value, map))
+    }
+
     /// The 1-based line of a key path such as `segment[1].section.ea_n`, or of its nearest
     /// enclosing table when the key itself is absent.
     pub fn line(&self, key: &str) -> Option<usize> {
@@ -146,6 +174,42 @@ impl SourceMap {
 
 fn line_of_offset(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+fn not_finite(written: &str) -> String {
+    format!("must be a finite number (got {written})")
+}
+
+fn beyond_any_input(written: &str) -> String {
+    format!(
+        "{written} is beyond any input this program takes (|x| ≤ {MAX_INPUT_MAGNITUDE:e} in SI \
+         units)"
+    )
+}
+
+/// The first number under `value` (at key path `path`) that no input takes, with the reason.
+fn first_out_of_bounds(path: &str, value: &toml::Value) -> Option<(String, String)> {
+    match value {
+        toml::Value::Float(f) if !f.is_finite() => {
+            Some((path.to_string(), not_finite(&f.to_string())))
+        }
+        toml::Value::Float(f) if f.abs() > MAX_INPUT_MAGNITUDE => {
+            Some((path.to_string(), beyond_any_input(&f.to_string())))
+        }
+        toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
+            let key = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            first_out_of_bounds(&key, v)
+        }),
+        toml::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| first_out_of_bounds(&format!("{path}[{i}]"), v)),
+        _ => None,
+    }
 }
 
 /// Calls `visit(path, line, value)` for every key and list item under `table`, depth first.

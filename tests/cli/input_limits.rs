@@ -3,7 +3,7 @@
 
 use bladesail::batch::backend::{BackendChoice, GpuPrecision};
 use bladesail::batch::case::Case;
-use bladesail::batch::engine::{run_sweep, SweepOptions};
+use bladesail::batch::engine::{run_sweep, Quiet, SweepOptions};
 use bladesail::output::lock::lock_output_dir;
 use bladesail::Error;
 use std::io::Read;
@@ -27,7 +27,6 @@ fn one_thread(out: &Path, resume: bool) -> SweepOptions {
         out_dir: Some(out.to_path_buf()),
         resume,
         threads: Some(1),
-        show_progress: false,
         backend: BackendChoice::Cpu,
         gpu_precision: GpuPrecision::Auto,
     }
@@ -87,7 +86,7 @@ fn a_second_sweep_into_a_locked_folder_is_refused_before_it_writes() {
     let held = lock_output_dir(&out).unwrap();
     let options = one_thread(&out, false);
     let sweep = root().join("sweeps/iatr-shol-quick.toml");
-    match run_sweep(&sweep, &options) {
+    match run_sweep(&sweep, &options, &Quiet) {
         Err(Error::Output { path, message }) => {
             assert_eq!(path, out);
             assert!(message.contains("another bladesail run"), "{message}");
@@ -182,6 +181,7 @@ fn sweep_in(dir: &Path, axes: &str) -> bladesail::Result<bladesail::batch::engin
     run_sweep(
         &dir.join("sweep.toml"),
         &one_thread(&dir.join("out"), false),
+        &Quiet,
     )
 }
 
@@ -528,7 +528,11 @@ fn resume_refuses_a_rotor_file_edited_since_the_kill() {
         rotor.replacen("lag_damper_nms = 50.0", "lag_damper_nms = 60.0", 1),
     )
     .unwrap();
-    let resumed = run_sweep(&dir.join("sweep.toml"), &one_thread(&dir.join("out"), true));
+    let resumed = run_sweep(
+        &dir.join("sweep.toml"),
+        &one_thread(&dir.join("out"), true),
+        &Quiet,
+    );
     match resumed {
         Err(Error::Output { message, .. }) => assert!(message.contains("rotor file"), "{message}"),
         other => panic!("{:?}", other.map(|_| ())),

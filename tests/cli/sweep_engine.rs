@@ -3,7 +3,7 @@
 
 use bladesail::batch::backend::BackendChoice;
 use bladesail::batch::case::Case;
-use bladesail::batch::engine::{run_sweep, SweepOptions};
+use bladesail::batch::engine::{run_sweep, Quiet, SweepOptions};
 use bladesail::output::cases::{read_cases, CaseRow};
 use bladesail::records::CaseStatus;
 use std::path::{Path, PathBuf};
@@ -66,10 +66,10 @@ fn sweep(dir: &Path, out: &str, threads: usize, resume: bool) -> Vec<CaseRow> {
             out_dir: Some(dir.join(out)),
             resume,
             threads: Some(threads),
-            show_progress: false,
             backend: BackendChoice::Cpu,
             gpu_precision: bladesail::batch::backend::GpuPrecision::Auto,
         },
+        &Quiet,
     )
     .unwrap();
     assert!(outcome.report.summary_md.is_file());
@@ -101,6 +101,55 @@ fn sweep_cases_equal_single_runs_and_do_not_depend_on_threads() {
     assert_eq!(sweep(&dir, "one", 1, false), one);
     let histories = dir.join("one").join("histories.parquet");
     assert!(histories.is_file(), "the requested history is kept");
+}
+
+/// Records what a sweep reports while it runs.
+#[derive(Default)]
+struct Recorder {
+    total: std::sync::atomic::AtomicU64,
+    advanced: std::sync::atomic::AtomicU64,
+    cases: std::sync::Mutex<Vec<(usize, usize, usize)>>,
+    finished: std::sync::atomic::AtomicBool,
+}
+
+impl bladesail::batch::engine::SweepProgress for Recorder {
+    fn start(&self, lane_steps: u64) {
+        self.total
+            .store(lane_steps, std::sync::atomic::Ordering::SeqCst);
+    }
+    fn advance(&self, lane_steps: u64) {
+        self.advanced
+            .fetch_add(lane_steps, std::sync::atomic::Ordering::SeqCst);
+    }
+    fn cases(&self, done: usize, total: usize, failed: usize) {
+        self.cases.lock().unwrap().push((done, total, failed));
+    }
+    fn finish(&self) {
+        self.finished
+            .store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+#[test]
+fn the_progress_a_sweep_reports_adds_up_to_its_work() {
+    use std::sync::atomic::Ordering::SeqCst;
+    let dir = setup("progress", "");
+    let recorder = Recorder::default();
+    let options = SweepOptions {
+        out_dir: Some(dir.join("out")),
+        resume: false,
+        threads: Some(2),
+        backend: BackendChoice::Cpu,
+        gpu_precision: bladesail::batch::backend::GpuPrecision::Auto,
+    };
+    run_sweep(&dir.join("sweep.toml"), &options, &recorder).unwrap();
+    // 6 cases of one blade, 1.6 s at 2 ms: 800 lane-steps each.
+    assert_eq!(recorder.total.load(SeqCst), 6 * 800);
+    assert_eq!(recorder.advanced.load(SeqCst), 6 * 800);
+    let cases = recorder.cases.lock().unwrap();
+    assert_eq!(cases.last(), Some(&(6, 6, 0)));
+    assert!(cases.windows(2).all(|w| w[0].0 < w[1].0), "{cases:?}");
+    assert!(recorder.finished.load(SeqCst));
 }
 
 #[test]
