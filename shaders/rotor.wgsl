@@ -258,8 +258,8 @@ fn slope_increment(k: u32, mid: ptr<function, NodeValues>) -> Vec6 {
 
 // BladeLane::element_loads, the aerodynamic part, for a step of `dt` (request j) from the
 // converged level in the state: per loaded element, the shape recovered at every node, the
-// midpoint frame by half a Cayley step (Eq. C.3), the section in ship axes, the airwake and ship
-// translation there at the previous time, the relative velocity in the section frame, then
+// midpoint frame by half a Cayley step (Eq. C.3), the section in ship axes, the airwake there
+// (plus the air's share of the ship's translation) at the previous time, the relative velocity in the section frame, then
 // `section_loads` with the element's state and the 6×6 slope by forward differences in (V, Ω).
 // Writes the loads, slopes, references and advanced states to work_aero().
 fn element_loads(j: u32, dt: real) {
@@ -291,8 +291,8 @@ fn element_loads(j: u32, dt: real) {
     }
     let attitude = Vec3(request(j, REQUEST_PREV_ATTITUDE), request(j, REQUEST_PREV_ATTITUDE + 1u),
         request(j, REQUEST_PREV_ATTITUDE + 2u));
-    let translation = Vec3(request(j, REQUEST_PREV_TRANSLATION),
-        request(j, REQUEST_PREV_TRANSLATION + 1u), request(j, REQUEST_PREV_TRANSLATION + 2u));
+    let carried = Vec3(request(j, REQUEST_PREV_CARRIED), request(j, REQUEST_PREV_CARRIED + 1u),
+        request(j, REQUEST_PREV_CARRIED + 2u));
     let t_prev = request(j, REQUEST_PREV_TIME);
     let config = aero_u32(LANE_AERO_CONFIG);
     let airfoil = aero_u32(LANE_AERO_AIRFOIL);
@@ -322,7 +322,7 @@ fn element_loads(j: u32, dt: real) {
             + shape_displacement(e + 1u));
         let point_s = root_in_ship + to_ship * position;
         let air_s = airwake_velocity(aero_u32(LANE_AERO_AIRWAKE), t_prev, point_s, rotation_si,
-            attitude) + translation;
+            attitude) + carried;
         let to_b = transpose(to_ship * frame_m);
         let v_rel = Vec3(mid[VELOCITY], mid[VELOCITY + 1u], mid[VELOCITY + 2u]) - to_b * air_s;
         let omega = Vec3(mid[ANGULAR_VELOCITY], mid[ANGULAR_VELOCITY + 1u], mid[ANGULAR_VELOCITY + 2u]);

@@ -6,8 +6,8 @@
 use super::{Check, SourceMap};
 use crate::error::{Error, Result};
 use crate::physics::airwake::{
-    Airwake, AirwakeModel, Crossflow, CrossflowSpec, Grid, GustSign, GustWeight, StepShape,
-    Vertical, THESIS_GUST_FACTOR,
+    AirTranslation, Airwake, AirwakeModel, Crossflow, CrossflowSpec, Grid, GustSign, GustWeight,
+    StepShape, Vertical, THESIS_GUST_FACTOR,
 };
 use crate::physics::ship_motion::KNOT_M_S;
 use crate::physics::turbulence::{Turbulence, TurbulenceParams};
@@ -63,6 +63,10 @@ pub struct AirwakeSpec {
     /// thesis's start): in full from t = 0.
     #[serde(default)]
     pub wind_onset_s: f64,
+    /// Whether the air stays in the ocean frame (default, the thesis) or translates with the
+    /// ship's oscillatory motion.
+    #[serde(default)]
+    pub air_translation: AirTranslation,
 }
 
 /// Allowed range of κ. [U] The thesis uses 0.25 only; 0…1 keeps the vertical gust below the
@@ -105,6 +109,13 @@ impl AirwakeSpec {
                 Ok(())
             }
         };
+        // A grid is the air relative to the deck as measured or computed, the ship's speed in
+        // it already; Airwake::velocity adds none to it.
+        only(
+            self.ship_speed_kn != 0.0 && m == AirwakeModel::Grid,
+            "ship_speed_kn",
+            "horizontal, constant, step, linear, ship_linear, crossflow",
+        )?;
         only(
             self.gust_factor.is_some() && !m.uses_gust_factor(),
             "gust_factor",
@@ -223,7 +234,8 @@ impl AirwakeSpec {
         };
         wake = wake
             .with_ship_speed(self.ship_speed_kn * KNOT_M_S)
-            .with_onset(self.wind_onset_s);
+            .with_onset(self.wind_onset_s)
+            .with_air_translation(self.air_translation);
         if let Some(t) = &self.turbulence {
             wake = wake.with_turbulence(t.build(src, &k("turbulence"), v)?);
         }

@@ -4,8 +4,12 @@
 //!
 //! **Frame.** Velocities and points are in the ship (deck) frame S: x to the bow, y to port, z up
 //! (normal to the deck), origin at the rotor hub for points. The returned vector is the velocity
-//! *of the air* (the direction it moves), relative to the ship frame's translation; the solver
-//! subtracts the blade section's own velocity.
+//! *of the air* (the direction it moves) relative to the ocean frame I, which moves steadily
+//! with the ship's mean course and speed, in ship axes; the solver subtracts the blade section's
+//! own inertial velocity, which holds the ship's oscillatory surge, sway and heave rates
+//! (Eq. 3.102) — so they blow on the blade, as in the thesis (Eq. 5.7 with Eq. 9.13: the wind
+//! is carried from the ocean frame into ship axes by C^SI alone). [`AirTranslation`] names the
+//! other choice, an airwake carried along by those rates.
 //!
 //! **Wind over deck.** `wod_deg` is the direction the relative wind comes *from*, clockwise from
 //! the bow seen from above (0° head wind, 90° from starboard, 270° from port); in S the
@@ -42,7 +46,9 @@
 //!
 //! Ship speed (`ship_speed_kn`, default 0) adds −U_ship to V_x (the ship steams bow-first into
 //! still air). [U] The thesis adds it for the experimental airwake (§9.3.2); here it is applied
-//! to every model, so leave it 0 where `wind_kn` is already the wind over the deck.
+//! to every analytic model, so leave it 0 where `wind_kn` is already the wind over the deck. A
+//! grid holds the air relative to the deck with the ship's speed in it: the input refuses
+//! `ship_speed_kn` there.
 
 use super::linalg::Vec3;
 use super::ship_motion::ShipState;
@@ -147,6 +153,20 @@ impl GustSign {
             GustSign::CliffEdge => 1.0,
         }
     }
+}
+
+/// Whether the air translates with the ship's oscillatory motion (`air_translation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AirTranslation {
+    /// The air stays in the ocean frame: the ship's surge, sway and heave rates are relative
+    /// wind on the blade (Eq. 5.7's section velocity is inertial, Eq. 9.13 moves the wind into
+    /// ship axes by C^SI only). The thesis's reading.
+    #[default]
+    Ocean,
+    /// The air moves with the ship's translation (C^SI·V_ship added to it), so those rates
+    /// cancel from the relative wind; the ship's rotation still blows on the blade.
+    WithShip,
 }
 
 /// The beam-wind weight of `ship_linear` (Eq. 9.16).
@@ -268,6 +288,7 @@ pub struct Airwake {
     /// The time over which the wind comes up from calm ([`Airwake::onset_factor`]); 0: it is
     /// there in full from t = 0.
     onset_s: f64,
+    air_translation: AirTranslation,
 }
 
 impl Airwake {
@@ -323,6 +344,7 @@ impl Airwake {
             vertical,
             turbulence: None,
             onset_s: 0.0,
+            air_translation: AirTranslation::Ocean,
         }
     }
 
@@ -342,6 +364,21 @@ impl Airwake {
     pub fn with_onset(mut self, onset_s: f64) -> Self {
         self.onset_s = onset_s;
         self
+    }
+
+    /// This airwake with the air translating as `air_translation` says.
+    pub fn with_air_translation(mut self, air_translation: AirTranslation) -> Self {
+        self.air_translation = air_translation;
+        self
+    }
+
+    /// The velocity the air takes from the ship's oscillatory translation, in ship axes: zero in
+    /// the ocean frame (the default), C^SI·V_ship when it moves with the ship.
+    pub fn carried_velocity(&self, ship: &ShipState) -> Vec3 {
+        match self.air_translation {
+            AirTranslation::Ocean => Vec3::zeros(),
+            AirTranslation::WithShip => ship.rotation_si() * ship.velocity_m_s,
+        }
     }
 
     /// The wind's onset time, s (0: a step at t = 0).

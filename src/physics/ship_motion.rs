@@ -200,15 +200,17 @@ impl Record {
         self
     }
 
-    /// Channels at `t_s`; outside the record the end pose is held (zero rates).
+    /// Channels at `t_s`; outside the record the end pose is held (zero rates). Its first and
+    /// last samples belong to it, rates included, so that a run starting at the record's start
+    /// starts with the ship's recorded velocity (its equilibrium moves with the ship).
     fn at(&self, t_s: f64) -> [[f64; 3]; 6] {
         let n = self.time_s.len();
         let (t0, t1) = self.span_s();
-        if n == 1 || t_s <= t0 || t_s >= t1 {
-            let i = if n == 1 || t_s <= t0 { 0 } else { n - 1 };
+        if n == 1 || t_s < t0 || t_s > t1 {
+            let i = if n == 1 || t_s < t0 { 0 } else { n - 1 };
             return std::array::from_fn(|k| [self.value[k][i], 0.0, 0.0]);
         }
-        let i = self.time_s.partition_point(|&ti| ti <= t_s) - 1;
+        let i = (self.time_s.partition_point(|&ti| ti <= t_s) - 1).min(n - 2);
         let h = self.time_s[i + 1] - self.time_s[i];
         let u = (t_s - self.time_s[i]) / h;
         let (u2, u3) = (u * u, u * u * u);

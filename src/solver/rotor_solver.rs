@@ -287,11 +287,10 @@ impl BladeLane<'_> {
         );
         let k = &prev.hub.eval.kinematics;
         let ship = self.case.ship.at(prev.time_s);
-        let c_si = ship.rotation_si();
         let to_ship = k.root_in_ship();
         let root_in_ship = k.root_position_in_ship(&self.rotor.hub.geometry);
-        // The air moves with the ship's translation plus the airwake (`airwake.rs`).
-        let ship_translation = c_si * ship.velocity_m_s;
+        // The air's share of the ship's translation (none in the ocean frame, `airwake.rs`).
+        let carried = aero.airwake.carried_velocity(&ship);
         let mut states = prev.aero.clone();
         for e in 0..n {
             if !aero.blade.loaded[e] {
@@ -310,7 +309,7 @@ impl BladeLane<'_> {
                     + blade.node_position_m[e + 1]
                     + shape.node_displacement_m[e + 1]);
             let point_s = root_in_ship + to_ship * position_m;
-            let air_s = aero.airwake.velocity(prev.time_s, &point_s, &ship) + ship_translation;
+            let air_s = aero.airwake.velocity(prev.time_s, &point_s, &ship) + carried;
             let to_b = (to_ship * frame_m).transpose();
             let v_rel = mid.fixed_rows::<3>(VELOCITY).into_owned() - to_b * air_s;
             let omega = mid.fixed_rows::<3>(ANGULAR_VELOCITY).into_owned();

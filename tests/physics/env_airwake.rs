@@ -416,6 +416,12 @@ fn gridded_airwake_interpolates_trilinearly_from_csv_and_parquet() {
         .to_string()
         .contains("absent.csv"));
     assert_eq!(grid_file_for("wake_{wod}.csv", 15.0), "wake_015.csv");
+    // A grid is the air relative to the deck with the ship's speed in it: a ship speed on top
+    // would be ignored, so the input refuses it, naming the key and the models that take it.
+    let steaming = "[environment]\nmodel = \"grid\"\nwind_kn = 20\nship_speed_kn = 10\n[environment.grid]\nfile = \"wake.parquet\"\n";
+    let message = build_in(&dir, steaming).unwrap_err().to_string();
+    assert!(message.contains("environment.ship_speed_kn"), "{message}");
+    assert!(message.contains("ship_linear"), "{message}");
 }
 
 #[test]

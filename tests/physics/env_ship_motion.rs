@@ -338,3 +338,32 @@ fn bad_records_name_the_file_and_line() {
         "{e}"
     );
 }
+
+#[test]
+fn a_record_s_end_samples_carry_its_rates() {
+    // A deck rising at 2 m/s from t = 0 to 1 s: at its first and last samples the ship moves
+    // as recorded (an equilibrium at t = 0 moves with it, so the run starts without a jump in
+    // the hub's velocity); outside the record the end pose is held at rest.
+    let dir = std::env::temp_dir().join(format!("bladesail-env-ends-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut csv = String::from(
+        "t,surge,sway,heave,roll,pitch,yaw,surge_rate,sway_rate,heave_rate,roll_rate,pitch_rate,yaw_rate\n",
+    );
+    for i in 0..=10 {
+        let t = 0.1 * i as f64;
+        csv += &format!("{t},0,0,{},0,0,0,0,0,2,0,0,0\n", 2.0 * t);
+    }
+    std::fs::write(dir.join("rising.csv"), csv).unwrap();
+    let motion = build_in(
+        &dir,
+        "[ship_motion]\nsource = \"record\"\nfile = \"rising.csv\"\n",
+    )
+    .unwrap();
+    for t in [0.0, 0.55, 1.0] {
+        let heave_rate = motion.at(t).velocity_m_s[2];
+        assert!((heave_rate - 2.0).abs() < 1e-12, "t = {t}: {heave_rate}");
+    }
+    let after = motion.at(1.5);
+    assert_eq!(after.velocity_m_s[2], 0.0);
+    assert!((after.position_m[2] - 2.0).abs() < 1e-12);
+}

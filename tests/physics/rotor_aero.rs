@@ -78,3 +78,71 @@ fn quasi_steady_sails_slightly_more_than_unsteady() {
         );
     }
 }
+
+/// An engagement in still air on a deck that rises at a constant 3 m/s (no acceleration), with
+/// the air in the ocean frame or carried along with the ship's translation.
+fn rising_deck_engagement(air_translation: Option<&str>, heave_rate_m_s: f64) -> f64 {
+    let rotor = rotor_with(1);
+    let dir = rotor.parent().unwrap().to_path_buf();
+    let file = format!("rising-{heave_rate_m_s}.csv");
+    let mut csv = String::from(
+        "t,surge,sway,heave,roll,pitch,yaw,surge_rate,sway_rate,heave_rate,roll_rate,pitch_rate,yaw_rate\n",
+    );
+    for i in 0..=30 {
+        let t = 0.1 * i as f64;
+        csv += &format!(
+            "{t},0,0,{},0,0,0,0,0,{heave_rate_m_s},0,0,0\n",
+            heave_rate_m_s * t
+        );
+    }
+    std::fs::write(dir.join(&file), csv).unwrap();
+    let translation =
+        air_translation.map_or(String::new(), |a| format!("air_translation = \"{a}\"\n"));
+    let text = format!(
+        r#"
+rotor = "{}"
+[manoeuvre]
+profile = "engage"
+start_s = 0.2
+[environment]
+model = "horizontal"
+wind_kn = 0.0
+{translation}[ship_motion]
+source = "record"
+file = "{file}"
+[aero]
+density_factor = 1.28
+[numerics]
+dt_s = 1.0e-3
+t_end_s = 2.5
+"#,
+        rotor.display()
+    );
+    let case = Case::parse(&dir.join("rising.toml"), &text).unwrap_or_else(|e| panic!("{e}"));
+    case.run(&|| {}).unwrap().metrics.tip_down_pct_r
+}
+
+#[test]
+fn a_rising_deck_in_still_air_blows_down_on_the_blade() {
+    // Eq. 5.7 subtracts the section's inertial velocity, which holds the ship's heave rate
+    // (Eq. 3.102), from a wind fixed in the ocean frame (Eq. 9.13): a deck rising at 3 m/s
+    // through still air sees a 3 m/s downdraft, which bends the blade further down. Carried
+    // along with the ship, the air cancels that rate and the blade sees what it sees on a
+    // still deck.
+    let still = rising_deck_engagement(None, 0.0);
+    let ocean = rising_deck_engagement(None, 3.0);
+    let carried = rising_deck_engagement(Some("with_ship"), 3.0);
+    assert_eq!(
+        rising_deck_engagement(Some("ocean"), 3.0),
+        ocean,
+        "ocean is the default"
+    );
+    assert!(
+        (carried - still).abs() <= 1e-9 * still.abs(),
+        "carried air: {carried} vs still deck {still}"
+    );
+    assert!(
+        ocean < still - 0.05,
+        "the downdraft bends the tip down: {ocean} vs still deck {still} (tip_down_pct_r)"
+    );
+}

@@ -178,8 +178,8 @@ gpu_block! {
         prev_time_s: f64 => REQUEST_PREV_TIME,
         prev_rotation_si: RowMajor3 => REQUEST_PREV_ROTATION_SI,
         prev_attitude_rad: [f64; 3] => REQUEST_PREV_ATTITUDE,
-        /// C^SI·velocity.
-        prev_translation_m_s: [f64; 3] => REQUEST_PREV_TRANSLATION,
+        /// The air's share of the ship's translation (`Airwake::carried_velocity`), in S.
+        prev_carried_m_s: [f64; 3] => REQUEST_PREV_CARRIED,
     }
 }
 

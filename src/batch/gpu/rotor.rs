@@ -25,6 +25,7 @@ use crate::error::{Error, Result};
 use crate::model::rotor::RotorModel;
 use crate::physics::articulation::HubGeometry;
 use crate::physics::beam::{NODE_DOF, VELOCITY};
+use crate::physics::linalg::Vec3;
 use crate::physics::ship_motion::ShipState;
 use crate::records::BladeSample;
 use crate::solver::beam_solver::StepStatistics;
@@ -313,13 +314,14 @@ fn state_values(state: &RotorState, v: f64, v_dot: f64, geometry: &HubGeometry) 
 }
 
 /// The request of one step of `dt` to time `inputs.time_s`, from a level where the ship was at
-/// `ship_prev` (time `t_prev`).
+/// `ship_prev` (time `t_prev`) and the air took `carried` from its translation
+/// (`Airwake::carried_velocity`).
 fn step_request(
     dt: f64,
     inputs: &HubInputs,
     voltage: (f64, f64),
     scheme: &GenAlpha,
-    (t_prev, ship_prev): (f64, &ShipState),
+    (t_prev, ship_prev, carried): (f64, &ShipState, Vec3),
 ) -> StepRequest {
     let w = scheme.weights(dt);
     let c_si = ship_prev.rotation_si();
@@ -340,7 +342,7 @@ fn step_request(
         prev_time_s: t_prev,
         prev_rotation_si: row_major(&c_si),
         prev_attitude_rad: ship_prev.attitude_rad.into(),
-        prev_translation_m_s: (c_si * ship_prev.velocity_m_s).into(),
+        prev_carried_m_s: carried.into(),
     }
 }
 
@@ -531,12 +533,18 @@ impl LaneRun<'_> {
                 .at(p.inputs.time_s, &p.inputs.hub)
                 .v_dot_v_s;
             let ship_prev = self.case.inputs.ship.at(p.t_prev);
+            let carried = self
+                .case
+                .inputs
+                .aero
+                .as_ref()
+                .map_or_else(Vec3::zeros, |a| a.airwake.carried_velocity(&ship_prev));
             let request = step_request(
                 p.dt,
                 &p.inputs,
                 (p.voltage_v, v_dot),
                 &self.scheme,
-                (p.t_prev, &ship_prev),
+                (p.t_prev, &ship_prev, carried),
             );
             out[j * StepRequest::COMPONENTS..(j + 1) * StepRequest::COMPONENTS]
                 .copy_from_slice(request.values());
