@@ -485,7 +485,7 @@ fn separation_point(abs_alpha: real, alpha1: real, lb: LbConstants) -> real {
     return 0.04 + 0.66 * exp_f64((alpha1 - abs_alpha) / lb.s2);
 }
 
-// Eqs 5.28 and 5.32.
+// The lagged increment of Eqs 5.29 and 5.33.
 fn lag(d: real, x: real, x_prev: real, ds: real, t: real) -> real {
     let half = exp_f64(-0.5 * ds / t);
     return d * half * half + (x - x_prev) * half;

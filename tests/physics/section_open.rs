@@ -61,7 +61,7 @@ fn active_ibeam_stiffness_matches_table_2_14() {
         9.912e4,
         1e-3,
     );
-    // Vlasov warping rigidity: thesis 2.879e2, UM/VABS 2.828e2 (1.83 % apart, Table 2.15).
+    // Vlasov warping rigidity: thesis 2.879e2, UM/VABS 2.828e2 (1.83 % apart, Table 2.14).
     let w = p
         .warping
         .as_ref()
@@ -91,9 +91,9 @@ fn active_ibeam_stiffness_matches_table_2_14() {
 #[test]
 fn active_ibeam_1_extension_actuation() {
     let p = load("ibeam_1.toml");
-    // Table 2.15 prints F1a = 2.338e4 N (UM/VABS 2.341e4). With Table 2.2's inputs (d_e = 1.143 mm)
+    // Table 2.14 prints F1a = 2.338e4 N (UM/VABS 2.341e4). With Table 2.2's inputs (d_e = 1.143 mm)
     // the relaxed flange force E·d111·(V/d_e)·(AF area) is 22.5 kN: both thesis codes sit 3.9 %
-    // above the stated inputs (Tables 2.14-2.16, [U]); d_e ≈ 1.10 mm reproduces them.
+    // above the stated inputs (Tables 2.14–2.16, [U]); d_e ≈ 1.10 mm reproduces them.
     let estimate = 42.2e9 * 381e-12 * (2000.0 / 1.143e-3) * (8.0 * 1e-3 * 0.05) * 2.0;
     near(
         "I-beam (I) F1a vs E·d·E·A estimate",
@@ -102,14 +102,14 @@ fn active_ibeam_1_extension_actuation() {
         0.005,
     );
     near(
-        "I-beam (I) F1a (Table 2.15: 2.338e4 N), known 3.9 % input gap",
+        "I-beam (I) F1a (Table 2.14: 2.338e4 N), known 3.9 % input gap",
         p.actuation[0],
         2.338e4,
         0.045,
     );
     let p110 = with_electrode_spacing("ibeam_1.toml", "1.10e-3");
     near(
-        "I-beam (I) F1a at d_e = 1.10 mm (Table 2.15: 2.338e4 N)",
+        "I-beam (I) F1a at d_e = 1.10 mm (Table 2.14: 2.338e4 N)",
         p110.actuation[0],
         2.338e4,
         0.003,
@@ -117,13 +117,13 @@ fn active_ibeam_1_extension_actuation() {
     for k in 1..4 {
         assert!(
             p.actuation[k].abs() < 1e-9 * p.actuation[0],
-            "M{k}a = 0 (Table 2.15)"
+            "M{k}a = 0 (Table 2.14)"
         );
     }
     let w = p.warping.unwrap();
     assert!(
         w.actuation_5[4].abs() < 1e-9 * p.actuation[0],
-        "bimoment of (I) is 0 (Table 2.15)"
+        "bimoment of (I) is 0 (Table 2.14)"
     );
 }
 
@@ -133,14 +133,14 @@ fn active_ibeam_2_bimoment() {
     for k in 0..4 {
         assert!(
             p.actuation[k].abs() < 1e-6,
-            "F1a, M1a-M3a = 0 for (II) (Table 2.16), got {}",
+            "F1a, M1a-M3a = 0 for (II) (Table 2.15), got {}",
             p.actuation[k]
         );
     }
     let m5 = p.warping.as_ref().unwrap().actuation_5[4].abs();
-    // Table 2.16: |M5a| = 31.577 N·m² (UM/VABS 31.115); the same 3.9 % input gap as F1a.
+    // Table 2.15: |M5a| = 31.577 N·m² (UM/VABS 31.115); the same 3.9 % input gap as F1a.
     near(
-        "I-beam (II) |M5a| (Table 2.16: 31.577 N·m²)",
+        "I-beam (II) |M5a| (Table 2.15: 31.577 N·m²)",
         m5,
         31.577,
         0.05,
@@ -151,7 +151,7 @@ fn active_ibeam_2_bimoment() {
         .actuation_5[4]
         .abs();
     near(
-        "I-beam (II) |M5a| at d_e = 1.10 mm (Table 2.16: 31.577 N·m²)",
+        "I-beam (II) |M5a| at d_e = 1.10 mm (Table 2.15: 31.577 N·m²)",
         m5_110,
         31.577,
         0.02,
@@ -219,27 +219,27 @@ fn isotropic_channel_matches_table_2_9() {
 fn active_channel_matches_table_2_14_and_2_16() {
     let p = load("channel_active.toml");
     let s = p.stiffness_4x4;
-    // Thesis "Present" (Table 2.14) with the thesis's reported difference to UM/VABS.
+    // Thesis "Present" (Table 2.16) with the thesis's reported difference to UM/VABS.
     near(
-        "C-channel S11 (Table 2.14: 1.880e8 N, exact vs UM/VABS)",
+        "C-channel S11 (Table 2.16: 1.880e8 N, exact vs UM/VABS)",
         s[0][0],
         1.880e8,
         1e-3,
     );
     near(
-        "C-channel S22 (Table 2.14: 2.711e2 N·m², 2.42 % vs UM/VABS)",
+        "C-channel S22 (Table 2.16: 2.711e2 N·m², 2.42 % vs UM/VABS)",
         s[1][1],
         2.711e2,
         1e-3,
     );
     near(
-        "C-channel S33 (Table 2.14: 2.269e5 N·m², 15.47 % vs UM/VABS)",
+        "C-channel S33 (Table 2.16: 2.269e5 N·m², 15.47 % vs UM/VABS)",
         s[2][2],
         2.269e5,
         0.02,
     );
     near(
-        "C-channel S44 (Table 2.14: 4.385e5 N·m², 0.17 % vs UM/VABS)",
+        "C-channel S44 (Table 2.16: 4.385e5 N·m², 0.17 % vs UM/VABS)",
         s[3][3],
         4.385e5,
         1e-3,
@@ -258,7 +258,7 @@ fn active_channel_matches_table_2_14_and_2_16() {
         );
     }
     // S13 is the extension-flap coupling of the tension-centre offset: thesis 1.962e6 and UM/VABS
-    // 6.300e5 disagree by 211 % (Table 2.14); ours lies between them.
+    // 6.300e5 disagree by 211 % (Table 2.16); ours lies between them.
     assert!(s[0][2] > 6.3e5 && s[0][2] < 1.962e6, "S13 = {:e}", s[0][2]);
 }
 

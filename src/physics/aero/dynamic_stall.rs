@@ -87,7 +87,7 @@ fn separation_point(abs_alpha: f64, alpha1: f64, lb: &LbConstants) -> f64 {
     }
 }
 
-/// The lagged increment `d·e^{−Δs/T} + (x − x_prev)·e^{−Δs/2T}` of Eqs 5.28 and 5.32.
+/// The lagged increment `d·e^{−Δs/T} + (x − x_prev)·e^{−Δs/2T}` of Eqs 5.29 and 5.33.
 #[inline]
 fn lag(d: f64, x: f64, x_prev: f64, ds: f64, t: f64) -> f64 {
     let half = (-0.5 * ds / t).exp();

@@ -165,10 +165,10 @@ pub struct AeroState {
     pub pitch_rate_prev: f64,
     /// L-B: 3/4-chord α at the last step (rad).
     pub alpha_prev: f64,
-    /// L-B pressure lag: C_n at the last step and its deficiency D_p (Eq. 5.28).
+    /// L-B pressure lag: C_n at the last step and its deficiency D_p (Eqs 5.28–5.29).
     pub cn_prev: f64,
     pub d_p: f64,
-    /// L-B boundary-layer lag: f' at the last step and its deficiency D_f (Eq. 5.32).
+    /// L-B boundary-layer lag: f' at the last step and its deficiency D_f (Eqs 5.32–5.33).
     pub f_prev: f64,
     pub d_f: f64,
     /// L-B vortex: C_v at the last step, the vortex lift C_N^v, and the vortex clock τ_v.
