@@ -1,8 +1,8 @@
 // The CPU↔GPU twin check of math.wgsl, aero.wgsl and airwake.wgsl (src/batch/gpu/aero.rs,
 // `AeroTwinKernel`). Every lane reads its inputs from `aero_twin_inputs` (structure of arrays,
 // component c of lane l at `c·lanes + l`, laid out as aero.rs's `AeroTwinIn`) and writes
-// `aero_twin_outputs` the same way (`AeroTwinOut`). Airfoils, load-model options and airwakes are blocks of
-// `aero_data`; a lane names its blocks by their offsets.
+// `aero_twin_outputs` the same way (`AeroTwinOut`). Airfoils, load-model options and airwakes
+// are blocks of `aero_data`; a lane names its blocks by their offsets.
 // #import aero
 // #import airwake
 

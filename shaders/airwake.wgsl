@@ -1,7 +1,8 @@
 // Twins of src/physics/airwake.rs (`Airwake::velocity` for every model, docs/environment.md)
 // and of the turbulence sampling of src/physics/turbulence.rs (`Turbulence::at`, `frozen`): the
-// generated series is packed, not regenerated. Needs `aero_data` (see aero.wgsl); `pack_airwake` (src/batch/gpu/aero.rs)
-// writes the block at `airwake`, offsets inside it relative to its start (docs/gpu-aero.md).
+// generated series is packed, not regenerated. Needs `aero_data` (see aero.wgsl);
+// `pack_airwake` (src/batch/gpu/aero.rs) writes the block at `airwake`, offsets inside it
+// relative to its start (docs/gpu-aero.md).
 // The ship state enters as its C^SI (`ShipState::rotation_si`) and attitude (roll, pitch, yaw).
 // #import linalg
 // #import math

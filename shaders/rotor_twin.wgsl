@@ -1,5 +1,6 @@
 // The CPU↔GPU twin check of articulation.wgsl, stops.wgsl, block_tridiagonal.wgsl and the hub
-// functions of rotor.wgsl (appended to the rotor module; src/batch/gpu/rotor_twin.rs packs it).
+// functions of rotor_system.wgsl (it imports the rotor module; src/batch/gpu/rotor.rs and
+// src/batch/gpu_check/hub.rs pack it).
 // Every lane draws its own inputs from `twin_inputs` (structure of arrays, component c of lane l
 // at `c·lanes + l`, laid out as rotor.rs's `HubTwinIn`) and writes `twin_outputs` the same way
 // (`HubTwinOut`); the block-tridiagonal system of three blocks lies in `work` (at

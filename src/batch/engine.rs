@@ -417,7 +417,6 @@ struct CaseSize {
     steps: usize,
 }
 
-/// Runs a sweep file.
 /// What a running sweep tells whoever runs it: notices (the backend it chose and why) and its
 /// progress. The engine prints nothing itself; the command decides what reaches the terminal.
 pub trait SweepProgress: Sync {
@@ -438,6 +437,7 @@ pub struct Quiet;
 
 impl SweepProgress for Quiet {}
 
+/// Runs a sweep file, telling `progress` how it goes.
 pub fn run_sweep(
     path: &Path,
     options: &SweepOptions,

@@ -118,17 +118,27 @@ impl SourceMap {
             return Err(map.error(&key, message));
         }
         let value = T::deserialize(table).map_err(|e| {
-            // toml names the key on the message's last line: "… \nin `environment.wind_kn`".
+            // toml names the key on the message's last line ("… \nin `environment.wind_kn`"),
+            // for an unknown field its table only: the field is the message's first name.
             let text = e.to_string();
-            let (message, key) = match text.trim_end().rsplit_once("\nin `") {
-                Some((message, key)) => (message, key.trim_end_matches('`')),
-                None => (text.as_str(), ""),
+            let (message, table_key) = match text.trim_end().rsplit_once("\nin `") {
+                Some((message, key)) => (message.trim(), key.trim_end_matches('`')),
+                None => (text.trim(), ""),
+            };
+            let unknown = message
+                .strip_prefix("unknown field `")
+                .and_then(|rest| rest.split_once('`'))
+                .map(|(field, _)| field);
+            let key = match (unknown, table_key) {
+                (Some(field), "") => field.to_string(),
+                (Some(field), table) => format!("{table}.{field}"),
+                (None, key) => list_key(key).to_string(),
             };
             Error::Input {
                 file: path.to_path_buf(),
                 line: None,
-                key: list_key(key).to_string(),
-                message: message.trim().to_string(),
+                key,
+                message: message.to_string(),
             }
         })?;
         Ok((value, map))
@@ -190,11 +200,12 @@ fn beyond_any_input(written: &str) -> String {
 /// The first number under `value` (at key path `path`) that no input takes, with the reason.
 fn first_out_of_bounds(path: &str, value: &toml::Value) -> Option<(String, String)> {
     match value {
+        // Written as TOML writes it (`nan`, `inf`, `1e21` as `1e21`), like the text path.
         toml::Value::Float(f) if !f.is_finite() => {
-            Some((path.to_string(), not_finite(&f.to_string())))
+            Some((path.to_string(), not_finite(&value.to_string())))
         }
         toml::Value::Float(f) if f.abs() > MAX_INPUT_MAGNITUDE => {
-            Some((path.to_string(), beyond_any_input(&f.to_string())))
+            Some((path.to_string(), beyond_any_input(&value.to_string())))
         }
         toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
             let key = if path.is_empty() {

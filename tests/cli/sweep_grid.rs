@@ -654,3 +654,25 @@ fn validate_runs_on_every_case_and_wraps_the_first_error() {
         "{message}"
     );
 }
+
+#[test]
+fn a_case_table_with_an_unknown_key_names_the_key() {
+    // A sweep's case is typed from its table; an unknown key comes back under its full path,
+    // so that the sweep can point at the axis that set it.
+    let cases = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases");
+    let text = std::fs::read_to_string(cases.join("iatr-engage.toml")).unwrap();
+    let mut table: toml::Table = toml::from_str(&text).unwrap();
+    table["environment"]
+        .as_table_mut()
+        .unwrap()
+        .insert("wind_knots".into(), Value::Float(20.0));
+    let path = cases.join("c0000.toml");
+    match bladesail::batch::case::Case::from_table(&path, table) {
+        Err(Error::Input { key, message, .. }) => {
+            assert_eq!(key, "environment.wind_knots", "{message}");
+            assert!(message.contains("unknown field `wind_knots`"), "{message}");
+        }
+        Err(other) => panic!("{other}"),
+        Ok(_) => panic!("an unknown key was accepted"),
+    }
+}

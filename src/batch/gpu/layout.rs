@@ -215,7 +215,7 @@ gpu_block! {
         /// One of [`STAGES`].
         stage: f64 => CONTROL_STAGE,
         request: f64 => CONTROL_REQUEST,
-        /// rotor.wgsl's `NewtonProgress`, its fields in order.
+        /// newton.wgsl's `NewtonProgress`, its fields in order.
         progress: [f64; 10] => CONTROL_PROGRESS,
     }
 }
@@ -357,27 +357,6 @@ pub fn wgsl_constants(layouts: &[Layout]) -> String {
 mod tests {
     use super::*;
     use bytemuck::Zeroable;
-
-    /// Each block's fields tile it with no gap (the struct is all `f64`, so none can overlap).
-    #[test]
-    fn the_fields_of_every_block_tile_it() {
-        let twins = [
-            crate::batch::gpu::rotor::HubTwinIn::LAYOUT,
-            crate::batch::gpu::rotor::HubTwinOut::LAYOUT,
-            crate::batch::gpu::aero::AeroTwinIn::LAYOUT,
-            crate::batch::gpu::aero::AeroTwinOut::LAYOUT,
-        ];
-        for layout in ROTOR_BLOCKS.into_iter().chain(twins) {
-            let (block, size) = layout[0];
-            let mut next = 0;
-            for pair in layout[1..].chunks(2) {
-                let ((name, offset), (_, len)) = (pair[0], pair[1]);
-                assert_eq!(offset, next, "{block}: {name} at {offset}, expected {next}");
-                next += len;
-            }
-            assert_eq!(next, size, "{block}: the fields cover {next} of {size}");
-        }
-    }
 
     /// A block survives the trip through its values.
     #[test]

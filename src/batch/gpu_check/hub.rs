@@ -1,5 +1,5 @@
 //! The WGSL twins of the hub (`shaders/articulation.wgsl`, `stops.wgsl`, the hub functions of
-//! `rotor.wgsl`) and of the block-Thomas solve (`block_tridiagonal.wgsl`) against their Rust
+//! `rotor_system.wgsl`) and of the block-Thomas solve (`block_tridiagonal.wgsl`) against their Rust
 //! functions on random inputs: link kinematics, hinge forces and reaction, stop contact,
 //! `evaluate_hub` and `hub_residual` of a real hub near its stops, and a three-block solve
 //! with the rotor's sparsity.
@@ -292,7 +292,7 @@ pub fn hub_and_block_solve(
         *want.last_mut().expect("the solved flag") = f64::from(u8::from(solved));
         expected.push((want, solution));
     }
-    let mut agreement = Agreement::new("hub, stops and block solve (rotor.wgsl)", lanes);
+    let mut agreement = Agreement::new("hub, stops and block solve (rotor_system.wgsl)", lanes);
     let packed: Vec<Option<HubTwinIn>> = inputs.iter().map(|x| HubTwinIn::from_values(x)).collect();
     let wanted: Vec<Option<HubTwinOut>> = expected
         .iter()
