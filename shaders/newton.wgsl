@@ -154,7 +154,7 @@ fn flag(b: bool) -> real {
 }
 
 fn save_progress(p: NewtonProgress) {
-    var v = array<real, 10>(flag(p.outcome.converged), real(p.outcome.iterations), p.outcome.residual,
+    var v = array<real, CONTROL_PROGRESS_LEN>(flag(p.outcome.converged), real(p.outcome.iterations), p.outcome.residual,
         p.outcome.increment, flag(p.factored), p.previous_increment, real(p.it), real(p.phase),
         flag(p.stale), flag(p.assembled));
     for (var i = 0u; i < CONTROL_PROGRESS_LEN; i++) {
@@ -163,7 +163,7 @@ fn save_progress(p: NewtonProgress) {
 }
 
 fn load_progress() -> NewtonProgress {
-    var v: array<real, 10>;
+    var v: array<real, CONTROL_PROGRESS_LEN>;
     for (var i = 0u; i < CONTROL_PROGRESS_LEN; i++) {
         v[i] = control_get(CONTROL_PROGRESS + i);
     }

@@ -7,7 +7,7 @@
 //! passes the block's start (`base: u32`) to the WGSL functions. Blocks of several cases are
 //! simply concatenated.
 
-use super::layout::{Layout, RowMajor3};
+use super::layout::{flag, row_major, Layout, RowMajor3};
 use super::{GpuContext, Precision};
 use crate::error::{Error, Result};
 use crate::physics::aero::{
@@ -156,10 +156,6 @@ pub const AERO_LAYOUTS: [Layout; 8] = [
         TURBULENCE_DATA,
     ],
 ];
-
-fn flag(b: bool) -> f64 {
-    f64::from(u8::from(b))
-}
 
 /// The airfoil block of `airfoil` (layout at [`AIRFOIL_KIND`]). Fails if a table would outgrow
 /// the shaders' `u32` offsets.
@@ -475,7 +471,7 @@ fn twin_block(x: &TwinInput) -> AeroTwinIn {
         airwake: x.airwake as f64,
         t_s: x.t_s,
         point_m: x.point_m.into(),
-        rotation_si: std::array::from_fn(|i| x.rotation_si[(i / 3, i % 3)]),
+        rotation_si: row_major(&x.rotation_si),
         attitude_rad: x.attitude_rad.into(),
         exp: x.exp,
         log: x.log,
@@ -557,12 +553,10 @@ impl AeroTwinKernel {
             let output = ctx.output_f64("aero_twin outputs", AeroTwinOut::COMPONENTS * lanes);
             ctx.dispatch(&self.pipeline, &[&params, &data, &input, &output], lanes)?;
             let out = ctx.read_f64(&output)?;
-            outputs.extend((0..lanes).map(|l| {
-                let lane: Vec<f64> = (0..AeroTwinOut::COMPONENTS)
-                    .map(|k| out[k * lanes + l])
-                    .collect();
-                twin_output(&AeroTwinOut::from_values(&lane).expect("a whole output block"))
-            }));
+            outputs.extend(
+                (0..lanes)
+                    .map(|l| twin_output(&AeroTwinOut::from_components(|k| out[k * lanes + l]))),
+            );
         }
         Ok(outputs)
     }

@@ -58,6 +58,14 @@ macro_rules! gpu_block {
                 bytemuck::cast_slice(::core::slice::from_ref(self))
             }
 
+            /// The block whose component `c` (in field order) is `component(c)`: how a lane's
+            /// block is read out of a structure-of-arrays buffer, with nothing allocated.
+            pub fn from_components(component: impl FnMut(usize) -> f64) -> $name {
+                let values: [f64; ::core::mem::size_of::<$name>() / 8] =
+                    ::core::array::from_fn(component);
+                bytemuck::cast(values)
+            }
+
             /// The block from its values in field order (`None` unless there are exactly
             /// [`Self::COMPONENTS`]).
             pub fn from_values(values: &[f64]) -> Option<$name> {
@@ -69,6 +77,14 @@ macro_rules! gpu_block {
 
 /// A row-major 3×3 matrix.
 pub type RowMajor3 = [f64; 9];
+
+/// `m` row-major (`N` = its entry count; nalgebra stores column-major).
+pub fn row_major<const R: usize, const C: usize, const N: usize>(
+    m: &nalgebra::SMatrix<f64, R, C>,
+) -> [f64; N] {
+    debug_assert_eq!(N, R * C);
+    std::array::from_fn(|i| m[(i / C, i % C)])
+}
 
 /// A 0/1 flag as the kernels read it.
 pub fn flag(b: bool) -> f64 {

@@ -14,7 +14,7 @@
 //! [`RotorTransient`]: crate::solver::rotor_solver::RotorTransient
 
 use super::layout::{
-    self, flag, state_components, work_components, LaneConstants, LaneControl, Layout,
+    self, flag, row_major, state_components, work_components, LaneConstants, LaneControl, Layout,
     ModelElement, ModelHub, RowMajor3, StateAero, StateElement, StateHub, StateRoot, StepOutput,
     StepRequest, STAGES, STAGE_IDLE,
 };
@@ -86,15 +86,7 @@ const UPPER_COLUMNS_END: usize = VELOCITY;
 
 /// The block-tridiagonal solve's block sizes (the buffers' blocks are in [`layout`]).
 pub const ROTOR_LAYOUT: Layout =
-    layout![BLOCK, BLOCK_ENTRIES, LOWER_COLUMNS_START, UPPER_COLUMNS_END,];
-
-fn row_major(m: &nalgebra::Matrix3<f64>) -> RowMajor3 {
-    std::array::from_fn(|i| m[(i / 3, i % 3)])
-}
-
-fn row_major_6(m: &nalgebra::Matrix6<f64>) -> [f64; 36] {
-    std::array::from_fn(|i| m[(i / 6, i % 6)])
-}
+    layout![BLOCK, BLOCK_ENTRIES, LOWER_COLUMNS_START, UPPER_COLUMNS_END];
 
 /// The model buffer: the hub ([`ModelHub`]), then every element ([`ModelElement`]).
 pub fn model_values(rotor: &RotorModel) -> Vec<f64> {
@@ -136,12 +128,12 @@ pub fn model_values(rotor: &RotorModel) -> Vec<f64> {
         let rate = &blade.rate_matrices[k];
         let element = ModelElement {
             length_m: e.length_m,
-            compliance: row_major_6(&e.compliance),
-            inertia: row_major_6(&e.inertia),
-            damping: row_major_6(&e.damping),
+            compliance: row_major(&e.compliance),
+            inertia: row_major(&e.inertia),
+            damping: row_major(&e.damping),
             curvature: e.curvature.into(),
             frame_break: row_major(&e.frame_break),
-            rate_matrix: std::array::from_fn(|i| rate[(i / NODE_DOF, i % NODE_DOF)]),
+            rate_matrix: row_major(rate),
             actuation_per_volt: rotor.actuation_per_volt[k].into(),
             step_m: (blade.node_position_m[k + 1] - blade.node_position_m[k]).into(),
         };
@@ -204,7 +196,7 @@ fn aero_data(
                     .blade
                     .loaded
                     .iter()
-                    .map(|l| f64::from(u8::from(*l)))
+                    .map(|l| flag(*l))
                     .collect::<Vec<_>>(),
             ),
             nodes: block(
@@ -687,13 +679,6 @@ fn soa<V: AsRef<[f64]>>(per_lane: &[V], components: usize) -> Vec<f64> {
     out
 }
 
-/// Lane `l`'s `components` values from `at` on in a structure-of-arrays buffer of `lanes`.
-fn lane_values(buffer: &[f64], at: usize, components: usize, lanes: usize, l: usize) -> Vec<f64> {
-    (0..components)
-        .map(|c| buffer[at + c * lanes + l])
-        .collect()
-}
-
 /// How a group is cut into batches and dispatches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Chunking {
@@ -981,15 +966,11 @@ fn run_chunk(
             .par_iter_mut()
             .enumerate()
             .map(|(l, (_, _, run))| {
-                let block =
-                    |at: usize, components: usize| lane_values(&out, at, components, lanes, l);
                 let output = |j: usize| {
                     let at = j * StepOutput::COMPONENTS * lanes;
-                    StepOutput::from_values(&block(at, StepOutput::COMPONENTS))
-                        .expect("a whole output block")
+                    StepOutput::from_components(|c| out[at + c * lanes + l])
                 };
-                let place = LaneControl::from_values(&block(control_at, LaneControl::COMPONENTS))
-                    .expect("a whole control block");
+                let place = LaneControl::from_components(|c| out[control_at + c * lanes + l]);
                 run.take_batch(output, place, precision)
             })
             .collect();
@@ -1133,15 +1114,14 @@ impl RotorTwinKernel {
             ],
         );
         run_pipeline(ctx, &self.pipeline, &group, lanes, 1)?;
-        let unpack = |soa: &[f64], components: usize| -> Vec<Vec<f64>> {
-            (0..lanes)
-                .map(|l| lane_values(soa, 0, components, lanes, l))
-                .collect()
-        };
-        let outputs = unpack(&ctx.read_f64(&output)?, HubTwinOut::COMPONENTS)
-            .iter()
-            .map(|o| HubTwinOut::from_values(o).expect("a whole output block"))
+        let out = ctx.read_f64(&output)?;
+        let outputs = (0..lanes)
+            .map(|l| HubTwinOut::from_components(|c| out[c * lanes + l]))
             .collect();
-        Ok((outputs, unpack(&ctx.read_f64(&work_buffer)?, HUB_TWIN_WORK)))
+        let work = ctx.read_f64(&work_buffer)?;
+        let work = (0..lanes)
+            .map(|l| (0..HUB_TWIN_WORK).map(|c| work[c * lanes + l]).collect())
+            .collect();
+        Ok((outputs, work))
     }
 }
