@@ -4,6 +4,7 @@ use bladesail::commands;
 use clap::{Parser, Subcommand};
 use serde::Serialize;
 use std::fmt::Display;
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -48,12 +49,12 @@ enum Command {
         /// a notice); gpu: any adapter (lavapipe included), or an error; cpu: the reference on
         /// all cores.
         #[arg(long, value_enum, default_value_t)]
-        backend: bladesail::batch::backend::BackendChoice,
+        backend: bladesail::BackendChoice,
         /// The GPU kernel's precision; f32 is for screening: per-case metrics within ~3e-5
         /// relative of the CPU's on engagements, up to ~6e-2 on disengagements (docs/gpu.md,
         /// "f32 mode"). Ignored with --backend cpu.
         #[arg(long, value_enum, default_value_t)]
-        gpu_precision: bladesail::batch::backend::GpuPrecision,
+        gpu_precision: bladesail::GpuPrecision,
         /// Print the outcome as JSON.
         #[arg(long)]
         json: bool,
@@ -196,9 +197,12 @@ fn main() -> ExitCode {
             &file,
             out.as_deref(),
             resume,
-            threads,
-            backend,
-            gpu_precision,
+            &bladesail::SweepOptions {
+                threads,
+                backend,
+                gpu_precision,
+            },
+            &commands::TerminalProgress::new(std::io::stderr().is_terminal()),
         )
         .and_then(|r| emit(r, json)),
         Command::Report { dir, json } => commands::sweep::report(&dir).and_then(|r| emit(r, json)),

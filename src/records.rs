@@ -1,9 +1,12 @@
 //! The records every layer passes on: a blade's sample at one time (what the solver gives and
-//! the histories hold) and a case's metrics and status (what the sweep gives and the cases
-//! table holds). They depend on nothing, so the solver, the batch engine and the output
-//! writers all use them without depending on each other.
+//! the histories hold), a case's metrics, status and row (what the sweep gives and the cases
+//! table holds), and the sink a running sweep hands its rows to. They depend on nothing, so the
+//! solver, the batch engine and the output writers all use them without depending on each
+//! other.
 
+use crate::error::Result;
 use serde::{Deserialize, Serialize};
+use toml::Value;
 
 /// The quantities the thesis plots (Fig. 9.14, Eq. 9.8), for one blade at one time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -107,4 +110,71 @@ pub enum CaseStatus {
     Ok,
     /// The lane stopped; the reason names the time and what did not converge.
     Failed(String),
+}
+
+/// Columns every case row carries after its axes: the dimensions of the report.
+pub const WIND_COLUMN: &str = "wind_kn";
+pub const WOD_COLUMN: &str = "wod_deg";
+pub const MANOEUVRE_COLUMN: &str = "manoeuvre";
+pub const STRATEGY_COLUMN: &str = "strategy";
+pub const THRESHOLD_COLUMN: &str = "strike_threshold_pct_r";
+
+/// One case's row of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseRow {
+    pub index: usize,
+    pub id: String,
+    /// The sweep's axis values of the case (by key), then the report's columns
+    /// ([`WIND_COLUMN`] …).
+    pub axis_values: Vec<(String, Value)>,
+    pub metrics: CaseMetrics,
+    pub status: CaseStatus,
+    /// Lanes the case ran as (one per blade).
+    pub lanes: u32,
+}
+
+/// The kept samples of a case's blades (`[output] histories`), in blade order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseHistory {
+    pub case_index: usize,
+    pub blades: Vec<Vec<BladeSample>>,
+}
+
+/// What runs a sweep, once its backend is chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepRunner {
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    /// The GPU adapter, when the backend is `gpu`.
+    pub adapter: Option<String>,
+    /// The GPU kernel's precision, `f64` or `f32`, when the backend is `gpu`.
+    pub precision: Option<String>,
+    pub threads: usize,
+}
+
+/// Where a running sweep's rows go. The engine writes no file: it asks the sink for the rows
+/// an earlier run finished and hands it every row after each batch, so that what is kept
+/// (a results folder, `output::SweepFolder`; memory) is the caller's choice.
+pub trait SweepSink {
+    /// The rows an earlier run of the same sweep finished, which this run keeps.
+    fn finished_rows(&mut self) -> Result<Vec<CaseRow>>;
+    /// The sweep starts on `runner`, with `rows` (from [`SweepSink::finished_rows`]) done.
+    fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> Result<()>;
+    /// After each batch: every row so far in case order, and the kept histories so far when
+    /// this batch added one; `wall_time_s` since the sweep was loaded.
+    fn batch(
+        &mut self,
+        rows: &[CaseRow],
+        histories: Option<&[CaseHistory]>,
+        wall_time_s: f64,
+    ) -> Result<()>;
+    /// The last batch is done: every row in case order.
+    fn finish(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()>;
+}
+
+/// A TOML number (float or integer) as f64.
+pub fn number(value: &Value) -> Option<f64> {
+    value
+        .as_float()
+        .or_else(|| value.as_integer().map(|i| i as f64))
 }

@@ -35,7 +35,8 @@ impl<'a> LaneJob<'a> {
 pub type LaneResult = BladeRun;
 
 pub trait Backend {
-    /// The backend and, for the GPU, its adapter.
+    /// The backend and, for the GPU, its adapter (for the benchmarks' and tests' labels).
+    #[cfg(feature = "internals")]
     fn name(&self) -> String;
     /// Every lane from its initial equilibrium to its case's t_end, in the order given.
     fn run(&self, lanes: &[LaneJob]) -> Vec<Result<LaneResult>>;
@@ -45,6 +46,7 @@ pub trait Backend {
 pub struct CpuBackend;
 
 impl Backend for CpuBackend {
+    #[cfg(feature = "internals")]
     fn name(&self) -> String {
         format!("cpu ({} threads)", rayon::current_num_threads())
     }
@@ -133,6 +135,7 @@ fn batch_key(case: &Case) -> u64 {
 }
 
 impl Backend for GpuBackend {
+    #[cfg(feature = "internals")]
     fn name(&self) -> String {
         format!("gpu: {}", self.ctx.describe())
     }

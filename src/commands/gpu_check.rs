@@ -11,7 +11,7 @@
 use super::builtin_input;
 use crate::batch::backend::{BackendChoice, GpuBackend, GpuPrecision, LaneJob};
 use crate::batch::case::Case;
-use crate::batch::engine::{run_sweep, SweepOptions};
+use crate::batch::engine::SweepOptions;
 use crate::batch::gpu::aero::AeroTwinKernel;
 use crate::batch::gpu::beam::BeamTwinKernel;
 use crate::batch::gpu::rotor::RotorTwinKernel;
@@ -379,11 +379,11 @@ fn sweep_stage(sweep: &Path, out_dir: &Path, choice: BackendChoice) -> StageOutc
     let out = out_dir.join(format!("iatr-shol-{backend}"));
     // A fresh folder: a folder of the same sweep would resume and time nothing.
     let _ = std::fs::remove_dir_all(&out);
-    match run_sweep(
+    match super::sweep::run(
         sweep,
+        Some(&out),
+        false,
         &SweepOptions {
-            out_dir: Some(out),
-            resume: false,
             threads: None,
             backend: choice,
             gpu_precision: GpuPrecision::F64,
@@ -392,11 +392,11 @@ fn sweep_stage(sweep: &Path, out_dir: &Path, choice: BackendChoice) -> StageOutc
     ) {
         Ok(o) => StageOutcome::Sweep {
             file: sweep.to_path_buf(),
-            backend: o.backend,
-            adapter: o.adapter,
-            cases_total: o.cases_total,
-            cases_failed: o.cases_failed,
-            wall_time_s: o.wall_time_s,
+            backend: o.run.backend,
+            adapter: o.run.adapter,
+            cases_total: o.run.cases_total,
+            cases_failed: o.run.cases_failed,
+            wall_time_s: o.run.wall_time_s,
         },
         Err(e) => StageOutcome::Error {
             message: e.to_string(),

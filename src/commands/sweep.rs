@@ -1,33 +1,62 @@
-//! `bladesail sweep FILE.toml` and `bladesail report DIR`: a SHOL sweep on all cores, and its
-//! plots and summary regenerated from the cases table alone.
+//! `bladesail sweep FILE.toml` and `bladesail report DIR`: a SHOL sweep on all cores into its
+//! results folder, and its plots and summary regenerated from the cases table alone.
 
-use crate::batch::backend::{BackendChoice, GpuPrecision};
-use crate::batch::engine::{report_folder, run_sweep, SweepOptions, SweepOutcome};
-use crate::commands::TerminalProgress;
+use crate::batch::engine::{SweepOptions, SweepPlan, SweepProgress, SweepRun};
 use crate::error::Result;
+use crate::output::folder::{report_folder, SweepFolder};
 use crate::output::report::ReportSummary;
-use std::io::IsTerminal;
-use std::path::Path;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
 
+/// A sweep's run and the folder it left.
+#[derive(Debug, Serialize)]
+pub struct SweepOutcome {
+    #[serde(flatten)]
+    pub run: SweepRun,
+    pub out_dir: PathBuf,
+    pub cases_path: PathBuf,
+    pub histories_path: Option<PathBuf>,
+    pub report: ReportSummary,
+}
+
+impl std::fmt::Display for SweepOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "{}", self.run)?;
+        writeln!(f, "cases:  {}", self.cases_path.display())?;
+        if let Some(h) = &self.histories_path {
+            writeln!(f, "histories: {}", h.display())?;
+        }
+        write!(f, "{}", self.report)
+    }
+}
+
+/// Runs a sweep file into `out` (default `results/<sweep name>/`); with `resume` the cases an
+/// earlier run of the same sweep finished there are kept. The folder is touched only once
+/// every case checked and the backend is chosen.
 pub fn run(
     file: &Path,
     out: Option<&Path>,
     resume: bool,
-    threads: Option<usize>,
-    backend: BackendChoice,
-    gpu_precision: GpuPrecision,
+    options: &SweepOptions,
+    progress: &dyn SweepProgress,
 ) -> Result<SweepOutcome> {
-    run_sweep(
-        file,
-        &SweepOptions {
-            out_dir: out.map(Path::to_path_buf),
-            resume,
-            threads,
-            backend,
-            gpu_precision,
-        },
-        &TerminalProgress::new(std::io::stderr().is_terminal()),
-    )
+    let plan = SweepPlan::prepare(file, options)?;
+    let out_dir = out.map_or_else(
+        || Path::new("results").join(&plan.sweep.name),
+        Path::to_path_buf,
+    );
+    let mut folder = SweepFolder::open(&out_dir, &plan.sweep, resume)?;
+    let run = plan.run(&mut folder, progress)?;
+    Ok(SweepOutcome {
+        run,
+        cases_path: folder.cases_path(),
+        histories_path: folder.histories_path(),
+        report: folder
+            .report()
+            .cloned()
+            .expect("a finished sweep folder holds its report"),
+        out_dir,
+    })
 }
 
 pub fn report(dir: &Path) -> Result<ReportSummary> {

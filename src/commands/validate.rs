@@ -13,12 +13,12 @@
 use super::builtin_input;
 use crate::batch::backend::{BackendChoice, GpuPrecision};
 use crate::batch::case::Case;
-use crate::batch::engine::{report_rows, run_sweep, SweepOptions};
+use crate::batch::engine::SweepOptions;
 use crate::error::{Error, Result};
 use crate::input::manoeuvre::{DYNAMIC_AMPLITUDE_V, DYNAMIC_DC_OFFSET_V};
 use crate::output::cases::read_cases;
 use crate::output::plots::percent_change;
-use crate::output::report::ReportRow;
+use crate::output::report::{report_rows, ReportRow};
 use crate::physics::actuation::{
     critical_time, thesis_omega_critical, Actuation, Dynamic, CRITICAL_SPEED_TABLES,
     TABLE_9_6_WIND_KN,
@@ -199,11 +199,11 @@ fn run_grid(
         base.display().to_string()
     );
     crate::output::atomic::write_atomic(&sweep_path, text.as_bytes())?;
-    let outcome = run_sweep(
+    let outcome = super::sweep::run(
         &sweep_path,
+        Some(&dir.join("results")),
+        true,
         &SweepOptions {
-            out_dir: Some(dir.join("results")),
-            resume: true,
             threads: options.threads,
             backend: BackendChoice::Cpu,
             gpu_precision: GpuPrecision::Auto,

@@ -188,6 +188,7 @@ pub fn load(path: &Path) -> Result<(Section, SourceMap)> {
 }
 
 /// [`load`] on text already in memory.
+#[cfg(feature = "internals")]
 pub fn parse(path: &Path, text: &str) -> Result<(Section, SourceMap)> {
     let (file, map) = SourceMap::parse::<SectionFile>(path, text)?;
     let section = build(&file, &map)?;
@@ -708,6 +709,7 @@ pub fn analyze_file(path: &Path) -> Result<SectionProperties> {
 }
 
 /// [`analyze_file`] on text already in memory (`path` names it in messages).
+#[cfg(feature = "internals")]
 pub fn analyze_str(path: &Path, text: &str) -> Result<SectionProperties> {
     let (section, map) = parse(path, text)?;
     analyze(&section).map_err(|e| solve_error(&map, &section, e))

@@ -400,6 +400,7 @@ pub fn read_record(path: &Path) -> Result<Record> {
 }
 
 /// [`read_record`] on text already in memory (`path` names it in errors).
+#[cfg(feature = "internals")]
 pub fn parse_record(path: &Path, text: &str) -> Result<Record> {
     let table = crate::input::csv::parse(path, text, "ship-motion record")?;
     record_from_table(path, &table)

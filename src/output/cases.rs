@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::output::parquet::write_batch;
-use crate::records::{CaseMetrics, CaseStatus};
+use crate::records::{CaseMetrics, CaseRow, CaseStatus};
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt32Type, UInt64Type};
 use arrow_array::{
@@ -20,18 +20,6 @@ use toml::{Table, Value};
 /// Field metadata key that marks an axis column and records the TOML kind of its values
 /// (`integer`, `float`, `string`, `boolean`, `table`: [`Value::type_str`]), so that reading gives back the same values.
 pub const AXIS_KIND: &str = "bladesail.axis";
-
-/// One case's row.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CaseRow {
-    pub index: usize,
-    pub id: String,
-    pub axis_values: Vec<(String, Value)>,
-    pub metrics: CaseMetrics,
-    pub status: CaseStatus,
-    /// Lanes the case ran as (one per blade).
-    pub lanes: u32,
-}
 
 /// How one [`CaseMetrics`] field is read and written.
 enum Metric {

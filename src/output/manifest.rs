@@ -3,7 +3,8 @@
 
 use crate::error::{Error, Result};
 use crate::input::sweep::Sweep;
-use crate::output::cases::{read_cases, CaseRow};
+use crate::output::cases::read_cases;
+use crate::records::CaseRow;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};

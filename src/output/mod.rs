@@ -2,6 +2,7 @@
 
 pub mod atomic;
 pub mod cases;
+pub mod folder;
 pub mod history;
 pub mod lock;
 pub mod manifest;

@@ -9,11 +9,18 @@ use crate::output::plots::{
     matched_percent_change, percent_change, shol_curves, shol_polar, strategy_comparison,
     PolarPoint, Threshold,
 };
-use crate::records::CaseMetrics;
+use crate::records::{
+    number, CaseMetrics, CaseRow, CaseStatus, MANOEUVRE_COLUMN, STRATEGY_COLUMN,
+    THRESHOLD_COLUMN, WIND_COLUMN, WOD_COLUMN,
+};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
+use toml::Value;
+
+/// The strategy the comparison is made against.
+pub const BASELINE_STRATEGY: &str = "none";
 
 /// One case of the sweep. A case with `failed` set is drawn grey and left out of the numbers.
 #[derive(Clone, Debug)]
@@ -25,6 +32,172 @@ pub struct ReportRow {
     pub strategy: String,
     pub metrics: CaseMetrics,
     pub failed: Option<String>,
+}
+
+/// Whether an axis is one of the report's own dimensions (wind, WOD, manoeuvre, strategy) or a
+/// derived column.
+fn is_report_dimension(key: &str) -> bool {
+    matches!(
+        key,
+        WIND_COLUMN
+            | WOD_COLUMN
+            | MANOEUVRE_COLUMN
+            | STRATEGY_COLUMN
+            | THRESHOLD_COLUMN
+            | "environment.wind_kn"
+            | "environment.wod_deg"
+            | "manoeuvre.profile"
+            | "actuator"
+            | "actuation"
+    ) || key.starts_with("actuation.")
+}
+
+/// A short text for an axis value in a plot group's name.
+fn value_label(v: &Value) -> String {
+    match v {
+        // A path (a rotor file, a record) by its file's stem.
+        Value::String(s) if s.contains('/') => Path::new(s)
+            .file_stem()
+            .map_or(s.clone(), |stem| stem.to_string_lossy().into_owned()),
+        Value::String(s) => s.clone(),
+        Value::Table(t) => t
+            .get("file")
+            .and_then(Value::as_str)
+            .map(|f| {
+                Path::new(f)
+                    .file_stem()
+                    .map_or(f.to_string(), |s| s.to_string_lossy().into_owned())
+            })
+            .unwrap_or_else(|| {
+                t.iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect::<Vec<_>>()
+                    .join(",")
+            }),
+        other => other.to_string(),
+    }
+}
+
+/// The report's view of the cases table. Axes other than wind, WOD, manoeuvre and strategy
+/// (sea record, airwake model, deck roll, Δt …) split the manoeuvre into groups of their own,
+/// so each SHOL plot holds one value of each.
+pub fn report_rows(rows: &[CaseRow]) -> Vec<ReportRow> {
+    let mut report: Vec<ReportRow> = rows
+        .iter()
+        .map(|r| {
+            let get = |name: &str| {
+                r.axis_values
+                    .iter()
+                    .find(|(k, _)| k == name)
+                    .map(|(_, v)| v)
+            };
+            let mut manoeuvre: String = get(MANOEUVRE_COLUMN)
+                .and_then(Value::as_str)
+                .unwrap_or("unknown")
+                .into();
+            for (key, value) in &r.axis_values {
+                if !is_report_dimension(key) {
+                    let short = key.rsplit('.').next().unwrap_or(key);
+                    manoeuvre.push_str(&format!(" {short}={}", value_label(value)));
+                }
+            }
+            ReportRow {
+                case_id: r.id.clone(),
+                wind_kn: get(WIND_COLUMN).and_then(number).unwrap_or(f64::NAN),
+                wod_deg: get(WOD_COLUMN).and_then(number).unwrap_or(f64::NAN),
+                manoeuvre,
+                strategy: get(STRATEGY_COLUMN)
+                    .and_then(Value::as_str)
+                    .unwrap_or(BASELINE_STRATEGY)
+                    .into(),
+                metrics: r.metrics,
+                failed: match &r.status {
+                    CaseStatus::Ok => None,
+                    CaseStatus::Failed(reason) => Some(reason.clone()),
+                },
+            }
+        })
+        .collect();
+    split_label_collisions(rows, &mut report);
+    report
+}
+
+/// Cases that would share a plot point (same manoeuvre and strategy label, wind and WOD) while
+/// differing in some axis the labels do not show (`actuation.on_s`, `actuator` under strategy
+/// `none`, …): the differing axes are added to their manoeuvre label, so each SHOL group holds
+/// one value of each.
+fn split_label_collisions(rows: &[CaseRow], report: &mut [ReportRow]) {
+    let point = |r: &ReportRow| {
+        (
+            r.manoeuvre.clone(),
+            r.strategy.clone(),
+            r.wind_kn.to_bits(),
+            r.wod_deg.to_bits(),
+        )
+    };
+    let mut seen: BTreeMap<(String, String, u64, u64), usize> = BTreeMap::new();
+    let mut clashing: BTreeSet<(String, String)> = BTreeSet::new();
+    for (i, r) in report.iter().enumerate() {
+        if let Some(&j) = seen.get(&point(r)) {
+            if rows[i].axis_values != rows[j].axis_values {
+                clashing.insert((r.manoeuvre.clone(), r.strategy.clone()));
+            }
+        } else {
+            seen.insert(point(r), i);
+        }
+    }
+    for (manoeuvre, strategy) in clashing {
+        let members: Vec<usize> = (0..report.len())
+            .filter(|&i| report[i].manoeuvre == manoeuvre && report[i].strategy == strategy)
+            .collect();
+        let first = &rows[members[0]].axis_values;
+        let differing: Vec<&str> = first
+            .iter()
+            .map(|(k, _)| k.as_str())
+            .filter(|k| {
+                !matches!(
+                    *k,
+                    WIND_COLUMN | WOD_COLUMN | "environment.wind_kn" | "environment.wod_deg"
+                ) && members.iter().any(|&i| {
+                    rows[i].axis_values.iter().find(|(key, _)| key == k)
+                        != first.iter().find(|(key, _)| key == k)
+                })
+            })
+            .collect();
+        for &i in &members {
+            for k in &differing {
+                if let Some((_, v)) = rows[i].axis_values.iter().find(|(key, _)| key == k) {
+                    let short = k.rsplit('.').next().unwrap_or(k);
+                    report[i]
+                        .manoeuvre
+                        .push_str(&format!(" {short}={}", value_label(v)));
+                }
+            }
+        }
+    }
+}
+
+/// The report of a sweep's rows in `dir`: the strike threshold is the cases' own (every row
+/// carries it), the baseline [`BASELINE_STRATEGY`].
+pub fn write_sweep_report(dir: &Path, title: &str, rows: &[CaseRow]) -> Result<ReportSummary> {
+    let threshold = rows
+        .iter()
+        .find_map(|r| {
+            r.axis_values
+                .iter()
+                .find(|(k, _)| k == THRESHOLD_COLUMN)
+                .and_then(|(_, v)| number(v))
+        })
+        .unwrap_or(crate::input::case::DEFAULT_STRIKE_THRESHOLD_PCT_R);
+    write_report(
+        dir,
+        title,
+        &report_rows(rows),
+        &ReportOptions {
+            strike_threshold_pct_r: threshold,
+            baseline_strategy: BASELINE_STRATEGY.into(),
+        },
+    )
 }
 
 #[derive(Clone, Debug)]

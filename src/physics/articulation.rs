@@ -35,6 +35,7 @@ pub struct ShipFrame {
 }
 
 impl ShipFrame {
+    #[cfg(test)]
     pub const AT_REST: ShipFrame = ShipFrame {
         orientation: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
         angular_velocity: Vec3::new(0.0, 0.0, 0.0),

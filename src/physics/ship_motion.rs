@@ -608,6 +608,7 @@ impl SyntheticSea {
 
 /// The thesis's ship-motion files (Table 9.10 and App. G's 4_045_25): name and full-scale
 /// record text, 240 s sampled at 0.2 s, default sea choices. `sweeps/sea/<name>.csv` holds them.
+#[cfg(feature = "internals")]
 pub fn thesis_sea_records() -> Vec<(String, String)> {
     ["4_000_10", "4_030_10", "4_060_10", "4_090_10", "4_045_25"]
         .iter()

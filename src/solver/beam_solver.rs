@@ -8,7 +8,7 @@ use super::newton::{self, NewtonOptions, Scales};
 use crate::error::Result;
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
-    element_energy_density, element_midpoint, ElementHistory, ElementLoad, NodeValues, StepWeights,
+    element_energy_density, ElementHistory, ElementLoad, NodeValues, StepWeights,
     ANGULAR_VELOCITY, GRAVITY, NODE_DOF, VELOCITY,
 };
 use crate::physics::linalg::{Mat3, Vec3};
@@ -382,17 +382,6 @@ impl<'p> Transient<'p> {
     }
 }
 
-/// The tip node's values of a state (in the tip frame).
-pub fn tip_node(state: &BeamState) -> NodeValues {
-    node_values(
-        &state.unknowns,
-        &state.root,
-        &state.tip_components.0,
-        &state.tip_components.1,
-        state.unknowns.len(),
-    )
-}
-
 /// The root node's values of a state (in the root frame).
 pub fn root_node(state: &BeamState) -> NodeValues {
     node_values(
@@ -404,21 +393,3 @@ pub fn root_node(state: &BeamState) -> NodeValues {
     )
 }
 
-/// Midpoint of element k of a state.
-pub fn midpoint(problem: &BeamProblem, state: &BeamState, k: usize) -> NodeValues {
-    let left = node_values(
-        &state.unknowns,
-        &state.root,
-        &state.tip_components.0,
-        &state.tip_components.1,
-        k,
-    );
-    let right = node_values(
-        &state.unknowns,
-        &state.root,
-        &state.tip_components.0,
-        &state.tip_components.1,
-        k + 1,
-    );
-    element_midpoint(&problem.model.elements[k], &left, &right).0
-}

@@ -45,13 +45,6 @@ pub struct TipLoad {
     pub frame: TipLoadFrame,
 }
 
-/// Everything that varies per element and time level besides the unknowns.
-#[derive(Clone, Debug)]
-pub struct ElementLevel {
-    pub load: ElementLoad,
-    pub history: ElementHistory,
-}
-
 /// A distributed load linearized in the element's midpoint velocities,
 /// `[f; m] ≈ [f; m]_ref + slope·([V; Ω] − reference)`: the part of the element's load that
 /// follows the new level within the Newton iterations (the aerodynamic damping, implicit).

@@ -61,22 +61,6 @@ impl<const B: usize> BlockTridiagonal<B> {
         }
     }
 
-    /// `y = A·x`.
-    pub fn multiply(&self, x: &[SVector<f64, B>]) -> Vec<SVector<f64, B>> {
-        let n = self.blocks();
-        (0..n)
-            .map(|k| {
-                let mut y = self.diagonal[k] * x[k];
-                if k > 0 {
-                    y += self.lower[k] * x[k - 1];
-                }
-                if k + 1 < n {
-                    y += self.upper[k] * x[k + 1];
-                }
-                y
-            })
-            .collect()
-    }
 
     /// Factors in place (block LU: the blocks are overwritten by their factors); `None` if a
     /// diagonal block is singular. [`BlockTridiagonal::solve_factored`] then solves for any

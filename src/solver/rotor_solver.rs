@@ -4,7 +4,7 @@
 
 use super::beam_solver::{advance_halving, StepStatistics};
 use super::beam_system::{
-    node_values, spatial_residuals, BeamSystem, LoadScales, LoadSlope, RootValues, TipLoad,
+    node_values, spatial_residuals, BeamSystem, LoadScales, LoadSlope, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
 use super::newton::{self, NewtonOptions, Scales};
@@ -85,9 +85,6 @@ impl RotorState {
     }
     pub fn lag_angle_rad(&self) -> f64 {
         self.unknowns[0][LAG_ANGLE]
-    }
-    pub fn root(&self) -> RootValues {
-        root_values(&self.unknowns[0])
     }
     /// Blade root force and moment `F_0, M_0` (b_0 components).
     pub fn root_load(&self) -> (Vec3, Vec3) {
@@ -768,6 +765,7 @@ impl BladeLane<'_> {
     /// static problem. The hold is a stiff two-sided stop centred on the angle, replacing the hub's
     /// stops for the solve; the state returned is evaluated with the real hub, so a transient
     /// started from it is the release.
+    #[cfg(feature = "internals")]
     pub fn held_equilibrium(&self, t: f64, flap_angle_rad: f64) -> Result<RotorState> {
         use crate::model::rotor::HubStops;
         use crate::physics::stops::{Retraction, StopLaw, StopPair};
@@ -821,6 +819,7 @@ impl BladeLane<'_> {
 
     /// The largest scaled residual of the steady (`Ẋ = 0`) equations at `state` (each row over
     /// its equation scale, as Newton measures it): small when the state is a steady solution.
+    #[cfg(feature = "internals")]
     pub fn steady_residual(&self, state: &RotorState) -> f64 {
         use super::newton::BlockSystem;
         let histories = vec![ElementHistory::zero(); state.loads.len()];
@@ -853,6 +852,7 @@ impl BladeLane<'_> {
 /// The mechanical energy of one blade and its links (inertial frame): the beam's kinetic and
 /// strain energy `Σ Δ·½(XᵀA X)` at the element midpoints (`crate::physics::beam::
 /// element_energy_density`) plus the links' `½ΩᵀIΩ + ½m|V|²`. Gravity's potential is not in it.
+#[cfg(feature = "internals")]
 pub fn energy(rotor: &RotorModel, state: &RotorState) -> f64 {
     let beam: f64 = rotor
         .blade

@@ -2,11 +2,12 @@
 //! file that plain Parquet readers open, and refusing to resume another sweep's results.
 
 use bladesail::input::sweep::Sweep;
-use bladesail::output::cases::{read_cases, write_cases, CaseRow};
+use bladesail::output::cases::{read_cases, write_cases};
 use bladesail::output::manifest::{
     finished_cases, read_manifest, write_manifest, Manifest, CASES_FILE, MANIFEST_FILE,
 };
 use bladesail::records::{CaseMetrics, CaseStatus};
+use bladesail::CaseRow;
 use bladesail::Error;
 use parquet::basic::Type as PhysicalType;
 use parquet::file::reader::{FileReader, SerializedFileReader};

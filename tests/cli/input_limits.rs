@@ -1,11 +1,9 @@
 //! Bad input and faults end in a clear error before any work, never a hang, a panic or lost
 //! results: the run length, two sweeps into one folder, the thread count, a closed stdout.
 
-use bladesail::batch::backend::{BackendChoice, GpuPrecision};
-use bladesail::batch::case::Case;
-use bladesail::batch::engine::{run_sweep, Quiet, SweepOptions};
+use bladesail::commands::sweep::SweepOutcome;
 use bladesail::output::lock::lock_output_dir;
-use bladesail::Error;
+use bladesail::{BackendChoice, Case, Error, Quiet, SweepOptions};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -21,15 +19,14 @@ fn scratch(tag: &str) -> PathBuf {
     dir
 }
 
-/// A sweep into `out` on one CPU thread.
-fn one_thread(out: &Path, resume: bool) -> SweepOptions {
-    SweepOptions {
-        out_dir: Some(out.to_path_buf()),
-        resume,
+/// A sweep file run into `out` on one CPU thread.
+fn one_thread(sweep: &Path, out: &Path, resume: bool) -> bladesail::Result<SweepOutcome> {
+    let options = SweepOptions {
         threads: Some(1),
         backend: BackendChoice::Cpu,
-        gpu_precision: GpuPrecision::Auto,
-    }
+        ..Default::default()
+    };
+    bladesail::commands::sweep::run(sweep, Some(out), resume, &options, &Quiet)
 }
 
 /// A short engagement of the rotor file `rotor` (its text), written into `dir`.
@@ -84,9 +81,8 @@ fn the_run_length_is_finite_bounded_and_a_whole_number_of_steps() {
 fn a_second_sweep_into_a_locked_folder_is_refused_before_it_writes() {
     let out = scratch("lock");
     let held = lock_output_dir(&out).unwrap();
-    let options = one_thread(&out, false);
     let sweep = root().join("sweeps/iatr-shol-quick.toml");
-    match run_sweep(&sweep, &options, &Quiet) {
+    match one_thread(&sweep, &out, false) {
         Err(Error::Output { path, message }) => {
             assert_eq!(path, out);
             assert!(message.contains("another bladesail run"), "{message}");
@@ -170,7 +166,7 @@ fn short_base(dir: &Path, actuation: &str) {
     .unwrap();
 }
 
-fn sweep_in(dir: &Path, axes: &str) -> bladesail::Result<bladesail::batch::engine::SweepOutcome> {
+fn sweep_in(dir: &Path, axes: &str) -> bladesail::Result<SweepOutcome> {
     std::fs::write(
         dir.join("sweep.toml"),
         format!(
@@ -178,11 +174,7 @@ fn sweep_in(dir: &Path, axes: &str) -> bladesail::Result<bladesail::batch::engin
         ),
     )
     .unwrap();
-    run_sweep(
-        &dir.join("sweep.toml"),
-        &one_thread(&dir.join("out"), false),
-        &Quiet,
-    )
+    one_thread(&dir.join("sweep.toml"), &dir.join("out"), false)
 }
 
 #[test]
@@ -528,11 +520,7 @@ fn resume_refuses_a_rotor_file_edited_since_the_kill() {
         rotor.replacen("lag_damper_nms = 50.0", "lag_damper_nms = 60.0", 1),
     )
     .unwrap();
-    let resumed = run_sweep(
-        &dir.join("sweep.toml"),
-        &one_thread(&dir.join("out"), true),
-        &Quiet,
-    );
+    let resumed = one_thread(&dir.join("sweep.toml"), &dir.join("out"), true);
     match resumed {
         Err(Error::Output { message, .. }) => assert!(message.contains("rotor file"), "{message}"),
         other => panic!("{:?}", other.map(|_| ())),

@@ -1,11 +1,11 @@
 //! The sweep engine: per-case results identical to `bladesail run`, independent of the thread
 //! count and of failing neighbours, resumable after a kill, readable by a plain Parquet reader.
 
-use bladesail::batch::backend::BackendChoice;
-use bladesail::batch::case::Case;
-use bladesail::batch::engine::{run_sweep, Quiet, SweepOptions};
-use bladesail::output::cases::{read_cases, CaseRow};
-use bladesail::records::CaseStatus;
+use bladesail::output::cases::read_cases;
+use bladesail::{
+    BackendChoice, Case, CaseHistory, CaseRow, CaseStatus, Quiet, SweepOptions, SweepPlan,
+    SweepRunner, SweepSink,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -59,16 +59,20 @@ histories = ["c0001"]
     dir
 }
 
+fn on_cpu(threads: usize) -> SweepOptions {
+    SweepOptions {
+        threads: Some(threads),
+        backend: BackendChoice::Cpu,
+        ..Default::default()
+    }
+}
+
 fn sweep(dir: &Path, out: &str, threads: usize, resume: bool) -> Vec<CaseRow> {
-    let outcome = run_sweep(
+    let outcome = bladesail::commands::sweep::run(
         &dir.join("sweep.toml"),
-        &SweepOptions {
-            out_dir: Some(dir.join(out)),
-            resume,
-            threads: Some(threads),
-            backend: BackendChoice::Cpu,
-            gpu_precision: bladesail::batch::backend::GpuPrecision::Auto,
-        },
+        Some(&dir.join(out)),
+        resume,
+        &on_cpu(threads),
         &Quiet,
     )
     .unwrap();
@@ -103,6 +107,85 @@ fn sweep_cases_equal_single_runs_and_do_not_depend_on_threads() {
     assert!(histories.is_file(), "the requested history is kept");
 }
 
+/// Keeps a sweep's rows in memory, as a library user's sink would.
+#[derive(Default)]
+struct Memory {
+    runner: Option<SweepRunner>,
+    rows: Vec<CaseRow>,
+    histories: Vec<CaseHistory>,
+    batches: usize,
+    finished: bool,
+}
+
+impl SweepSink for Memory {
+    fn finished_rows(&mut self) -> bladesail::Result<Vec<CaseRow>> {
+        Ok(Vec::new())
+    }
+    fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> bladesail::Result<()> {
+        assert!(rows.is_empty());
+        self.runner = Some(runner.clone());
+        Ok(())
+    }
+    fn batch(
+        &mut self,
+        rows: &[CaseRow],
+        histories: Option<&[CaseHistory]>,
+        _wall_time_s: f64,
+    ) -> bladesail::Result<()> {
+        assert!(rows.len() > self.rows.len(), "each batch adds rows");
+        self.rows = rows.to_vec();
+        if let Some(h) = histories {
+            self.histories = h.to_vec();
+        }
+        self.batches += 1;
+        Ok(())
+    }
+    fn finish(&mut self, rows: &[CaseRow], _wall_time_s: f64) -> bladesail::Result<()> {
+        assert_eq!(rows, self.rows.as_slice());
+        self.finished = true;
+        Ok(())
+    }
+}
+
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(files_under(&path));
+        } else {
+            files.push(path);
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn the_engine_hands_its_rows_to_the_sink_and_writes_no_file() {
+    let dir = setup("sink", "");
+    let inputs = files_under(&dir);
+    let plan = SweepPlan::prepare(&dir.join("sweep.toml"), &on_cpu(2)).unwrap();
+    let mut memory = Memory::default();
+    let run = plan.run(&mut memory, &Quiet).unwrap();
+    assert_eq!(files_under(&dir), inputs, "the engine wrote a file");
+    assert_eq!((run.cases_total, run.cases_failed), (6, 0));
+    assert_eq!(
+        memory.runner.as_ref().map(|r| r.backend.as_str()),
+        Some("cpu")
+    );
+    // 6 cases on 2 threads, 4 per batch.
+    assert_eq!(memory.batches, 2);
+    assert!(memory.finished);
+    // The kept history is case c0001's one blade: 800 steps of 2 ms, every 10th and the first.
+    assert_eq!(memory.histories.len(), 1);
+    assert_eq!(memory.histories[0].case_index, 1);
+    assert_eq!(memory.histories[0].blades.len(), 1);
+    assert_eq!(memory.histories[0].blades[0].len(), 81);
+    // The rows are those the results folder keeps.
+    assert_eq!(memory.rows, sweep(&dir, "folder", 2, false));
+}
+
 /// Records what a sweep reports while it runs.
 #[derive(Default)]
 struct Recorder {
@@ -112,7 +195,7 @@ struct Recorder {
     finished: std::sync::atomic::AtomicBool,
 }
 
-impl bladesail::batch::engine::SweepProgress for Recorder {
+impl bladesail::SweepProgress for Recorder {
     fn start(&self, lane_steps: u64) {
         self.total
             .store(lane_steps, std::sync::atomic::Ordering::SeqCst);
@@ -135,14 +218,14 @@ fn the_progress_a_sweep_reports_adds_up_to_its_work() {
     use std::sync::atomic::Ordering::SeqCst;
     let dir = setup("progress", "");
     let recorder = Recorder::default();
-    let options = SweepOptions {
-        out_dir: Some(dir.join("out")),
-        resume: false,
-        threads: Some(2),
-        backend: BackendChoice::Cpu,
-        gpu_precision: bladesail::batch::backend::GpuPrecision::Auto,
-    };
-    run_sweep(&dir.join("sweep.toml"), &options, &recorder).unwrap();
+    bladesail::commands::sweep::run(
+        &dir.join("sweep.toml"),
+        Some(&dir.join("out")),
+        false,
+        &on_cpu(2),
+        &recorder,
+    )
+    .unwrap();
     // 6 cases of one blade, 1.6 s at 2 ms: 800 lane-steps each.
     assert_eq!(recorder.total.load(SeqCst), 6 * 800);
     assert_eq!(recorder.advanced.load(SeqCst), 6 * 800);

@@ -275,6 +275,7 @@ fn first_step_newton_iterations_match_the_cpu() {
 /// CPU's `RotorSystem` on the same lane.
 #[test]
 fn first_step_jacobian_and_update_match_the_cpu() {
+    use bladesail::batch::gpu::layout::WorkRegions;
     use bladesail::physics::beam::{NodeValues, NODE_DOF};
     use bladesail::solver::beam_system::{BeamSystem, TipLoad};
     use bladesail::solver::gen_alpha::{Averaging, GenAlpha};
@@ -367,9 +368,9 @@ fn first_step_jacobian_and_update_match_the_cpu() {
         "the CPU converges in two iterations: {cpu_outcome:?}"
     );
 
-    let n = nb - 1;
-    let lower = 3 * nb * NODE_DOF + 30 * n;
-    let band = |at: usize, k: usize| &work[at + k * 225..at + (k + 1) * 225];
+    let regions = WorkRegions::of(nb - 1);
+    let block = NODE_DOF * NODE_DOF;
+    let band = |at: usize, k: usize| &work[at + k * block..at + (k + 1) * block];
     let worst = |a: &[f64], b: &[f64]| {
         let m = b.iter().fold(1e-300f64, |m, x| m.max(x.abs()));
         a.iter()
@@ -380,13 +381,13 @@ fn first_step_jacobian_and_update_match_the_cpu() {
     let mut bad = Vec::new();
     for k in 0..nb {
         let lower_err = if k > 0 {
-            worst(band(lower, k), jac.lower[k].as_slice())
+            worst(band(regions.lower, k), jac.lower[k].as_slice())
         } else {
             0.0
         };
-        let diag_err = worst(band(lower + nb * 225, k), jac.diagonal[k].as_slice());
+        let diag_err = worst(band(regions.diagonal, k), jac.diagonal[k].as_slice());
         let upper_err = if k + 1 < nb {
-            worst(band(lower + 2 * nb * 225, k), jac.upper[k].as_slice())
+            worst(band(regions.upper, k), jac.upper[k].as_slice())
         } else {
             0.0
         };
@@ -401,7 +402,7 @@ fn first_step_jacobian_and_update_match_the_cpu() {
         let s = &lane.scales[k.min(1)].equation;
         for i in 0..NODE_DOF {
             let (g, c) = (
-                work[nb * NODE_DOF + k * NODE_DOF + i] / s[i],
+                work[regions.residual + k * NODE_DOF + i] / s[i],
                 r1[k][i] / s[i],
             );
             if (g - c).abs() > 1e-9 {

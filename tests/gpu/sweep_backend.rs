@@ -5,7 +5,8 @@
 //! runs the f32 kernel, says so and records it.
 
 use bladesail::batch::gpu::{AdapterPreference, GpuContext};
-use bladesail::output::cases::{read_cases, CaseRow};
+use bladesail::output::cases::read_cases;
+use bladesail::CaseRow;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

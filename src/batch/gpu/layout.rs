@@ -41,6 +41,8 @@ macro_rules! gpu_block {
             $($(#[$field_meta])* pub $field: $ty,)*
         }
 
+        // Every block gets the same accessors; each uses those its host side needs.
+        #[cfg_attr(not(feature = "internals"), allow(dead_code))]
         impl $name {
             /// `f64` components of the block.
             pub const COMPONENTS: usize = ::core::mem::size_of::<$name>() / 8;
@@ -287,9 +289,7 @@ gpu_block! {
     }
 }
 
-// The work buffer, per lane: y, residual, increment ((N + 1) nodal blocks each), N
-// `WorkHistory`, the Jacobian's lower, diagonal and upper bands ((N + 1) column-major nodal
-// blocks each), the pivots ((N + 1) × NODE_DOF), N + 1 `WorkShape`, N `WorkAero`.
+// The work buffer, per lane: the regions of `WorkRegions`, with these blocks in them.
 
 gpu_block! {
     /// One element's `ElementHistory` offsets of the step.
@@ -331,15 +331,60 @@ pub fn state_components(n: usize) -> usize {
         + StateRoot::COMPONENTS
 }
 
+/// Where each region of a lane's work buffer starts, for a beam of `n` elements (offsets in
+/// `f64`s): the host's side of `rotor.wgsl`'s `work_residual()` … `work_aero()`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WorkRegions {
+    /// y, the residual and the increment: (N + 1) nodal blocks each.
+    pub residual: usize,
+    pub increment: usize,
+    /// N [`WorkHistory`].
+    pub history: usize,
+    /// The Jacobian's lower, diagonal and upper bands: (N + 1) column-major nodal blocks each.
+    pub lower: usize,
+    pub diagonal: usize,
+    pub upper: usize,
+    /// (N + 1) × NODE_DOF pivots.
+    pub pivots: usize,
+    /// N + 1 [`WorkShape`].
+    pub shape: usize,
+    /// N [`WorkAero`].
+    pub aero: usize,
+    /// f64 components per lane.
+    pub components: usize,
+}
+
+impl WorkRegions {
+    pub fn of(n: usize) -> WorkRegions {
+        let blocks = n + 1;
+        let band = blocks * NODE_DOF * NODE_DOF;
+        let residual = blocks * NODE_DOF;
+        let increment = residual + blocks * NODE_DOF;
+        let history = increment + blocks * NODE_DOF;
+        let lower = history + n * WorkHistory::COMPONENTS;
+        let diagonal = lower + band;
+        let upper = diagonal + band;
+        let pivots = upper + band;
+        let shape = pivots + blocks * NODE_DOF;
+        let aero = shape + blocks * WorkShape::COMPONENTS;
+        WorkRegions {
+            residual,
+            increment,
+            history,
+            lower,
+            diagonal,
+            upper,
+            pivots,
+            shape,
+            aero,
+            components: aero + n * WorkAero::COMPONENTS,
+        }
+    }
+}
+
 /// f64 components per lane of the work buffer for a beam of `n` elements.
 pub fn work_components(n: usize) -> usize {
-    let blocks = n + 1;
-    3 * blocks * NODE_DOF
-        + n * WorkHistory::COMPONENTS
-        + 3 * blocks * NODE_DOF * NODE_DOF
-        + blocks * NODE_DOF
-        + blocks * WorkShape::COMPONENTS
-        + n * WorkAero::COMPONENTS
+    WorkRegions::of(n).components
 }
 
 /// Every block layout of the rotor kernel.

@@ -14,12 +14,14 @@ pub mod rotor;
 pub mod shader;
 
 pub use context::{
-    list_adapters, AdapterPreference, AdapterSummary, GpuContext, Precision, LOOP_PROBE_ITERATIONS,
-    REQUIRE_GPU_ENV, WORKGROUP_SIZE,
+    list_adapters, AdapterPreference, AdapterSummary, GpuContext, Precision, WORKGROUP_SIZE,
 };
+#[cfg(feature = "internals")]
+pub use context::{LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV};
 
 /// Every WGSL module the program compiles, with its label and precision: the sources the
 /// pipelines are made from, so that they can be checked without a GPU.
+#[cfg(test)]
 pub fn compiled_modules() -> Vec<(&'static str, Precision, String)> {
     vec![
         (

@@ -835,6 +835,7 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
 /// factored Jacobian bands, pivots; offsets as `shaders/rotor.wgsl`'s `work_*`). With
 /// `t_end = Δt`, no halvings and `max_iterations` cut short, it holds the first step's Newton
 /// state after that many iterations.
+#[cfg(feature = "internals")]
 pub fn lane_work(
     ctx: &GpuContext,
     kernel: &RotorKernel,

@@ -52,6 +52,7 @@ pub const FILES: [(&str, &str); 17] = [
 /// The Rust↔WGSL name map of the twins: `(shader file, WGSL function, Rust file under src/, Rust
 /// function)`, a method as `Type::name`. Helpers a shader needs for want of Rust's types (buffer
 /// access, array parts, packing) are not twins and are not listed.
+#[cfg(test)]
 pub const TWINS: [(&str, &str, &str, &str); 71] = [
     ("linalg", "skew", "physics/linalg.rs", "skew"),
     ("linalg", "blocks", "physics/linalg.rs", "blocks"),

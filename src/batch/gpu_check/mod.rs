@@ -13,12 +13,20 @@ mod hub;
 mod lanes;
 mod speed;
 
-pub use aero::{synthetic_airfoil_table, AeroTwinData, AERO_TWIN_LANES};
-pub use beam::{beam_element, BEAM_TWIN_TOLERANCE};
-pub use hub::{hub_and_block_solve, HUB_TWIN_QUANTITIES, HUB_TWIN_TOLERANCE};
+pub use aero::AeroTwinData;
+pub use beam::beam_element;
+pub use hub::hub_and_block_solve;
 pub use lanes::{
-    case_on_rotor, ch9_airwake_cases, lane_agreement, lanes_against_cpu, relative,
-    small_blade_cases, write_rotor_variant, NewtonIterations, LANE_TOLERANCE,
+    case_on_rotor, ch9_airwake_cases, lanes_against_cpu, relative, small_blade_cases,
+    write_rotor_variant, NewtonIterations,
+};
+// The twin tests' own inputs and tolerances.
+#[cfg(feature = "internals")]
+pub use {
+    aero::{synthetic_airfoil_table, AERO_TWIN_LANES},
+    beam::BEAM_TWIN_TOLERANCE,
+    hub::{HUB_TWIN_QUANTITIES, HUB_TWIN_TOLERANCE},
+    lanes::{lane_agreement, LANE_TOLERANCE},
 };
 pub use speed::{speed_cases, warm_up, LaneSpeed, LANE_SPEED_HEADER};
 
