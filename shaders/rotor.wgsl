@@ -96,55 +96,14 @@ fn control_set(c: u32, v: real) {
     outputs[(params.z * OUTPUT_COMPONENTS + c) * params.x + lane] = v;
 }
 
-// Work layout (src/batch/gpu/layout.rs): y, residual, increment, element histories, the three
-// Jacobian bands, pivots, the recovered shape, the aerodynamics.
-fn work_residual() -> u32 {
-    return blocks_count() * NODE_DOF;
-}
-fn work_delta() -> u32 {
-    return 2u * blocks_count() * NODE_DOF;
-}
-fn work_history() -> u32 {
-    return 3u * blocks_count() * NODE_DOF;
-}
-fn work_lower() -> u32 {
-    return work_history() + WORK_HISTORY_STRIDE * elements();
-}
-fn work_diagonal() -> u32 {
-    return work_lower() + blocks_count() * BLOCK_ENTRIES;
-}
-fn work_upper() -> u32 {
-    return work_diagonal() + blocks_count() * BLOCK_ENTRIES;
-}
-fn work_pivots() -> u32 {
-    return work_upper() + blocks_count() * BLOCK_ENTRIES;
-}
-fn work_shape() -> u32 {
-    return work_pivots() + blocks_count() * NODE_DOF;
-}
-fn work_aero() -> u32 {
-    return work_shape() + WORK_SHAPE_STRIDE * blocks_count();
-}
-
-// State layout (src/batch/gpu/layout.rs): unknowns, per element StateElement, StateHub, per
-// element StateAero, StateRoot.
-fn state_elements() -> u32 {
-    return blocks_count() * NODE_DOF;
-}
+// The work and state buffers' regions (`work_residual()` … `work_aero()`, `state_elements()` …
+// `state_root()`) are functions the host appends to this module from `WorkRegions` and
+// `StateRegions` (src/batch/gpu/layout.rs).
 fn state_element(k: u32) -> u32 {
     return state_elements() + STATE_ELEMENT_STRIDE * k;
 }
-fn state_hub() -> u32 {
-    return state_elements() + STATE_ELEMENT_STRIDE * elements();
-}
 fn state_voltage() -> u32 {
     return state_hub() + STATE_VOLTAGE;
-}
-fn state_aero() -> u32 {
-    return state_hub() + STATE_HUB_COMPONENTS;
-}
-fn state_root() -> u32 {
-    return state_aero() + STATE_AERO_STRIDE * elements();
 }
 
 fn model_mat3(at: u32) -> Mat3 {

@@ -246,8 +246,7 @@ pub const STAGE_END: usize = 2;
 pub const STAGE_IDLE: usize = 3;
 pub const STAGES: Layout = layout![STAGE_START, STAGE_NEWTON, STAGE_END, STAGE_IDLE];
 
-// The state buffer, per lane: the unknowns ((N + 1) nodal blocks, the hub's first), N
-// `StateElement`, one `StateHub`, N `StateAero`, one `StateRoot`.
+// The state buffer, per lane: the regions of `StateRegions`, with these blocks in them.
 
 gpu_block! {
     /// One element at the converged level (`ElementState`).
@@ -322,69 +321,92 @@ gpu_block! {
     }
 }
 
-/// f64 components per lane of the state buffer for a beam of `n` elements.
-pub fn state_components(n: usize) -> usize {
-    (n + 1) * NODE_DOF
-        + n * StateElement::COMPONENTS
-        + StateHub::COMPONENTS
-        + n * StateAero::COMPONENTS
-        + StateRoot::COMPONENTS
-}
-
-/// Where each region of a lane's work buffer starts, for a beam of `n` elements (offsets in
-/// `f64`s): the host's side of `rotor.wgsl`'s `work_residual()` … `work_aero()`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct WorkRegions {
-    /// y, the residual and the increment: (N + 1) nodal blocks each.
-    pub residual: usize,
-    pub increment: usize,
-    /// N [`WorkHistory`].
-    pub history: usize,
-    /// The Jacobian's lower, diagonal and upper bands: (N + 1) column-major nodal blocks each.
-    pub lower: usize,
-    pub diagonal: usize,
-    pub upper: usize,
-    /// (N + 1) × NODE_DOF pivots.
-    pub pivots: usize,
-    /// N + 1 [`WorkShape`].
-    pub shape: usize,
-    /// N [`WorkAero`].
-    pub aero: usize,
-    /// f64 components per lane.
-    pub components: usize,
-}
-
-impl WorkRegions {
-    pub fn of(n: usize) -> WorkRegions {
-        let blocks = n + 1;
-        let band = blocks * NODE_DOF * NODE_DOF;
-        let residual = blocks * NODE_DOF;
-        let increment = residual + blocks * NODE_DOF;
-        let history = increment + blocks * NODE_DOF;
-        let lower = history + n * WorkHistory::COMPONENTS;
-        let diagonal = lower + band;
-        let upper = diagonal + band;
-        let pivots = upper + band;
-        let shape = pivots + blocks * NODE_DOF;
-        let aero = shape + blocks * WorkShape::COMPONENTS;
-        WorkRegions {
-            residual,
-            increment,
-            history,
-            lower,
-            diagonal,
-            upper,
-            pivots,
-            shape,
-            aero,
-            components: aero + n * WorkAero::COMPONENTS,
+/// The regions of a per-lane buffer, in order, each `per_block·(N + 1) + per_element·N + fixed`
+/// `f64`s long for a beam of N elements (N + 1 nodal blocks). The host reads each region's start
+/// from the struct's `of(n)`; the kernel from the WGSL functions `wgsl()` writes
+/// (`fn work_lower() -> u32`, …), in terms of its `blocks_count()` and `elements()`.
+macro_rules! lane_regions {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $($(#[$field_meta:meta])* $field:ident => $wgsl:ident: ($per_block:expr, $per_element:expr, $fixed:expr),)*
         }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub struct $name {
+            $($(#[$field_meta])* pub $field: usize,)*
+            /// `f64` components per lane.
+            pub components: usize,
+        }
+
+        impl $name {
+            /// Where each region starts for a beam of `n` elements.
+            pub fn of(n: usize) -> $name {
+                let mut at = 0;
+                $(
+                    let $field = at;
+                    at += $per_block * (n + 1) + $per_element * n + $fixed;
+                )*
+                $name { $($field,)* components: at }
+            }
+
+            /// The kernel's functions giving each region's start.
+            pub fn wgsl() -> String {
+                let (mut per_block, mut per_element, mut fixed) = (0usize, 0usize, 0usize);
+                let mut out = String::new();
+                $(
+                    out.push_str(&format!(
+                        "fn {}() -> u32 {{\n    return {per_block}u * blocks_count() + {per_element}u * elements() + {fixed}u;\n}}\n",
+                        stringify!($wgsl)
+                    ));
+                    per_block += $per_block;
+                    per_element += $per_element;
+                    fixed += $fixed;
+                )*
+                let _ = (per_block, per_element, fixed);
+                out
+            }
+        }
+    };
+}
+
+lane_regions! {
+    /// A lane's state buffer: the converged level the next step starts from.
+    pub struct StateRegions {
+        unknowns => state_unknowns: (NODE_DOF, 0, 0),
+        /// N [`StateElement`].
+        elements => state_elements: (0, StateElement::COMPONENTS, 0),
+        hub => state_hub: (0, 0, StateHub::COMPONENTS),
+        /// N [`StateAero`].
+        aero => state_aero: (0, StateAero::COMPONENTS, 0),
+        root => state_root: (0, 0, StateRoot::COMPONENTS),
     }
 }
 
-/// f64 components per lane of the work buffer for a beam of `n` elements.
-pub fn work_components(n: usize) -> usize {
-    WorkRegions::of(n).components
+lane_regions! {
+    /// A lane's work buffer: the step's Newton iterate and what it is solved with.
+    pub struct WorkRegions {
+        unknowns => work_unknowns: (NODE_DOF, 0, 0),
+        residual => work_residual: (NODE_DOF, 0, 0),
+        increment => work_delta: (NODE_DOF, 0, 0),
+        /// N [`WorkHistory`].
+        history => work_history: (0, WorkHistory::COMPONENTS, 0),
+        /// The Jacobian's bands, column-major nodal blocks.
+        lower => work_lower: (NODE_DOF * NODE_DOF, 0, 0),
+        diagonal => work_diagonal: (NODE_DOF * NODE_DOF, 0, 0),
+        upper => work_upper: (NODE_DOF * NODE_DOF, 0, 0),
+        pivots => work_pivots: (NODE_DOF, 0, 0),
+        /// N + 1 [`WorkShape`].
+        shape => work_shape: (WorkShape::COMPONENTS, 0, 0),
+        /// N [`WorkAero`].
+        aero => work_aero: (0, WorkAero::COMPONENTS, 0),
+    }
+}
+
+/// The region functions of both lane buffers, for the rotor kernels.
+pub fn region_functions() -> String {
+    StateRegions::wgsl() + &WorkRegions::wgsl()
 }
 
 /// Every block layout of the rotor kernel.
@@ -418,6 +440,67 @@ pub fn wgsl_constants(layouts: &[Layout]) -> String {
 mod tests {
     use super::*;
     use bytemuck::Zeroable;
+
+    /// The start the kernel's region function gives for `n` elements.
+    fn kernel_start(wgsl: &str, function: &str, n: usize) -> usize {
+        let body = wgsl
+            .split(&format!("fn {function}() -> u32 {{"))
+            .nth(1)
+            .unwrap_or_else(|| panic!("no fn {function}"));
+        let expression = body.split(';').next().unwrap().trim();
+        let expression = expression.strip_prefix("return ").unwrap();
+        expression
+            .split(" + ")
+            .map(|term| {
+                let (coefficient, factor) = term.split_once("u").unwrap();
+                let count = match factor.trim_start_matches(" * ") {
+                    "blocks_count()" => n + 1,
+                    "elements()" => n,
+                    "" => 1,
+                    other => panic!("{other}"),
+                };
+                coefficient.parse::<usize>().unwrap() * count
+            })
+            .sum()
+    }
+
+    /// The host's and the kernel's region starts agree, and the regions tile the buffer.
+    #[test]
+    fn the_kernel_finds_each_region_where_the_host_puts_it() {
+        for n in [1, 7, 24] {
+            let w = WorkRegions::of(n);
+            let wgsl = WorkRegions::wgsl();
+            for (function, start) in [
+                ("work_unknowns", w.unknowns),
+                ("work_residual", w.residual),
+                ("work_delta", w.increment),
+                ("work_history", w.history),
+                ("work_lower", w.lower),
+                ("work_diagonal", w.diagonal),
+                ("work_upper", w.upper),
+                ("work_pivots", w.pivots),
+                ("work_shape", w.shape),
+                ("work_aero", w.aero),
+            ] {
+                assert_eq!(kernel_start(&wgsl, function, n), start, "{function}, n = {n}");
+            }
+            assert_eq!(w.unknowns, 0);
+            assert_eq!(w.lower - w.history, n * WorkHistory::COMPONENTS);
+            assert_eq!(w.components - w.aero, n * WorkAero::COMPONENTS);
+            let s = StateRegions::of(n);
+            let wgsl = StateRegions::wgsl();
+            for (function, start) in [
+                ("state_elements", s.elements),
+                ("state_hub", s.hub),
+                ("state_aero", s.aero),
+                ("state_root", s.root),
+            ] {
+                assert_eq!(kernel_start(&wgsl, function, n), start, "{function}, n = {n}");
+            }
+            assert_eq!(s.aero - s.hub, StateHub::COMPONENTS);
+            assert_eq!(s.components - s.root, StateRoot::COMPONENTS);
+        }
+    }
 
     /// A block survives the trip through its values.
     #[test]

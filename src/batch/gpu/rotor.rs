@@ -14,7 +14,8 @@
 //! [`RotorTransient`]: crate::solver::rotor_solver::RotorTransient
 
 use super::layout::{
-    self, flag, row_major, state_components, work_components, LaneConstants, LaneControl, Layout,
+    self, flag, region_functions, row_major, LaneConstants, LaneControl, Layout, StateRegions,
+    WorkRegions,
     ModelElement, ModelHub, RowMajor3, StateAero, StateElement, StateHub, StateRoot, StepOutput,
     StepRequest, STAGES, STAGE_IDLE,
 };
@@ -41,7 +42,7 @@ use wgpu::util::DeviceExt;
 /// The rotor kernel's module in `precision`: `shaders/rotor.wgsl` with everything it imports
 /// and the layouts it reads.
 pub fn rotor_source_in(precision: Precision) -> String {
-    shader::compose("rotor", precision, &rotor_layouts())
+    shader::compose("rotor", precision, &rotor_layouts()) + &region_functions()
 }
 
 fn rotor_layouts() -> Vec<Layout> {
@@ -265,18 +266,20 @@ fn lane_constants(
 /// The state components of a converged level whose loads came from voltage `v`, `v_dot`, of a
 /// blade on a hub of `geometry` (the state buffer's layout, [`layout`]).
 fn state_values(state: &RotorState, v: f64, v_dot: f64, geometry: &HubGeometry) -> Vec<f64> {
-    let mut out = Vec::new();
-    for block in &state.unknowns {
-        out.extend(block.iter());
+    let regions = StateRegions::of(state.elements.len());
+    let mut out = vec![0.0; regions.components];
+    let mut put = |at: usize, values: &[f64]| out[at..at + values.len()].copy_from_slice(values);
+    for (k, block) in state.unknowns.iter().enumerate() {
+        put(regions.unknowns + k * NODE_DOF, block.as_slice());
     }
-    for e in &state.elements {
+    for (k, e) in state.elements.iter().enumerate() {
         let element = StateElement {
             midpoint: e.midpoint.into(),
             difference: e.difference.into(),
             rate: e.rate.into(),
             spatial: e.spatial.into(),
         };
-        out.extend_from_slice(element.values());
+        put(regions.elements + k * StateElement::COMPONENTS, element.values());
     }
     let hub = &state.hub;
     let step = StateHub {
@@ -287,21 +290,21 @@ fn state_values(state: &RotorState, v: f64, v_dot: f64, geometry: &HubGeometry) 
         rest: hub.eval.rest,
         voltage: [v, v_dot],
     };
-    out.extend_from_slice(step.values());
-    for (aero, load) in state.aero.iter().zip(&state.loads) {
+    put(regions.hub, step.values());
+    for (k, (aero, load)) in state.aero.iter().zip(&state.loads).enumerate() {
         let element = StateAero {
             aero: *aero,
             force_per_length: load.force_per_length.into(),
             moment_per_length: load.moment_per_length.into(),
         };
-        out.extend_from_slice(element.values());
+        put(regions.aero + k * StateAero::COMPONENTS, element.values());
     }
     let k = &hub.eval.kinematics;
     let root = StateRoot {
         frame: row_major(&k.root_in_ship()),
         position_m: k.root_position_in_ship(geometry).into(),
     };
-    out.extend_from_slice(root.values());
+    put(regions.root, root.values());
     out
 }
 
@@ -741,7 +744,7 @@ pub fn run_lanes(
         return Vec::new();
     };
     let n = first.rotor.blade.element_count();
-    let per_lane = work_components(n).max(
+    let per_lane = WorkRegions::of(n).components.max(
         chunking.requests_per_batch * StepRequest::COMPONENTS.max(StepOutput::COMPONENTS)
             + LaneControl::COMPONENTS,
     );
@@ -893,13 +896,13 @@ fn run_chunk(
         ctx,
         precision,
         "rotor state",
-        &soa(&states, state_components(n)),
+        &soa(&states, StateRegions::of(n).components),
     );
     let work = storage(
         ctx,
         precision,
         "rotor work",
-        &vec![0.0; work_components(n) * lanes],
+        &vec![0.0; WorkRegions::of(n).components * lanes],
     );
     let requests = storage(
         ctx,
@@ -1076,7 +1079,7 @@ pub fn rotor_twin_source() -> String {
         &[HubTwinIn::LAYOUT, HubTwinOut::LAYOUT, HUB_TWIN_WORK_LAYOUT],
     ]
     .concat();
-    shader::compose("rotor_twin", Precision::F64, &layouts)
+    shader::compose("rotor_twin", Precision::F64, &layouts) + &region_functions()
 }
 
 impl RotorTwinKernel {
