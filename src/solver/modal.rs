@@ -11,6 +11,13 @@ use crate::error::{Error, Result};
 use crate::physics::beam::{ElementHistory, NodeValues, StepWeights, NODE_DOF, ROW_GRAVITY};
 use nalgebra::{Complex, DMatrix, DVector};
 
+/// QR sweeps allowed per row of the reduced matrix before the modal analysis gives up.
+const SCHUR_ITERATIONS_PER_ROW: usize = 100;
+/// A subdiagonal entry this small against its neighbours on the diagonal deflates the QR
+/// sweeps: a few ulps, since the reduced matrix mixes units and round-off can keep an entry
+/// above one ulp.
+const SCHUR_TOLERANCE: f64 = 64.0 * f64::EPSILON;
+
 /// One natural mode.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Mode {
@@ -87,7 +94,24 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
         increment: f64::INFINITY,
         context: "modal analysis: the steady Jacobian is singular".into(),
     })?;
-    let mu = reduced.complex_eigenvalues();
+    // nalgebra's own `complex_eigenvalues` iterates without a bound, and the reduced matrix of an
+    // unloaded, non-rotating beam (exactly repeated eigenvalues) never converges.
+    let size = reduced.nrows();
+    let schur = nalgebra::linalg::Schur::try_new(
+        reduced,
+        SCHUR_TOLERANCE,
+        SCHUR_ITERATIONS_PER_ROW * size,
+    )
+    .ok_or_else(|| Error::Convergence {
+        time_s: state.time_s,
+        iterations: SCHUR_ITERATIONS_PER_ROW * size,
+        residual: f64::NAN,
+        increment: f64::NAN,
+        context: "modal analysis: the eigenvalue iteration did not converge (an unloaded, \
+                  non-rotating beam has repeated modes: load or spin it slightly)"
+            .into(),
+    })?;
+    let mu = schur.complex_eigenvalues();
     let largest = mu.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let mut lambdas: Vec<Complex<f64>> = mu
         .iter()

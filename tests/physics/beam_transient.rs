@@ -157,3 +157,31 @@ fn table_4_1_swept_tip_gravity_release_frequency_from_the_fft() {
         assert!((f - modal).abs() < 0.05, "FFT {f} Hz vs modal {modal} Hz");
     }
 }
+
+#[test]
+fn the_modal_analysis_of_a_beam_at_rest_ends() {
+    // The unloaded, non-rotating straight strip has exactly repeated eigenvalues, on which an
+    // unbounded QR iteration never ends: it must end, with its modes or a reason.
+    let p = free_strip();
+    let rest = p.steady(0.0, 1, None).unwrap();
+    match modes(&p, &rest, 2) {
+        Ok(found) => assert!(
+            (found[0].frequency_hz - 1.50).abs() < 0.2,
+            "{:?}",
+            found.iter().map(|m| m.frequency_hz).collect::<Vec<_>>()
+        ),
+        Err(e) => assert!(e.to_string().contains("load or spin it"), "{e}"),
+    }
+    // A faint load parts the modes: the first is then the strip's first bending mode.
+    let faint = problem(
+        common::epps_chandra(0.0),
+        Vec3::new(0.0, 0.0, -1e-6),
+        Vec3::zeros(),
+    );
+    let rest = faint.steady(0.0, 1, None).unwrap();
+    let found = modes(&faint, &rest, 1).unwrap();
+    assert!(
+        found[0].frequency_hz > 0.5 && found[0].frequency_hz < 3.0,
+        "{found:?}"
+    );
+}
