@@ -6,7 +6,8 @@
 //! folder; [`commands`] are the CLI's jobs.
 //!
 //! The face is what a user drives: a sweep ([`SweepPlan`] into a [`SweepFolder`] or any
-//! [`SweepSink`]), one case ([`Case`]), the records they give, and the CLI's jobs. The modules
+//! [`SweepSink`]), one case ([`Case`]), a cross-section ([`analyze_section_file`]), the records
+//! they give, and the CLI's jobs. The modules
 //! behind it are public only with the `internals` feature, for the twin tests and benchmarks
 //! that reach into the kernels; they are not a stable API.
 //!
@@ -46,9 +47,11 @@ pub use batch::backend::{BackendChoice, GpuPrecision};
 pub use batch::case::{BladeRun, Case, CaseRun};
 pub use batch::engine::{Quiet, SweepOptions, SweepPlan, SweepProgress, SweepRun};
 pub use error::{Error, Result};
+pub use input::section::analyze_file as analyze_section_file;
 pub use input::sweep::Sweep;
 pub use output::folder::{report_folder, SweepFolder};
 pub use output::report::ReportSummary;
 pub use records::{
     BladeSample, CaseHistory, CaseMetrics, CaseRow, CaseStatus, SweepRunner, SweepSink,
 };
+pub use section::SectionProperties;

@@ -27,7 +27,7 @@ fn an_actuated_iatr_section_twists_the_beam_as_its_constants_predict() {
     let twist = v["tip_twist_rad"].as_f64().unwrap();
 
     // The linear prediction from the same constants: κ = S⁻¹·F_a (F = S·ε − F_a, free beam).
-    let p = bladesail::input::section::analyze_file(std::path::Path::new(&format!(
+    let p = bladesail::analyze_section_file(std::path::Path::new(&format!(
         "{root}/sweeps/sections/iatr_afc.toml"
     )))
     .unwrap();

@@ -1,6 +1,6 @@
 //! The IATR blade section (thesis Ch. 9, Tables 9.1-9.2, Eqs. 9.2-9.6).
 
-use bladesail::input::section::analyze_file;
+use bladesail::analyze_section_file as analyze_file;
 use bladesail::section::SectionProperties;
 use std::path::Path;
 
