@@ -21,7 +21,7 @@
 //!     Path::new("sweeps/iatr-shol-quick.toml"),
 //!     &SweepOptions::default(),
 //! )?;
-//! let mut folder = SweepFolder::open(Path::new("results/quick"), &plan.sweep, false)?;
+//! let mut folder = SweepFolder::open(Path::new("results/quick"), plan.sweep(), false)?;
 //! let run = plan.run(&mut folder, &Quiet)?;
 //! println!("{run}: {}", folder.cases_path().display());
 //! # Ok::<(), bladesail::Error>(())

@@ -1,8 +1,8 @@
 //! The records every layer passes on: a blade's sample at one time (what the solver gives and
 //! the histories hold), a case's metrics, status and row (what the sweep gives and the cases
-//! table holds), and the sink a running sweep hands its rows to. They depend on nothing, so the
-//! solver, the batch engine and the output writers all use them without depending on each
-//! other.
+//! table holds), and the sink a running sweep hands its rows to. They depend on no other module
+//! but the error type, so the solver, the batch engine and the output writers all use them
+//! without depending on each other.
 
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
@@ -141,7 +141,7 @@ pub struct CaseHistory {
 }
 
 /// What runs a sweep, once its backend is chosen.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SweepRunner {
     /// `cpu` or `gpu`.
     pub backend: String,
@@ -154,7 +154,7 @@ pub struct SweepRunner {
 
 /// Where a running sweep's rows go. The engine writes no file: it asks the sink for the rows
 /// an earlier run finished and hands it every row after each batch, so that what is kept
-/// (a results folder, `output::SweepFolder`; memory) is the caller's choice.
+/// (a results folder, `crate::SweepFolder`; memory) is the caller's choice.
 pub trait SweepSink {
     /// The rows an earlier run of the same sweep finished, which this run keeps.
     fn finished_rows(&mut self) -> Result<Vec<CaseRow>>;

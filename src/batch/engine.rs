@@ -48,13 +48,9 @@ pub struct SweepRun {
     pub cases_resumed: usize,
     pub cases_failed: usize,
     pub lanes_run: usize,
-    /// `cpu` or `gpu`.
-    pub backend: String,
-    /// The GPU adapter, when the backend is `gpu`.
-    pub adapter: Option<String>,
-    /// The GPU kernel's precision, `f64` or `f32`, when the backend is `gpu`.
-    pub precision: Option<String>,
-    pub threads: usize,
+    #[serde(flatten)]
+    pub runner: SweepRunner,
+    /// Since the sweep was prepared (loading and checking its cases included).
     pub wall_time_s: f64,
 }
 
@@ -68,9 +64,9 @@ impl std::fmt::Display for SweepRun {
             self.cases_resumed,
             self.cases_failed,
             self.lanes_run,
-            match (&self.adapter, &self.precision) {
+            match (&self.runner.adapter, &self.runner.precision) {
                 (Some(a), Some(p)) => format!("the GPU in {p} ({a})"),
-                _ => format!("{} threads", self.threads),
+                _ => format!("{} threads", self.runner.threads),
             },
             self.wall_time_s
         )
@@ -232,7 +228,7 @@ impl SweepProgress for Quiet {}
 /// A sweep ready to run: loaded, every case built and checked, its backend chosen. Preparing
 /// touches no file, so a sweep that cannot run leaves its output folder as it was.
 pub struct SweepPlan {
-    pub sweep: Sweep,
+    sweep: Sweep,
     sizes: Vec<CaseSize>,
     backend: SweepBackend,
     /// Why the backend is not the one asked for, when it is not.
@@ -290,6 +286,11 @@ impl SweepPlan {
             threads,
             started,
         })
+    }
+
+    /// The sweep as loaded.
+    pub fn sweep(&self) -> &Sweep {
+        &self.sweep
     }
 
     /// What will run the sweep.
@@ -418,10 +419,7 @@ impl SweepPlan {
             cases_resumed: resumed,
             cases_failed: failed,
             lanes_run: lanes_total,
-            backend: runner.backend,
-            adapter: runner.adapter,
-            precision: runner.precision,
-            threads: runner.threads,
+            runner,
             wall_time_s,
         })
     }

@@ -392,8 +392,8 @@ fn sweep_stage(sweep: &Path, out_dir: &Path, choice: BackendChoice) -> StageOutc
     ) {
         Ok(o) => StageOutcome::Sweep {
             file: sweep.to_path_buf(),
-            backend: o.run.backend,
-            adapter: o.run.adapter,
+            backend: o.run.runner.backend,
+            adapter: o.run.runner.adapter,
             cases_total: o.run.cases_total,
             cases_failed: o.run.cases_failed,
             wall_time_s: o.run.wall_time_s,

@@ -42,19 +42,16 @@ pub fn run(
 ) -> Result<SweepOutcome> {
     let plan = SweepPlan::prepare(file, options)?;
     let out_dir = out.map_or_else(
-        || Path::new("results").join(&plan.sweep.name),
+        || Path::new("results").join(&plan.sweep().name),
         Path::to_path_buf,
     );
-    let mut folder = SweepFolder::open(&out_dir, &plan.sweep, resume)?;
+    let mut folder = SweepFolder::open(&out_dir, plan.sweep(), resume)?;
     let run = plan.run(&mut folder, progress)?;
     Ok(SweepOutcome {
         run,
         cases_path: folder.cases_path(),
         histories_path: folder.histories_path(),
-        report: folder
-            .report()
-            .cloned()
-            .expect("a finished sweep folder holds its report"),
+        report: folder.into_report()?,
         out_dir,
     })
 }

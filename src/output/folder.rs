@@ -3,7 +3,7 @@
 //! histories) and `manifest.json` are written atomically, so that an interrupted sweep leaves a
 //! folder `--resume` goes on from; at the end the report and the plots.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::input::sweep::Sweep;
 use crate::output::cases::{read_cases, write_cases};
 use crate::output::history::{write_histories, BladeHistory};
@@ -42,10 +42,6 @@ impl<'a> SweepFolder<'a> {
         })
     }
 
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
     pub fn cases_path(&self) -> PathBuf {
         self.dir.join(CASES_FILE)
     }
@@ -57,8 +53,10 @@ impl<'a> SweepFolder<'a> {
     }
 
     /// The report, once the sweep finished.
-    pub fn report(&self) -> Option<&ReportSummary> {
-        self.report.as_ref()
+    pub fn into_report(self) -> Result<ReportSummary> {
+        let dir = self.dir;
+        self.report
+            .ok_or_else(|| Error::output(dir, "the sweep did not finish: no report was written"))
     }
 
     fn write_manifest(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
@@ -66,14 +64,17 @@ impl<'a> SweepFolder<'a> {
             .iter()
             .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
             .count();
-        let manifest = self
-            .manifest
-            .as_mut()
-            .expect("a sweep folder's manifest is made when its sweep starts");
+        let path = self.dir.join(MANIFEST_FILE);
+        let Some(manifest) = self.manifest.as_mut() else {
+            return Err(Error::output(
+                &path,
+                "the sweep's rows came before its start (SweepSink::start)",
+            ));
+        };
         manifest.cases_ok = rows.len() - failed;
         manifest.cases_failed = failed;
         manifest.wall_time_s = wall_time_s;
-        write_manifest(&self.dir.join(MANIFEST_FILE), manifest)
+        write_manifest(&path, manifest)
     }
 }
 

@@ -13,10 +13,6 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 /// QR sweeps allowed per row of the reduced matrix before the modal analysis gives up.
 const SCHUR_ITERATIONS_PER_ROW: usize = 100;
-/// A subdiagonal entry this small against its neighbours on the diagonal deflates the QR
-/// sweeps: a few ulps, since the reduced matrix mixes units and round-off can keep an entry
-/// above one ulp.
-const SCHUR_TOLERANCE: f64 = 64.0 * f64::EPSILON;
 
 /// One natural mode.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -99,7 +95,7 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
     let size = reduced.nrows();
     let schur = nalgebra::linalg::Schur::try_new(
         reduced,
-        SCHUR_TOLERANCE,
+        f64::EPSILON,
         SCHUR_ITERATIONS_PER_ROW * size,
     )
     .ok_or_else(|| Error::Convergence {
@@ -107,8 +103,9 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
         iterations: SCHUR_ITERATIONS_PER_ROW * size,
         residual: f64::NAN,
         increment: f64::NAN,
-        context: "modal analysis: the eigenvalue iteration did not converge (an unloaded, \
-                  non-rotating beam has repeated modes: load or spin it slightly)"
+        context: "not Newton but the modal analysis's eigenvalue (QR) iteration, which did not \
+                  converge: an unloaded, non-rotating beam has repeated modes; load or spin it \
+                  slightly"
             .into(),
     })?;
     let mu = schur.complex_eigenvalues();

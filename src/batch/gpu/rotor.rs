@@ -42,7 +42,12 @@ use wgpu::util::DeviceExt;
 /// The rotor kernel's module in `precision`: `shaders/rotor.wgsl` with everything it imports
 /// and the layouts it reads.
 pub fn rotor_source_in(precision: Precision) -> String {
-    shader::compose("rotor", precision, &rotor_layouts()) + &region_functions()
+    compose_rotor("rotor", precision, &rotor_layouts())
+}
+
+/// A module that imports `rotor`: composed, with the lane buffers' region functions.
+fn compose_rotor(root: &str, precision: Precision, layouts: &[Layout]) -> String {
+    shader::compose(root, precision, layouts) + &region_functions()
 }
 
 fn rotor_layouts() -> Vec<Layout> {
@@ -835,7 +840,7 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
 
 /// The twin check of the assembly and the Newton solve: one lane run as [`run_lanes`] runs it,
 /// and its work memory at the end (`y`, residual, increment, element histories, the scaled and
-/// factored Jacobian bands, pivots; offsets as `shaders/rotor.wgsl`'s `work_*`). With
+/// factored Jacobian bands, pivots; offsets as [`WorkRegions`]). With
 /// `t_end = Δt`, no halvings and `max_iterations` cut short, it holds the first step's Newton
 /// state after that many iterations.
 #[cfg(feature = "internals")]
@@ -1079,7 +1084,7 @@ pub fn rotor_twin_source() -> String {
         &[HubTwinIn::LAYOUT, HubTwinOut::LAYOUT, HUB_TWIN_WORK_LAYOUT],
     ]
     .concat();
-    shader::compose("rotor_twin", Precision::F64, &layouts) + &region_functions()
+    compose_rotor("rotor_twin", Precision::F64, &layouts)
 }
 
 impl RotorTwinKernel {
