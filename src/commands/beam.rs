@@ -123,11 +123,13 @@ pub fn build_problem(file: &BeamFile, src: &SourceMap) -> Result<BeamProblem> {
     let specs = beam_input::elements(&file.segment, file.beamdyn.as_ref(), src)?;
     src.non_negative("damping.eta", file.damping.eta)?;
     src.non_negative("damping.delta", file.damping.delta)?;
+    let stress_mu_s = beam_input::stress_damping(&file.damping, file.beamdyn.as_ref(), src)?;
     let model = BeamModel::new(
         &specs,
         StructuralDamping {
             eta: file.damping.eta,
             delta: file.damping.delta,
+            stress_mu_s,
         },
     );
     let n = model.element_count();

@@ -34,6 +34,18 @@ pub struct BeamDynSpec {
     pub primary: PathBuf,
     /// Uniform elements along the reference line.
     pub elements: usize,
+    /// The blade file's structural damping (`damp_type`, `mu1 … mu6`): `blade-file` takes it,
+    /// `none` runs undamped.
+    #[serde(default)]
+    pub damping: BeamDynDamping,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BeamDynDamping {
+    #[default]
+    BladeFile,
+    None,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -172,6 +184,11 @@ pub struct DampingSpec {
     /// Stiffness-proportional Rayleigh coefficient δ (Eq. 3.76).
     #[serde(default)]
     pub delta: f64,
+    /// BeamDyn's stiffness-proportional damping `μ` (s) per section component, `[extension,
+    /// shear 2, shear 3, torsion, bending 2, bending 3]`: the damping resultants are
+    /// `μ ⊙ ([Ḟ; Ṁ] + [Ḟ^a; Ṁ^a])` (docs/theory/beam-and-solver.md).
+    #[serde(default, deserialize_with = "crate::input::exact::array")]
+    pub mu: [f64; 6],
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]

@@ -1,7 +1,7 @@
 //! A beam file's segments (or BeamDyn tables) turned into elements, with every check that needs
 //! more than serde: ranges, positive-definite stiffness, consistent choices.
 
-use super::beam::{BeamDynSpec, SectionSpec, SegmentSpec};
+use super::beam::{BeamDynDamping, BeamDynSpec, DampingSpec, SectionSpec, SegmentSpec};
 use super::beamdyn;
 use super::{Check, SourceMap};
 use crate::error::Result;
@@ -329,6 +329,41 @@ fn table_section(
         inertia: mass,
         actuation: Vec6::zeros(),
     })
+}
+
+/// Largest stress-damping coefficient accepted, s: `ζ = μ·ω/2` is 1 already at ω = 0.2 rad/s.
+const MAX_STRESS_MU_S: f64 = 10.0;
+
+/// BeamDyn's stiffness-proportional damping `μ` of a beam file in our section order: its
+/// `damping.mu`, or the BeamDyn blade file's `mu1 … mu6` (`[beamdyn] damping = "blade-file"`,
+/// the default), not both.
+pub fn stress_damping(
+    damping: &DampingSpec,
+    beamdyn: Option<&BeamDynSpec>,
+    src: &SourceMap,
+) -> Result<Vec6> {
+    for (i, &mu) in damping.mu.iter().enumerate() {
+        src.within(&format!("damping.mu[{i}]"), mu, 0.0, MAX_STRESS_MU_S)?;
+    }
+    let given = Vec6::from(damping.mu);
+    let Some(bd) = beamdyn.filter(|bd| bd.damping == BeamDynDamping::BladeFile) else {
+        return Ok(given);
+    };
+    let primary = beamdyn::read_primary(&src.resolve(&bd.primary))?;
+    let Some(mu) = beamdyn::read_blade_damping(&primary.blade_file)? else {
+        return Ok(given);
+    };
+    if given != Vec6::zeros() {
+        return Err(src.error(
+            "damping.mu",
+            format!(
+                "not allowed together with the damping of the BeamDyn blade file {}: remove it \
+                 or set `beamdyn.damping = \"none\"`",
+                primary.blade_file.display()
+            ),
+        ));
+    }
+    Ok(beamdyn::damping_to_bladesail(mu))
 }
 
 fn beamdyn_elements(bd: &super::beam::BeamDynSpec, src: &SourceMap) -> Result<Vec<ElementSpec>> {

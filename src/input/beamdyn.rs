@@ -3,7 +3,7 @@
 //! have run unchanged.
 
 use crate::error::{Error, Result};
-use crate::physics::linalg::Mat6;
+use crate::physics::linalg::{Mat6, Vec6};
 use std::path::{Path, PathBuf};
 
 /// The reference line and blade file of a BeamDyn primary input file.
@@ -99,6 +99,53 @@ pub fn read_primary(path: &Path) -> Result<BeamDynPrimary> {
         key_points,
         blade_file,
     })
+}
+
+/// The blade file's stiffness-proportional damping `mu1 … mu6` (`damp_type = 1`) in BeamDyn's
+/// section order, or none (`damp_type = 0`, or no such line); modal damping (`damp_type = 2`) has no
+/// counterpart here.
+pub fn read_blade_damping(path: &Path) -> Result<Option<[f64; 6]>> {
+    let text = read(path)?;
+    let lines: Vec<&str> = text.lines().collect();
+    // A blade file without the line (BeamDyn itself requires it) is undamped.
+    let Some(kind_line) = lines.iter().position(|l| l.contains("damp_type")) else {
+        return Ok(None);
+    };
+    let kind = numbers(path, kind_line + 1, lines[kind_line], 1)?[0];
+    match kind {
+        0.0 => Ok(None),
+        1.0 => {
+            // The coefficients follow their names' and units' lines.
+            let names = lines
+                .iter()
+                .position(|l| l.split_whitespace().next() == Some("mu1"))
+                .ok_or_else(|| err(path, None, "no `mu1 … mu6` line after `damp_type = 1`"))?;
+            let at = names + 2;
+            let line = lines.get(at).copied().unwrap_or("");
+            let mu = numbers(path, at + 1, line, 6)?;
+            if mu.iter().any(|&m| m < 0.0) {
+                return Err(err(path, Some(at + 1), "mu1 … mu6 must not be negative"));
+            }
+            Ok(Some([mu[0], mu[1], mu[2], mu[3], mu[4], mu[5]]))
+        }
+        2.0 => Err(err(
+            path,
+            Some(kind_line + 1),
+            "damp_type = 2 (modal damping) is not supported: use 1 (stiffness-proportional) or 0",
+        )),
+        other => Err(err(
+            path,
+            Some(kind_line + 1),
+            format!("damp_type must be 0, 1 or 2 (got {other})"),
+        )),
+    }
+}
+
+/// BeamDyn's `mu1 … mu6` (force then moment components along its `[x, y, z]`) in our section
+/// order `[b1, b2, b3] = [z, −y, x]` for forces and moments alike, as [`to_bladesail_frame`]
+/// maps the matrices (a diagonal keeps no sign).
+pub fn damping_to_bladesail(mu: [f64; 6]) -> Vec6 {
+    Vec6::new(mu[2], mu[1], mu[0], mu[5], mu[4], mu[3])
 }
 
 pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {

@@ -86,11 +86,19 @@ pub fn rotor_model(
     let lag_link = link(&h.lag_link, src, "hub.lag_link")?;
 
     let specs = beam_input::elements(&file.segment, None, src)?;
+    if file.damping.mu != [0.0; 6] {
+        return Err(src.error(
+            "damping.mu",
+            "BeamDyn's stress damping is for beam files: a rotor blade takes the thesis's \
+             Rayleigh `eta` and `delta` (Eq. 3.76), which the GPU kernel twins",
+        ));
+    }
     let blade = BeamModel::new(
         &specs,
         StructuralDamping {
             eta: file.damping.eta,
             delta: file.damping.delta,
+            ..Default::default()
         },
     );
     let span = h.flap_hinge_offset_m + flap_link.length_m + lag_link.length_m + blade.length_m();

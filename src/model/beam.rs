@@ -16,11 +16,15 @@ pub struct ElementSpec {
     pub kink: Mat3,
 }
 
-/// Rayleigh damping coefficients (Eq. 3.76–3.77), `η` mass- and `δ` stiffness-proportional.
+/// Structural damping: the thesis's Rayleigh coefficients (Eq. 3.76–3.77), `η` mass- and `δ`
+/// stiffness-proportional, and BeamDyn's stiffness-proportional `μ` per section component
+/// (`physics::beam::element_stress_damping`; zero: none).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StructuralDamping {
     pub eta: f64,
     pub delta: f64,
+    /// `[extension, shear 2, shear 3, torsion, bending 2, bending 3]`, in s.
+    pub stress_mu_s: Vec6,
 }
 
 /// What is constant about one beam for all lanes of a batch.
@@ -37,6 +41,8 @@ pub struct BeamModel {
     pub node_position_m: Vec<Vec3>,
     /// Arc length of each node from the root.
     pub node_arc_m: Vec<f64>,
+    /// BeamDyn's stiffness-proportional damping `μ`, when any.
+    pub stress_damping: Option<Vec6>,
 }
 
 impl BeamModel {
@@ -85,6 +91,7 @@ impl BeamModel {
             frame_at_left,
             node_position_m,
             node_arc_m,
+            stress_damping: (damping.stress_mu_s != Vec6::zeros()).then_some(damping.stress_mu_s),
         }
     }
 

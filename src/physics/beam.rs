@@ -112,6 +112,9 @@ pub struct ElementHistory {
     pub residual_offset: NodeValues,
     pub midpoint_prev: NodeValues,
     pub difference_prev: NodeValues,
+    /// The rate of the nodal difference of `[F; M]`, `rate_gain·dX + difference_rate_offset`
+    /// (for [`element_stress_damping`]).
+    pub difference_rate_offset: Vec6,
 }
 
 impl ElementHistory {
@@ -121,6 +124,7 @@ impl ElementHistory {
             residual_offset: NodeValues::zeros(),
             midpoint_prev: NodeValues::zeros(),
             difference_prev: NodeValues::zeros(),
+            difference_rate_offset: Vec6::zeros(),
         }
     }
 }
@@ -409,6 +413,125 @@ pub fn element_jacobian(
             let cols = d_right.fixed_columns::<3>(at) * e.frame_break;
             d_right.fixed_columns_mut::<3>(at).copy_from(&cols);
         }
+    }
+    (d_left, d_right)
+}
+
+/// BeamDyn's stiffness-proportional damping (BeamDyn theory manual, dissipative forces:
+/// `F^d = μ·S·ε̇`, `μ` diagonal): with the section law `ε = C·([F; M] + [F^a; M^a])` (Eq. 3.72,
+/// Table C.3) the damping resultants are `[F^d; M^d] = μ ⊙ ([Ḟ; Ṁ] + [Ḟ^a; Ṁ^a])`, rates in B.
+/// They add to the internal force and moment of the equilibrium equations (3.78–3.79), whose
+/// rows gain `−μ ⊙ [dḞ; dṀ]` and `Δ·(−K~·F^d)`, `Δ·(−K~·M^d − (e₁ + γ)~·F^d)`; the kinematical
+/// rows keep the elastic strains. `rate` is the midpoint's rate and
+/// `difference_rate` the rate of the nodal difference of `[F; M]`.
+pub fn element_stress_damping(
+    e: &ElementConstants,
+    mu: &Vec6,
+    midpoint: &NodeValues,
+    rate: &NodeValues,
+    difference_rate: &Vec6,
+    load: &ElementLoad,
+) -> NodeValues {
+    let strain = section_strains(e, midpoint, load);
+    let gamma: Vec3 = strain.fixed_rows::<3>(0).into_owned();
+    let big_k: Vec3 = e.curvature + strain.fixed_rows::<3>(3);
+    let resultant = mu.component_mul(&(rate.fixed_rows::<6>(FORCE) + load.actuation_rate));
+    let (f_d, m_d) = (
+        resultant.fixed_rows::<3>(0).into_owned(),
+        resultant.fixed_rows::<3>(3).into_owned(),
+    );
+    let along = -mu.component_mul(difference_rate);
+    let mut g = NodeValues::zeros();
+    g.fixed_rows_mut::<3>(ROW_FORCE).copy_from(
+        &(along.fixed_rows::<3>(0) - e.length_m * big_k.cross(&f_d)),
+    );
+    g.fixed_rows_mut::<3>(ROW_MOMENT).copy_from(
+        &(along.fixed_rows::<3>(3)
+            - e.length_m * (big_k.cross(&m_d) + (E1 + gamma).cross(&f_d))),
+    );
+    g
+}
+
+/// The midpoint, its rate and the rate of the nodal difference of `[F; M]` of one element in a
+/// step: `rate_gain·(·) + offset` of the history.
+fn stress_damping_rates(
+    e: &ElementConstants,
+    left: &NodeValues,
+    right: &NodeValues,
+    weights: &StepWeights,
+    history: &ElementHistory,
+) -> (NodeValues, NodeValues, Vec6) {
+    let (midpoint, difference) = element_midpoint(e, left, right);
+    let rate = weights.rate_gain * midpoint + history.rate_offset;
+    let difference_rate =
+        weights.rate_gain * difference.fixed_rows::<6>(FORCE) + history.difference_rate_offset;
+    (midpoint, rate, difference_rate)
+}
+
+/// [`element_stress_damping`] as a step's residual carries it: a rate term, so with the rate
+/// term's weight `1 − α_m` (the history's residual offset holds the previous level's part at
+/// `α_m`, as for `A·Ẋ`) and its rates from the nodes.
+#[allow(clippy::too_many_arguments)]
+pub fn element_stress_damping_residual(
+    e: &ElementConstants,
+    mu: &Vec6,
+    left: &NodeValues,
+    right: &NodeValues,
+    load: &ElementLoad,
+    weights: &StepWeights,
+    history: &ElementHistory,
+) -> NodeValues {
+    let (midpoint, rate, difference_rate) = stress_damping_rates(e, left, right, weights, history);
+    weights.rate * element_stress_damping(e, mu, &midpoint, &rate, &difference_rate, load)
+}
+
+/// `(∂r/∂left, ∂r/∂right)` of [`element_stress_damping_residual`], exact.
+#[allow(clippy::too_many_arguments)]
+pub fn element_stress_damping_jacobian(
+    e: &ElementConstants,
+    mu: &Vec6,
+    left: &NodeValues,
+    right: &NodeValues,
+    load: &ElementLoad,
+    weights: &StepWeights,
+    history: &ElementHistory,
+) -> (ElementMatrix, ElementMatrix) {
+    let (midpoint, rate, _) = stress_damping_rates(e, left, right, weights, history);
+    let gain = weights.rate_gain;
+    let strain = section_strains(e, &midpoint, load);
+    let gamma: Vec3 = strain.fixed_rows::<3>(0).into_owned();
+    let big_k: Vec3 = e.curvature + strain.fixed_rows::<3>(3);
+    let resultant = mu.component_mul(&(rate.fixed_rows::<6>(FORCE) + load.actuation_rate));
+    let (sk_fd, sk_md) = (
+        skew(&resultant.fixed_rows::<3>(0).into_owned()),
+        skew(&resultant.fixed_rows::<3>(3).into_owned()),
+    );
+    let (r, s, st, t) = blocks(&e.compliance);
+    let (sk_k, sk_e) = (skew(&big_k), skew(&(E1 + gamma)));
+    let gain_f = Mat3::from_diagonal(&mu.fixed_rows::<3>(0)) * gain;
+    let gain_m = Mat3::from_diagonal(&mu.fixed_rows::<3>(3)) * gain;
+    // ∂/∂X̄ (the midpoint's rate follows it with `gain`), times ½ for either node.
+    let mut d_left = ElementMatrix::zeros();
+    let half = 0.5 * weights.rate * e.length_m;
+    let mut put = |row: usize, col: usize, blk: Mat3| {
+        d_left
+            .fixed_view_mut::<3, 3>(row, col)
+            .copy_from(&(half * blk));
+    };
+    put(ROW_FORCE, FORCE, -sk_k * gain_f + sk_fd * st);
+    put(ROW_FORCE, MOMENT, sk_fd * t);
+    put(ROW_MOMENT, FORCE, sk_md * st + sk_fd * r - sk_e * gain_f);
+    put(ROW_MOMENT, MOMENT, -sk_k * gain_m + sk_md * t + sk_fd * s);
+    let mut d_right = d_left;
+    // ∂/∂dX: −gain·μ on each equation's own F or M; dX = C^k·x_r − x_l.
+    for i in 0..6 {
+        let d = weights.rate * gain * mu[i];
+        d_left[(ROW_FORCE + i, FORCE + i)] += d;
+        d_right[(ROW_FORCE + i, FORCE + i)] -= d;
+    }
+    for at in [FORCE, MOMENT] {
+        let cols = d_right.fixed_columns::<3>(at) * e.frame_break;
+        d_right.fixed_columns_mut::<3>(at).copy_from(&cols);
     }
     (d_left, d_right)
 }

@@ -1,7 +1,7 @@
 //! Steady and transient solution of one hingeless beam with prescribed root motion.
 
 use super::beam_system::{
-    node_values, spatial_residuals, BeamSystem, LoadScales, RootValues, TipLoad,
+    node_values, element_steps, BeamSystem, LoadScales, RootValues, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
 use super::newton::{self, NewtonOptions, Scales};
@@ -168,29 +168,14 @@ impl BeamProblem {
         loads: Vec<ElementLoad>,
         rate: Option<(&GenAlpha, f64, &[ElementStep])>,
     ) -> BeamState {
-        let parts = spatial_residuals(
+        let elements = element_steps(
             &self.model,
             &unknowns,
             &root,
             (&tip_components.0, &tip_components.1),
             &loads,
+            rate,
         );
-        let elements = parts
-            .into_iter()
-            .enumerate()
-            .map(|(k, (midpoint, difference, spatial))| {
-                let rate = match rate {
-                    Some((scheme, dt, prev)) => scheme.rate(dt, &midpoint, &prev[k]),
-                    None => NodeValues::zeros(),
-                };
-                ElementStep {
-                    midpoint,
-                    difference,
-                    rate,
-                    spatial,
-                }
-            })
-            .collect();
         BeamState {
             time_s: t,
             unknowns,

@@ -6,10 +6,13 @@
 //! (essential conditions), the tip `F_N, M_N` (natural conditions).
 
 use super::block_tridiagonal::BlockTridiagonal;
+use super::gen_alpha::{ElementStep, GenAlpha};
 use super::newton::{BlockSystem, Border, Scales, BORDER_RANK};
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
-    element_jacobian, element_midpoint, element_residual, element_spatial_residual, ElementHistory,
+    element_jacobian, element_midpoint, element_residual, element_spatial_residual,
+    element_stress_damping, element_stress_damping_jacobian, element_stress_damping_residual,
+    ElementHistory,
     ElementLoad, NodeValues, StepWeights, ANGULAR_VELOCITY, FORCE, GRAVITY, MOMENT, NODE_DOF,
     ROW_CURVATURE, ROW_FORCE, ROW_GRAVITY, ROW_MOMENT, ROW_STRAIN, VELOCITY,
 };
@@ -342,9 +345,34 @@ impl BeamSystem<'_> {
                 let mut rows = residual[k].fixed_rows_mut::<6>(FORCE);
                 rows -= extra;
             }
+            let mu = self.model.stress_damping.as_ref();
+            if let Some(mu) = mu {
+                residual[k] += element_stress_damping_residual(
+                    e,
+                    mu,
+                    &left,
+                    &right,
+                    load,
+                    &self.weights,
+                    history,
+                );
+            }
             if let Some(jac) = jacobian.as_deref_mut() {
                 let (mut d_left, mut d_right) =
                     element_jacobian(e, a, &left, &right, load, load_eval, &self.weights, history);
+                if let Some(mu) = mu {
+                    let (l, r) = element_stress_damping_jacobian(
+                        e,
+                        mu,
+                        &left,
+                        &right,
+                        load,
+                        &self.weights,
+                        history,
+                    );
+                    d_left += l;
+                    d_right += r;
+                }
                 if let Some(slope) = &slope {
                     let half = slope.slope * (0.5 * load_weight);
                     let mut l = d_left.fixed_view_mut::<6, 6>(FORCE, VELOCITY);
@@ -403,22 +431,43 @@ impl BlockSystem<NODE_DOF> for BeamSystem<'_> {
     }
 }
 
-/// The spatial residual `G = B·dX + Δ·Z` of every element at a converged state (the Z-averaged
-/// history of the next step).
-pub fn spatial_residuals(
+/// What every element keeps of a converged state: its midpoint and nodal difference, their
+/// rates from the scheme (`previous`: the scheme, Δt and the previous level's steps; none for a
+/// steady state, whose rates are zero), the spatial residual `G = B·dX + Δ·Z` (the Z-averaged
+/// history of the next step) and stress damping's part.
+pub fn element_steps(
     model: &BeamModel,
     y: &[NodeValues],
     root: &RootValues,
     tip: (&Vec3, &Vec3),
     loads: &[ElementLoad],
-) -> Vec<(NodeValues, NodeValues, NodeValues)> {
+    previous: Option<(&GenAlpha, f64, &[ElementStep])>,
+) -> Vec<ElementStep> {
     (0..model.element_count())
         .map(|k| {
+            let e = &model.elements[k];
             let left = node_values(y, root, tip.0, tip.1, k);
             let right = node_values(y, root, tip.0, tip.1, k + 1);
-            let (mid, diff) = element_midpoint(&model.elements[k], &left, &right);
-            let g = element_spatial_residual(&model.elements[k], &mid, &diff, &loads[k]);
-            (mid, diff, g)
+            let (midpoint, difference) = element_midpoint(e, &left, &right);
+            let spatial = element_spatial_residual(e, &midpoint, &difference, &loads[k]);
+            let (rate, difference_rate) = match previous {
+                Some((scheme, dt, prev)) => (
+                    scheme.rate(dt, &midpoint, &prev[k]),
+                    scheme.difference_rate(dt, &difference, &prev[k]),
+                ),
+                None => (NodeValues::zeros(), Vec6::zeros()),
+            };
+            let stress_damping = model.stress_damping.map_or(NodeValues::zeros(), |mu| {
+                element_stress_damping(e, &mu, &midpoint, &rate, &difference_rate, &loads[k])
+            });
+            ElementStep {
+                midpoint,
+                difference,
+                rate,
+                difference_rate,
+                spatial,
+                stress_damping,
+            }
         })
         .collect()
 }

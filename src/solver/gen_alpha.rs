@@ -2,8 +2,9 @@
 
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
-    ElementHistory, ElementLoad, ElementMatrix, NodeValues, StepWeights, ROW_GRAVITY,
+    ElementHistory, ElementLoad, ElementMatrix, NodeValues, StepWeights, FORCE, ROW_GRAVITY,
 };
+use crate::physics::linalg::Vec6;
 
 /// Where the nonlinear term is evaluated (Ch. 4 §4.5 [U]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -59,6 +60,14 @@ impl GenAlpha {
         (midpoint - prev.midpoint - dt * (1.0 - self.gamma) * prev.rate) / (self.gamma * dt)
     }
 
+    /// [`GenAlpha::rate`] of the nodal difference of `[F; M]`.
+    pub fn difference_rate(&self, dt: f64, difference: &NodeValues, prev: &ElementStep) -> Vec6 {
+        (difference.fixed_rows::<6>(FORCE)
+            - prev.difference.fixed_rows::<6>(FORCE)
+            - dt * (1.0 - self.gamma) * prev.difference_rate)
+            / (self.gamma * dt)
+    }
+
     /// The parts of Eq. 4.14 that belong to the previous level, for one element.
     pub fn history(
         &self,
@@ -67,7 +76,10 @@ impl GenAlpha {
         rate_matrix: &ElementMatrix,
         prev: &ElementStep,
     ) -> ElementHistory {
-        let mut residual_offset = self.alpha_m * length_m * (rate_matrix * prev.rate);
+        // Stress damping is a rate term too: weighted as `A·Ẋ` is, not as the spatial operator,
+        // so that the rates enter in the combination the scheme makes second-order accurate.
+        let mut residual_offset = self.alpha_m
+            * (length_m * (rate_matrix * prev.rate) + prev.stress_damping);
         if self.averaging == Averaging::ZAveraged {
             residual_offset += self.alpha_f * prev.spatial;
         }
@@ -78,6 +90,9 @@ impl GenAlpha {
             residual_offset,
             midpoint_prev: prev.midpoint,
             difference_prev: prev.difference,
+            difference_rate_offset: -(prev.difference.fixed_rows::<6>(FORCE)
+                + dt * (1.0 - self.gamma) * prev.difference_rate)
+                / (self.gamma * dt),
         }
     }
 }
@@ -119,6 +134,10 @@ pub struct ElementStep {
     pub midpoint: NodeValues,
     pub difference: NodeValues,
     pub rate: NodeValues,
+    /// The rate of the nodal difference of `[F; M]` (stress damping's, `element_stress_damping`).
+    pub difference_rate: Vec6,
     /// `G = B·dX + Δ·Z` at that level.
     pub spatial: NodeValues,
+    /// `element_stress_damping` at that level (zero without it).
+    pub stress_damping: NodeValues,
 }

@@ -13,6 +13,17 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 /// QR sweeps allowed per row of the reduced matrix before the modal analysis gives up.
 const SCHUR_ITERATIONS_PER_ROW: usize = 100;
+/// A subdiagonal entry this small against its neighbours on the diagonal deflates the QR
+/// sweeps: a few ulps rather than nalgebra's one, since the reduced matrix spans many decades
+/// (the algebraic rows' zero eigenvalues beside stress damping's dense cluster of real roots)
+/// and round-off can keep an entry of that cluster above one ulp for ever.
+const SCHUR_TOLERANCE: f64 = 64.0 * f64::EPSILON;
+
+/// The largest damping ratio `−Re(λ)/|λ|` of a root reported as a mode. Under stiffness-
+/// proportional damping every overdamped mode leaves a real root in `[−2/μ, −1/μ]`; that dense
+/// cluster of real roots comes out of the QR iteration partly as complex pairs with small,
+/// spurious imaginary parts (ζ ≈ 0.9996 on the damped strip), which are not oscillations.
+const OSCILLATORY_DAMPING_RATIO: f64 = 0.99;
 
 /// One natural mode.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -44,16 +55,20 @@ fn dense(system: &BlockTridiagonal<NODE_DOF>) -> DMatrix<f64> {
     m
 }
 
-fn jacobian(problem: &BeamProblem, state: &BeamState, weights: StepWeights) -> DMatrix<f64> {
+fn jacobian(
+    problem: &BeamProblem,
+    state: &BeamState,
+    weights: StepWeights,
+    histories: &[ElementHistory],
+) -> DMatrix<f64> {
     let n = problem.model.element_count();
-    let histories = vec![ElementHistory::zero(); n];
     let mut system = BeamSystem::new(
         &problem.model,
         state.root,
         problem.tip,
         &state.loads,
         &state.loads,
-        &histories,
+        histories,
         weights,
         &state.unknowns,
     );
@@ -63,11 +78,23 @@ fn jacobian(problem: &BeamProblem, state: &BeamState, weights: StepWeights) -> D
     dense(&jac)
 }
 
-/// The lowest `count` modes about `state` (a steady solution), ascending in frequency.
+/// The lowest `count` oscillatory modes about `state` (a steady solution), ascending in
+/// frequency; roots damped beyond [`OSCILLATORY_DAMPING_RATIO`] are left out.
 pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<Vec<Mode>> {
     let n = problem.model.element_count();
-    let stiffness = jacobian(problem, state, StepWeights::STEADY);
-    // The rate Jacobian: only the rate term, unit gain; the gravity rows carry no rate.
+    let at_rest = vec![ElementHistory::zero(); n];
+    let stiffness = jacobian(problem, state, StepWeights::STEADY, &at_rest);
+    // The rate Jacobian: only the rate terms, unit gain, about rates that vanish at the state
+    // (stress damping's Jacobian holds its resultant); the gravity rows carry no rate.
+    let still: Vec<ElementHistory> = state
+        .elements
+        .iter()
+        .map(|e| ElementHistory {
+            rate_offset: -e.midpoint,
+            difference_rate_offset: -e.difference.fixed_rows::<6>(0),
+            ..ElementHistory::zero()
+        })
+        .collect();
     let mut mass = jacobian(
         problem,
         state,
@@ -77,6 +104,7 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
             spatial: 0.0,
             state_average: 0.0,
         },
+        &still,
     );
     for k in 0..n {
         mass.view_mut((k * NODE_DOF + ROW_GRAVITY, 0), (3, n * NODE_DOF))
@@ -95,7 +123,7 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
     let size = reduced.nrows();
     let schur = nalgebra::linalg::Schur::try_new(
         reduced,
-        f64::EPSILON,
+        SCHUR_TOLERANCE,
         SCHUR_ITERATIONS_PER_ROW * size,
     )
     .ok_or_else(|| Error::Convergence {
@@ -114,6 +142,7 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
         .iter()
         .filter(|z| z.norm() > 1e-12 * largest && z.im > 1e-9 * largest)
         .map(|z| -Complex::new(1.0, 0.0) / z)
+        .filter(|lambda| -lambda.re < OSCILLATORY_DAMPING_RATIO * lambda.norm())
         .collect();
     lambdas.sort_by(|a, b| a.im.abs().total_cmp(&b.im.abs()));
     lambdas.truncate(count);

@@ -4,7 +4,7 @@
 
 use super::beam_solver::{advance_halving, StepStatistics};
 use super::beam_system::{
-    node_values, spatial_residuals, BeamSystem, LoadScales, LoadSlope, TipLoad,
+    node_values, element_steps, BeamSystem, LoadScales, LoadSlope, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
 use super::newton::{self, NewtonOptions, Scales};
@@ -402,26 +402,14 @@ impl BladeLane<'_> {
     ) -> RotorState {
         let root = root_values(&unknowns[0]);
         let zero = Vec3::zeros();
-        let parts = spatial_residuals(
+        let elements = element_steps(
             &self.rotor.blade,
             &unknowns[1..],
             &root,
             (&zero, &zero),
             &loads,
+            previous.map(|(scheme, dt, prev)| (scheme, dt, prev.elements.as_slice())),
         );
-        let elements = parts
-            .into_iter()
-            .enumerate()
-            .map(|(k, (midpoint, difference, spatial))| ElementStep {
-                midpoint,
-                difference,
-                rate: match previous {
-                    Some((scheme, dt, prev)) => scheme.rate(dt, &midpoint, &prev.elements[k]),
-                    None => NodeValues::zeros(),
-                },
-                spatial,
-            })
-            .collect();
         let (f0, m0) = (
             unknowns[1].fixed_rows::<3>(FORCE).into_owned(),
             unknowns[1].fixed_rows::<3>(MOMENT).into_owned(),

@@ -550,3 +550,19 @@ fn a_sweep_starts_without_display_server_noise() {
     assert!(out.status.success(), "{stderr}");
     assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
 }
+
+#[test]
+fn a_rotor_blade_refuses_beamdyns_stress_damping() {
+    // The GPU kernel twins the thesis's Rayleigh damping only; a rotor that asked for BeamDyn's
+    // μ would run differently on the two backends.
+    let dir = scratch("rotor-mu");
+    let rotor = std::fs::read_to_string(root().join("sweeps/rotors/iatr.toml")).unwrap()
+        + "\n[damping]\nmu = [0.0, 0.0, 0.0, 0.0, 0.001, 0.0]\n";
+    match case_on_rotor(&dir, &rotor) {
+        Err(Error::Input { key, message, .. }) => {
+            assert_eq!(key, "damping.mu", "{message}");
+            assert!(message.contains("beam files"), "{message}");
+        }
+        other => panic!("{:?}", other.map(|c| c.name)),
+    }
+}

@@ -177,3 +177,95 @@ fn the_nrel_5mw_static_sag_converges_monotonically_at_second_order() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A beam file of the NREL 5 MW BeamDyn blade with `extra` in its `[beamdyn]` table and
+/// `damping` as its `[damping]` table.
+fn nrel_beam_file(tag: &str, extra: &str, damping: &str) -> (BeamFile, SourceMap) {
+    let primary = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/beams/nrel5mw/bd_primary_nrel_5mw.inp"
+    );
+    let text = format!(
+        "[beamdyn]\nprimary = \"{primary}\"\nelements = 4\n{extra}\n[damping]\n{damping}\n\
+         [analysis]\nkind = \"static\"\n"
+    );
+    let path = std::env::temp_dir().join(format!("bladesail-beamdyn-damping-{tag}.toml"));
+    SourceMap::parse(&path, &text).unwrap()
+}
+
+#[test]
+fn the_blade_files_stiffness_proportional_damping_comes_in_our_section_order() {
+    // nrel_5mw_blade.inp: damp_type = 1, mu1 … mu6 = 1e-3, 1e-3, 1e-3, 0.0014, 0.0022, 0.0022
+    // along BeamDyn's x (flapwise normal), y (chordwise), z (axial). Ours: [b1, b2, b3] =
+    // [z, −y, x] for forces and moments: extension μ3, shears μ2, μ1, torsion μ6, flap (about
+    // our b2, BeamDyn's y) μ5, lag (about b3 = x) μ4.
+    let (file, src) = nrel_beam_file("default", "", "");
+    let mu = beam_input::stress_damping(&file.damping, file.beamdyn.as_ref(), &src).unwrap();
+    assert_eq!(
+        mu.as_slice(),
+        &[1.0e-3, 1.0e-3, 1.0e-3, 0.0022, 0.0022, 0.0014]
+    );
+    let (file, src) = nrel_beam_file("none", "damping = \"none\"", "");
+    let mu = beam_input::stress_damping(&file.damping, file.beamdyn.as_ref(), &src).unwrap();
+    assert_eq!(mu, bladesail::physics::linalg::Vec6::zeros());
+    // Given twice, the input is refused at the beam file's key.
+    let (file, src) = nrel_beam_file("both", "", "mu = [0.0, 0.0, 0.0, 0.0, 0.001, 0.0]");
+    let err = beam_input::stress_damping(&file.damping, file.beamdyn.as_ref(), &src)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("damping.mu") && err.contains("beamdyn.damping"),
+        "{err}"
+    );
+    // A negative coefficient names its entry.
+    let (file, src) = nrel_beam_file(
+        "negative",
+        "damping = \"none\"",
+        "mu = [0.0, 0.0, 0.0, 0.0, -0.001, 0.0]",
+    );
+    let err = beam_input::stress_damping(&file.damping, file.beamdyn.as_ref(), &src)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("damping.mu[4]"), "{err}");
+}
+
+#[test]
+fn the_nrel_5mw_blade_files_damping_gives_the_definitions_damping_ratio() {
+    // The NREL 5 MW definition (Jonkman et al., NREL/TP-500-38060, 2009, §2) damps every mode
+    // of the isolated blade at 0.477465 % of critical; BeamDyn's blade file carries it as μ
+    // (flap 2.2e-3 s, lag 1.4e-3 s). Read in our section order, the first flap (0.68 Hz) and lag
+    // (1.08 Hz) modes of the blade at rest come within 3 % of it; with flap and lag μ swapped
+    // the flap mode would have 0.30 %.
+    let dir = std::env::temp_dir().join(format!("bladesail-beamdyn-zeta-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let primary = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/beams/nrel5mw/bd_primary_nrel_5mw.inp"
+    );
+    let modal = |damping: &str| {
+        let path = dir.join(format!("modal-{damping}.toml"));
+        std::fs::write(
+            &path,
+            format!("[beamdyn]\nprimary = \"{primary}\"\nelements = 24\ndamping = \"{damping}\"\n[analysis]\nkind = \"modal\"\nmodes = 2\n"),
+        )
+        .unwrap();
+        match bladesail::commands::beam::run(&path, Some(&dir.join("out"))).unwrap() {
+            bladesail::commands::beam::BeamReport::Modal(r) => r,
+            _ => unreachable!("a modal analysis"),
+        }
+    };
+    let damped = modal("blade-file");
+    for (f, zeta) in damped.frequencies_hz.iter().zip(&damped.damping_ratios) {
+        assert!(
+            (zeta - 0.00477465).abs() < 0.03 * 0.00477465,
+            "{f} Hz: ζ = {zeta} against 0.477465 %"
+        );
+    }
+    let undamped = modal("none");
+    assert!(
+        undamped.damping_ratios.iter().all(|z| z.abs() < 1e-4),
+        "{:?}",
+        undamped.damping_ratios
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

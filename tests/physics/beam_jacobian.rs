@@ -5,8 +5,9 @@ use crate::common;
 
 use bladesail::model::beam::kink_frame;
 use bladesail::physics::beam::{
-    element_jacobian, element_rate_matrix, element_residual, ElementConstants, ElementHistory,
-    ElementLoad, NodeValues, StepWeights, NODE_DOF,
+    element_jacobian, element_rate_matrix, element_residual, element_stress_damping_jacobian,
+    element_stress_damping_residual, ElementConstants, ElementHistory, ElementLoad, NodeValues,
+    StepWeights, NODE_DOF,
 };
 use bladesail::physics::linalg::{Mat6, Vec3, Vec6};
 use common::Lcg;
@@ -55,9 +56,26 @@ fn check(weights: StepWeights, seed: u64) {
         residual_offset: NodeValues::from_fn(|_, _| rng.next()),
         midpoint_prev: NodeValues::from_fn(|_, _| rng.next()),
         difference_prev: NodeValues::from_fn(|_, _| rng.next()),
+        difference_rate_offset: Vec6::from_fn(|_, _| rng.next()),
     };
     let (d_left, d_right) =
         element_jacobian(&e, &a, &left, &right, &load, &load_eval, &weights, &history);
+    compare(
+        (d_left, d_right),
+        |l, r| element_residual(&e, &a, l, r, &load, &load_eval, &weights, &history),
+        (left, right),
+    );
+}
+
+/// The analytic `(∂r/∂left, ∂r/∂right)` against central differences of `residual`.
+fn compare(
+    (d_left, d_right): (
+        bladesail::physics::beam::ElementMatrix,
+        bladesail::physics::beam::ElementMatrix,
+    ),
+    residual: impl Fn(&NodeValues, &NodeValues) -> NodeValues,
+    (left, right): (NodeValues, NodeValues),
+) {
     let h = 1e-6;
     for (which, analytic) in [(0, d_left), (1, d_right)] {
         for j in 0..NODE_DOF {
@@ -65,13 +83,7 @@ fn check(weights: StepWeights, seed: u64) {
             let mut minus = [left, right];
             plus[which][j] += h;
             minus[which][j] -= h;
-            let rp = element_residual(
-                &e, &a, &plus[0], &plus[1], &load, &load_eval, &weights, &history,
-            );
-            let rm = element_residual(
-                &e, &a, &minus[0], &minus[1], &load, &load_eval, &weights, &history,
-            );
-            let fd = (rp - rm) / (2.0 * h);
+            let fd = (residual(&plus[0], &plus[1]) - residual(&minus[0], &minus[1])) / (2.0 * h);
             for i in 0..NODE_DOF {
                 let err = (fd[i] - analytic[(i, j)]).abs();
                 let scale = 1.0 + analytic[(i, j)].abs();
@@ -114,5 +126,43 @@ fn state_averaged_step_jacobian_matches_finite_differences() {
             state_average: 0.23,
         },
         13,
+    );
+}
+
+/// BeamDyn's stress damping (`element_stress_damping`) in a Z-averaged step: its Jacobian,
+/// through the midpoint's and the nodal difference's rates, equals finite differences.
+#[test]
+fn stress_damping_jacobian_matches_finite_differences() {
+    let mut rng = Lcg(17);
+    let e = random_element(&mut rng);
+    let mu = Vec6::from_fn(|_, _| 0.01 * (1.0 + rng.next()));
+    let left = NodeValues::from_fn(|_, _| rng.next());
+    let right = NodeValues::from_fn(|_, _| rng.next());
+    let load = ElementLoad {
+        force_per_length: Vec3::zeros(),
+        moment_per_length: Vec3::zeros(),
+        actuation: Vec6::from_fn(|_, _| 0.3 * rng.next()),
+        actuation_rate: Vec6::from_fn(|_, _| rng.next()),
+    };
+    let weights = StepWeights {
+        rate: 1.5,
+        rate_gain: 80.0,
+        spatial: 0.77,
+        state_average: 0.0,
+    };
+    let history = ElementHistory {
+        rate_offset: NodeValues::from_fn(|_, _| rng.next()),
+        residual_offset: NodeValues::zeros(),
+        midpoint_prev: NodeValues::zeros(),
+        difference_prev: NodeValues::zeros(),
+        difference_rate_offset: Vec6::from_fn(|_, _| rng.next()),
+    };
+    let analytic =
+        element_stress_damping_jacobian(&e, &mu, &left, &right, &load, &weights, &history);
+    assert!(analytic.0.norm() > 1.0, "the damping acts");
+    compare(
+        analytic,
+        |l, r| element_stress_damping_residual(&e, &mu, l, r, &load, &weights, &history),
+        (left, right),
     );
 }

@@ -185,3 +185,101 @@ fn the_modal_analysis_of_a_beam_at_rest_ends() {
         "{found:?}"
     );
 }
+
+/// Gravity small enough that its prestress changes no frequency to 1e-7, but which parts the
+/// modes of the beam at rest (whose exactly repeated eigenvalues the modal analysis refuses).
+const FAINT_GRAVITY: Vec3 = Vec3::new(0.0, 0.0, -1e-6);
+
+/// The Epps–Chandra strip with the 30° swept tip under [`FAINT_GRAVITY`].
+fn free_swept_strip() -> BeamProblem {
+    problem(common::epps_chandra(30.0), FAINT_GRAVITY, Vec3::zeros())
+}
+
+/// [`free_swept_strip`] with BeamDyn's stiffness-proportional damping `μ`, the same on every
+/// section component (shear too: at the swept tip's frame break the axial force of one element
+/// is partly shear in the other's frame): the damping is then `μ` times the stiffness, so every
+/// mode has `ζ_n = μ·ω_n/2` (`λ² + μω²λ + ω² = 0`).
+fn stress_damped_strip(mu_s: f64) -> BeamProblem {
+    let mut model = common::epps_chandra(30.0);
+    model.stress_damping = Some(bladesail::physics::linalg::Vec6::repeat(mu_s));
+    problem(model, FAINT_GRAVITY, Vec3::zeros())
+}
+
+#[test]
+fn stress_damping_gives_each_mode_mu_omega_over_two() {
+    let undamped = free_swept_strip();
+    let rest = undamped.steady(0.0, 1, None).unwrap();
+    let free = modes(&undamped, &rest, 3).unwrap();
+    let omega_1 = 2.0 * std::f64::consts::PI * free[0].frequency_hz;
+    // ζ₁ = 2 %.
+    let mu_s = 0.04 / omega_1;
+    let damped = stress_damped_strip(mu_s);
+    let rest = damped.steady(0.0, 1, None).unwrap();
+    let modes_damped = modes(&damped, &rest, 3).unwrap();
+    for (f, d) in free.iter().zip(&modes_damped) {
+        let omega = 2.0 * std::f64::consts::PI * f.frequency_hz;
+        let zeta = mu_s * omega / 2.0;
+        assert!(
+            (d.damping_ratio - zeta).abs() < 1e-6 * (1.0 + zeta),
+            "{} Hz: ζ {} against μω/2 = {zeta}",
+            f.frequency_hz,
+            d.damping_ratio
+        );
+        // The damped frequency ω·√(1 − ζ²).
+        let damped_hz = f.frequency_hz * (1.0 - zeta * zeta).sqrt();
+        assert!(
+            (d.frequency_hz - damped_hz).abs() < 1e-6 * damped_hz,
+            "{} Hz against {damped_hz} Hz",
+            d.frequency_hz
+        );
+    }
+    assert!(free[0].damping_ratio.abs() < 1e-9, "undamped without μ");
+}
+
+#[test]
+fn a_stress_damped_release_loses_energy_at_mu_omega_squared() {
+    // A small tip moment about the flap axis (linear range) bends the strip mostly into its
+    // first mode; released, that mode's energy falls as exp(−2ζ₁ω₁t) = exp(−μω₁²t), the higher
+    // modes (ζ ∝ ω) much faster: six periods let them die out (mode 2 keeps e^−27 of its
+    // energy), four more are measured. At ρ∞ = 1 the scheme itself dissipates nothing, which
+    // the undamped strip shows over the same window.
+    let undamped = free_swept_strip();
+    let rest = undamped.steady(0.0, 1, None).unwrap();
+    let f1 = modes(&undamped, &rest, 1).unwrap()[0].frequency_hz;
+    let omega_1 = 2.0 * std::f64::consts::PI * f1;
+    let period = 1.0 / f1;
+    // ζ₁ = 1 %.
+    let mu_s = 0.02 / omega_1;
+    let damped = stress_damped_strip(mu_s);
+    let bent = problem(
+        common::epps_chandra(30.0),
+        FAINT_GRAVITY,
+        Vec3::new(0.0, 0.05, 0.0),
+    );
+    let steps_per_period = 200;
+    let dt = period / steps_per_period as f64;
+    let decay_rate = |p: &BeamProblem| {
+        let start = bent.steady(0.0, 1, None).unwrap();
+        let mut run = Transient::new(p, 1.0, Averaging::ZAveraged, start);
+        let mut energy_after = |periods: usize| {
+            for _ in 0..periods * steps_per_period {
+                run.advance(dt).unwrap();
+            }
+            p.energy(&run.state)
+        };
+        let settled = energy_after(6);
+        let later = energy_after(4);
+        (settled / later).ln() / (4.0 * period)
+    };
+    let expected = mu_s * omega_1 * omega_1;
+    let numerical = decay_rate(&undamped);
+    assert!(
+        numerical.abs() < 1e-3 * expected,
+        "the undamped strip's energy changes at {numerical} 1/s"
+    );
+    let rate = decay_rate(&damped);
+    assert!(
+        (rate - expected).abs() < 0.01 * expected,
+        "energy decay rate {rate} 1/s against μω₁² = {expected} 1/s"
+    );
+}

@@ -97,6 +97,8 @@ fn random_input(rng: &mut Lcg, lane: usize) -> ElementInput {
             residual_offset: random_node(rng),
             midpoint_prev: random_node(rng),
             difference_prev: random_node(rng),
+            // The kernels' beams take no stress damping.
+            difference_rate_offset: Vec6::zeros(),
         },
     }
 }
