@@ -59,16 +59,19 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Run the thesis's checkable statements of a chapter on the built-in rotor and judge each
-    /// from bladesail's own output: a table (thesis, bladesail, verdict) as text, Markdown and
-    /// JSON, with the sweeps behind it. Reference: docs/validation/chapter-9.md.
+    /// Run the thesis's checkable statements, chapter by chapter, on the built-in inputs and judge
+    /// each from bladesail's own output: a table (thesis, bladesail, verdict) per chapter as
+    /// text, Markdown and JSON; exit 1 when a statement is not reproduced. Reference:
+    /// docs/validation/.
     Validate {
-        /// The chapter: chapter9.
-        chapter: String,
-        /// WOD every 45° instead of every 15° (about a third of the time).
+        /// Chapters: chapter2, chapter4, chapter9 (or 2, 4, 9), or all.
+        #[arg(required = true)]
+        chapters: Vec<String>,
+        /// Chapter 9: WOD every 45° instead of every 15° (about a third of the time).
         #[arg(long)]
         quick: bool,
-        /// Output folder (default: results/validate-<chapter>/); a rerun resumes its sweeps.
+        /// Output folder (default: results/validate-<chapter>/ for one chapter, results/validate/
+        /// with a folder per chapter for several); a rerun resumes chapter 9's sweeps.
         #[arg(long)]
         out: Option<PathBuf>,
         /// The repository's sweeps/ folder (the built-in rotor and cases).
@@ -207,24 +210,33 @@ fn main() -> ExitCode {
         .and_then(|r| emit(r, json)),
         Command::Report { dir, json } => commands::sweep::report(&dir).and_then(|r| emit(r, json)),
         Command::Validate {
-            chapter,
+            chapters,
             quick,
             out,
             sweeps,
             threads,
             json,
-        } => commands::validate::run(
-            &chapter,
-            &commands::validate::ValidateOptions {
-                out_dir: out
-                    .unwrap_or_else(|| PathBuf::from(format!("results/validate-{chapter}"))),
-                sweeps_dir: sweeps,
-                quick,
-                threads,
-                show_progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
-            },
-        )
-        .and_then(|r| emit(r, json)),
+        } => commands::validate::select(&chapters)
+            .and_then(|chosen| {
+                let out_dir = out.unwrap_or_else(|| match chosen.as_slice() {
+                    [one] => PathBuf::from(format!("results/validate-{}", one.name())),
+                    _ => PathBuf::from("results/validate"),
+                });
+                commands::validate::run(
+                    &chosen,
+                    &commands::validate::ValidateOptions {
+                        out_dir,
+                        sweeps_dir: sweeps,
+                        quick,
+                        threads,
+                        show_progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+                    },
+                )
+            })
+            .and_then(|r| {
+                checks_failed = !r.passed();
+                emit(r, json)
+            }),
         Command::GpuCheck {
             quick,
             out,

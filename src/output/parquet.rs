@@ -34,7 +34,6 @@ pub fn write_batch(path: &Path, batch: &RecordBatch) -> Result<()> {
 }
 
 /// Reads the f64 column `name` of a table [`write_f64_table`] wrote.
-#[cfg(feature = "internals")]
 pub fn read_f64_column(path: &Path, name: &str) -> Result<Vec<f64>> {
     let file = std::fs::File::open(path).map_err(|e| Error::output(path, e))?;
     let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)

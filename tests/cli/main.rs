@@ -14,3 +14,4 @@ mod rotor_cli;
 mod sweep_engine;
 mod sweep_grid;
 mod validate_chapter9;
+mod validate_chapters;

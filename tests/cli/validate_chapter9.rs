@@ -2,7 +2,9 @@
 //! each row the full run reproduces (docs/validation/chapter-9-table.md) is reproduced here too,
 //! with the thesis's number checked beside the verdict.
 
-use bladesail::commands::validate::{run, Check, ValidateOptions, ValidationReport, Verdict};
+use bladesail::commands::validate::{
+    run, select, Check, ValidateOptions, ValidationReport, Verdict,
+};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -18,7 +20,10 @@ fn report() -> &'static ValidationReport {
             threads: None,
             show_progress: false,
         };
-        run("chapter9", &options).expect("validate chapter9 --quick runs")
+        let chapters = select(&["chapter9".to_string()]).unwrap();
+        let mut run = run(&chapters, &options).expect("validate chapter9 --quick runs");
+        assert_eq!(run.chapters.len(), 1);
+        run.chapters.remove(0)
     })
 }
 

@@ -10,10 +10,11 @@
 //! stated in the row. Statements whose inputs this tool does not have (the measured frigate
 //! records and the experimental airwake of §9.3.2) are listed as not checkable, with why.
 
-use super::builtin_input;
+use super::{check, verdict, ChapterChecks, ValidateOptions, Verdict};
 use crate::batch::backend::{BackendChoice, GpuPrecision};
 use crate::batch::case::Case;
 use crate::batch::engine::SweepOptions;
+use crate::commands::builtin_input;
 use crate::error::{Error, Result};
 use crate::input::manoeuvre::{DYNAMIC_AMPLITUDE_V, DYNAMIC_DC_OFFSET_V};
 use crate::output::cases::read_cases;
@@ -26,100 +27,7 @@ use crate::physics::actuation::{
 use crate::physics::speed_schedule::{
     HubState, Manoeuvre, Phase, IATR_DURATION_S, IATR_OMEGA_MAX_RAD_S, IATR_START_S,
 };
-use serde::Serialize;
-use std::fmt;
-use std::path::{Path, PathBuf};
-
-/// The chapters `validate` knows.
-pub const CHAPTERS: [&str; 1] = ["chapter9"];
-
-#[derive(Clone, Debug)]
-pub struct ValidateOptions {
-    /// The repository's `sweeps/` folder (the built-in rotor and base cases).
-    pub sweeps_dir: PathBuf,
-    pub out_dir: PathBuf,
-    /// WOD every 45° instead of every 15°.
-    pub quick: bool,
-    pub threads: Option<usize>,
-    pub show_progress: bool,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Verdict {
-    Reproduced,
-    NotReproduced,
-    NotCheckable,
-}
-
-impl Verdict {
-    fn word(self) -> &'static str {
-        match self {
-            Verdict::Reproduced => "reproduced",
-            Verdict::NotReproduced => "not reproduced",
-            Verdict::NotCheckable => "not checkable",
-        }
-    }
-}
-
-/// One statement of the thesis and what bladesail makes of it.
-#[derive(Clone, Debug, Serialize)]
-pub struct Check {
-    pub id: String,
-    /// The thesis's statement, with its figure, table or section.
-    pub thesis: String,
-    /// What bladesail gives, with the grid it comes from.
-    pub bladesail: String,
-    pub verdict: Verdict,
-    /// Why, for a verdict other than reproduced; the criterion, for reproduced.
-    pub note: String,
-}
-
-#[derive(Debug, Serialize)]
-pub struct ValidationReport {
-    pub chapter: String,
-    pub grid: String,
-    pub checks: Vec<Check>,
-    pub reproduced: usize,
-    pub not_reproduced: usize,
-    pub not_checkable: usize,
-    pub wall_time_s: f64,
-    pub markdown_path: PathBuf,
-    pub json_path: PathBuf,
-}
-
-impl fmt::Display for ValidationReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(
-            f,
-            "{} ({}), {:.0} s",
-            self.chapter, self.grid, self.wall_time_s
-        )?;
-        for c in &self.checks {
-            writeln!(f, "  {:5} {:15} {}", c.id, c.verdict.word(), c.bladesail)?;
-        }
-        writeln!(
-            f,
-            "{} reproduced, {} not reproduced, {} not checkable",
-            self.reproduced, self.not_reproduced, self.not_checkable
-        )?;
-        writeln!(f, "table: {}", self.markdown_path.display())?;
-        write!(f, "json:  {}", self.json_path.display())
-    }
-}
-
-/// Runs the checks of `chapter` (one of [`CHAPTERS`]).
-pub fn run(chapter: &str, options: &ValidateOptions) -> Result<ValidationReport> {
-    match chapter {
-        "chapter9" | "9" => chapter9(options),
-        other => Err(Error::Input {
-            file: PathBuf::from("validate"),
-            line: None,
-            key: "CHAPTER".into(),
-            message: format!("unknown chapter `{other}`; known: {}", CHAPTERS.join(", ")),
-        }),
-    }
-}
+use std::path::Path;
 
 /// The initial blade azimuth (deg, counter-clockwise from the bow) of R2's second ring: the one
 /// that would put the 60 kn worst band of the ψ₀ = 0 ring (centred near 210°) at the thesis's
@@ -199,7 +107,7 @@ fn run_grid(
         base.display().to_string()
     );
     crate::output::atomic::write_atomic(&sweep_path, text.as_bytes())?;
-    let outcome = super::sweep::run(
+    let outcome = crate::commands::sweep::run(
         &sweep_path,
         Some(&dir.join("results")),
         true,
@@ -208,7 +116,7 @@ fn run_grid(
             backend: BackendChoice::Cpu,
             gpu_precision: GpuPrecision::Auto,
         },
-        &super::TerminalProgress::new(options.show_progress),
+        &crate::commands::TerminalProgress::new(options.show_progress),
     )?;
     Ok(report_rows(&read_cases(&outcome.cases_path)?))
 }
@@ -339,24 +247,6 @@ fn wod_ranges(wods: &[f64], step: f64) -> String {
     out.join(", ")
 }
 
-fn check(id: &str, thesis: &str, bladesail: String, verdict: Verdict, note: &str) -> Check {
-    Check {
-        id: id.into(),
-        thesis: thesis.into(),
-        bladesail,
-        verdict,
-        note: note.into(),
-    }
-}
-
-fn verdict(ok: bool) -> Verdict {
-    if ok {
-        Verdict::Reproduced
-    } else {
-        Verdict::NotReproduced
-    }
-}
-
 /// Tip twist (deg) of the IATR in vacuum with `actuator` at 2000 V DC switched on at 1 s: at
 /// rest (t = 2.9 s, before the run-up) and at Ω_max (t = 9.9 s).
 fn vacuum_twist(rotor: &Path, actuator: &str) -> Result<(f64, f64)> {
@@ -379,8 +269,8 @@ fn vacuum_twist(rotor: &Path, actuator: &str) -> Result<(f64, f64)> {
     Ok((at(2.9), at(9.9)))
 }
 
-fn chapter9(options: &ValidateOptions) -> Result<ValidationReport> {
-    let started = std::time::Instant::now();
+/// The grid in words and the checks of Ch. 9.
+pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
     let base = builtin_input(&options.sweeps_dir, "cases/iatr-engage.toml")?;
     let rotor = builtin_input(&options.sweeps_dir, "rotors/iatr.toml")?;
     let (base, rotor) = (
@@ -916,48 +806,7 @@ fn chapter9(options: &ValidateOptions) -> Result<ValidationReport> {
         ));
     }
 
-    let count = |v: Verdict| checks.iter().filter(|c| c.verdict == v).count();
-    let markdown_path = options.out_dir.join("chapter-9.md");
-    let json_path = options.out_dir.join("chapter-9.json");
-    let mut report = ValidationReport {
-        chapter: "chapter9".into(),
-        grid,
-        reproduced: count(Verdict::Reproduced),
-        not_reproduced: count(Verdict::NotReproduced),
-        not_checkable: count(Verdict::NotCheckable),
-        checks,
-        wall_time_s: 0.0,
-        markdown_path,
-        json_path,
-    };
-    report.wall_time_s = started.elapsed().as_secs_f64();
-    crate::output::atomic::write_atomic(&report.markdown_path, markdown(&report).as_bytes())?;
-    let json =
-        serde_json::to_string_pretty(&report).map_err(|e| Error::output(&report.json_path, e))?;
-    crate::output::atomic::write_atomic(&report.json_path, json.as_bytes())?;
-    Ok(report)
-}
-
-/// The report as a Markdown table.
-fn markdown(report: &ValidationReport) -> String {
-    let cell = |s: &str| s.replace('|', "\\|");
-    let mut out = format!(
-        "# Chapter 9 statements against bladesail\n\nWritten by `bladesail validate chapter9`. \
-         Grid: {}. {} reproduced, {} not reproduced, {} not checkable.\n\n\
-         | id | thesis | bladesail | verdict | criterion or reason |\n|---|---|---|---|---|\n",
-        report.grid, report.reproduced, report.not_reproduced, report.not_checkable
-    );
-    for c in &report.checks {
-        out.push_str(&format!(
-            "| {} | {} | {} | **{}** | {} |\n",
-            c.id,
-            cell(&c.thesis),
-            cell(&c.bladesail),
-            c.verdict.word(),
-            cell(&c.note)
-        ));
-    }
-    out
+    Ok(ChapterChecks { grid, checks })
 }
 
 #[cfg(test)]

@@ -1,0 +1,377 @@
+//! `bladesail validate [CHAPTER…|all]`: the thesis's checkable statements, chapter by chapter,
+//! run on the built-in inputs of `sweeps/` and judged from bladesail's own output.
+//!
+//! Each statement becomes a row: the thesis's words or number with its table, equation or
+//! section, what bladesail gives, and a verdict with its criterion. A chapter writes its table as
+//! Markdown and JSON (`chapter-N.md`, `chapter-N.json`) into its folder; several chapters each
+//! get a folder under `--out` and one summary beside them.
+
+mod chapter2;
+mod chapter4;
+mod chapter9;
+
+use crate::error::{Error, Result};
+use crate::output::atomic::write_atomic;
+use serde::Serialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Clone, Debug)]
+pub struct ValidateOptions {
+    /// The repository's `sweeps/` folder (the built-in rotor, cases, sections and beams).
+    pub sweeps_dir: PathBuf,
+    /// The folder of a single chapter, or the parent of one folder per chapter.
+    pub out_dir: PathBuf,
+    /// Chapter 9: WOD every 45° instead of every 15°.
+    pub quick: bool,
+    pub threads: Option<usize>,
+    pub show_progress: bool,
+}
+
+/// A chapter `validate` knows: its number, what it checks, and the function that runs it.
+pub struct Chapter {
+    pub number: u32,
+    pub subject: &'static str,
+    checks: fn(&ValidateOptions) -> Result<ChapterChecks>,
+}
+
+/// What a chapter's run gives: its inputs in words and its checks.
+struct ChapterChecks {
+    grid: String,
+    checks: Vec<Check>,
+}
+
+impl Chapter {
+    pub fn name(&self) -> String {
+        format!("chapter{}", self.number)
+    }
+}
+
+/// Every chapter, in the thesis's order.
+pub const CHAPTERS: [Chapter; 3] = [
+    Chapter {
+        number: 2,
+        subject: "thin-walled active cross-sections (Tables 2.5–2.16, Eqs. 9.2–9.6)",
+        checks: chapter2::checks,
+    },
+    Chapter {
+        number: 4,
+        subject: "the beam and its time scheme (Tables 4.1, 4.2)",
+        checks: chapter4::checks,
+    },
+    Chapter {
+        number: 9,
+        subject: "blade sailing of the IATR and its active twist (§9.3, App. H)",
+        checks: chapter9::checks,
+    },
+];
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    Reproduced,
+    NotReproduced,
+    NotCheckable,
+}
+
+impl Verdict {
+    fn word(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::NotReproduced => "not reproduced",
+            Verdict::NotCheckable => "not checkable",
+        }
+    }
+}
+
+/// One statement of the thesis and what bladesail makes of it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    pub id: String,
+    /// The thesis's statement, with its figure, table or section.
+    pub thesis: String,
+    /// What bladesail gives, with the grid it comes from.
+    pub bladesail: String,
+    pub verdict: Verdict,
+    /// Why, for a verdict other than reproduced; the criterion, for reproduced.
+    pub note: String,
+}
+
+fn check(id: &str, thesis: &str, bladesail: String, verdict: Verdict, note: &str) -> Check {
+    Check {
+        id: id.into(),
+        thesis: thesis.into(),
+        bladesail,
+        verdict,
+        note: note.into(),
+    }
+}
+
+fn verdict(ok: bool) -> Verdict {
+    if ok {
+        Verdict::Reproduced
+    } else {
+        Verdict::NotReproduced
+    }
+}
+
+/// `x` to five significant digits, in fixed notation between 1e-3 and 1e5.
+fn significant(x: f64) -> String {
+    let magnitude = x.abs().log10().floor();
+    if (-3.0..5.0).contains(&magnitude) {
+        format!("{x:.*}", (4.0 - magnitude) as usize)
+    } else {
+        format!("{x:.4e}")
+    }
+}
+
+/// A number of the thesis against bladesail's, reproduced within `tolerance` (relative).
+fn number_check(id: &str, thesis: &str, reference: f64, ours: f64, tolerance: f64) -> Check {
+    let difference = (ours - reference) / reference.abs();
+    check(
+        id,
+        thesis,
+        format!("{} ({:+.2} %)", significant(ours), 100.0 * difference),
+        verdict(difference.abs() <= tolerance),
+        &format!("within {} %", 100.0 * tolerance),
+    )
+}
+
+/// One chapter's table.
+#[derive(Debug, Serialize)]
+pub struct ValidationReport {
+    pub chapter: String,
+    pub grid: String,
+    pub checks: Vec<Check>,
+    pub reproduced: usize,
+    pub not_reproduced: usize,
+    pub not_checkable: usize,
+    pub wall_time_s: f64,
+    pub markdown_path: PathBuf,
+    pub json_path: PathBuf,
+}
+
+impl fmt::Display for ValidationReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "{} ({}), {:.0} s",
+            self.chapter, self.grid, self.wall_time_s
+        )?;
+        for c in &self.checks {
+            writeln!(f, "  {:12} {:15} {}", c.id, c.verdict.word(), c.bladesail)?;
+        }
+        writeln!(
+            f,
+            "{} reproduced, {} not reproduced, {} not checkable",
+            self.reproduced, self.not_reproduced, self.not_checkable
+        )?;
+        writeln!(f, "table: {}", self.markdown_path.display())?;
+        write!(f, "json:  {}", self.json_path.display())
+    }
+}
+
+/// The chapters of one `validate` command.
+#[derive(Debug, Serialize)]
+pub struct ValidationRun {
+    pub chapters: Vec<ValidationReport>,
+    pub reproduced: usize,
+    pub not_reproduced: usize,
+    pub not_checkable: usize,
+    pub wall_time_s: f64,
+    /// `summary.md` beside the chapters' folders, when there is more than one chapter.
+    pub summary_path: Option<PathBuf>,
+}
+
+impl ValidationRun {
+    /// Every checkable statement reproduced.
+    pub fn passed(&self) -> bool {
+        self.not_reproduced == 0
+    }
+}
+
+impl fmt::Display for ValidationRun {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for report in &self.chapters {
+            writeln!(f, "{report}\n")?;
+        }
+        write!(
+            f,
+            "{} chapter(s) in {:.0} s: {} reproduced, {} not reproduced, {} not checkable",
+            self.chapters.len(),
+            self.wall_time_s,
+            self.reproduced,
+            self.not_reproduced,
+            self.not_checkable
+        )?;
+        if let Some(path) = &self.summary_path {
+            write!(f, "\nsummary: {}", path.display())?;
+        }
+        Ok(())
+    }
+}
+
+/// The chapters a command line names: `all`, or names as `chapter9` or `9`, each once, in the
+/// thesis's order.
+pub fn select(names: &[String]) -> Result<Vec<&'static Chapter>> {
+    if names.iter().any(|n| n == "all") {
+        return Ok(CHAPTERS.iter().collect());
+    }
+    let known = || {
+        CHAPTERS
+            .iter()
+            .map(Chapter::name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if names.is_empty() {
+        return Err(unknown("no chapter given", &known()));
+    }
+    let mut chosen = Vec::new();
+    for name in names {
+        let number = name.strip_prefix("chapter").unwrap_or(name);
+        let chapter = CHAPTERS
+            .iter()
+            .find(|c| c.number.to_string() == number)
+            .ok_or_else(|| unknown(&format!("unknown chapter `{name}`"), &known()))?;
+        if !chosen.iter().any(|c: &&Chapter| c.number == chapter.number) {
+            chosen.push(chapter);
+        }
+    }
+    chosen.sort_by_key(|c| c.number);
+    Ok(chosen)
+}
+
+fn unknown(what: &str, known: &str) -> Error {
+    Error::Input {
+        file: PathBuf::from("validate"),
+        line: None,
+        key: "CHAPTER".into(),
+        message: format!("{what}; known: {known}, or all"),
+    }
+}
+
+/// Runs `chapters`: one alone into `options.out_dir`, several each into its own folder there,
+/// with a summary beside them.
+pub fn run(chapters: &[&Chapter], options: &ValidateOptions) -> Result<ValidationRun> {
+    let started = Instant::now();
+    let several = chapters.len() > 1;
+    let mut reports = Vec::new();
+    for chapter in chapters {
+        let out_dir = if several {
+            options.out_dir.join(chapter.name())
+        } else {
+            options.out_dir.clone()
+        };
+        let chapter_options = ValidateOptions {
+            out_dir,
+            ..options.clone()
+        };
+        reports.push(run_chapter(chapter, &chapter_options)?);
+    }
+    let total = |f: fn(&ValidationReport) -> usize| reports.iter().map(f).sum::<usize>();
+    let mut run = ValidationRun {
+        reproduced: total(|r| r.reproduced),
+        not_reproduced: total(|r| r.not_reproduced),
+        not_checkable: total(|r| r.not_checkable),
+        wall_time_s: started.elapsed().as_secs_f64(),
+        summary_path: None,
+        chapters: reports,
+    };
+    if several {
+        let path = options.out_dir.join("summary.md");
+        write_atomic(&path, summary_markdown(&run, &options.out_dir).as_bytes())?;
+        run.summary_path = Some(path);
+    }
+    Ok(run)
+}
+
+fn run_chapter(chapter: &Chapter, options: &ValidateOptions) -> Result<ValidationReport> {
+    let started = Instant::now();
+    std::fs::create_dir_all(&options.out_dir).map_err(|e| Error::output(&options.out_dir, e))?;
+    let ChapterChecks { grid, checks } = (chapter.checks)(options)?;
+    let count = |v: Verdict| checks.iter().filter(|c| c.verdict == v).count();
+    let file = |ext: &str| {
+        options
+            .out_dir
+            .join(format!("chapter-{}.{ext}", chapter.number))
+    };
+    let report = ValidationReport {
+        chapter: chapter.name(),
+        grid,
+        reproduced: count(Verdict::Reproduced),
+        not_reproduced: count(Verdict::NotReproduced),
+        not_checkable: count(Verdict::NotCheckable),
+        checks,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        markdown_path: file("md"),
+        json_path: file("json"),
+    };
+    write_atomic(&report.markdown_path, markdown(chapter, &report).as_bytes())?;
+    let json =
+        serde_json::to_string_pretty(&report).map_err(|e| Error::output(&report.json_path, e))?;
+    write_atomic(&report.json_path, json.as_bytes())?;
+    Ok(report)
+}
+
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// A chapter's table as Markdown.
+fn markdown(chapter: &Chapter, report: &ValidationReport) -> String {
+    let mut out = format!(
+        "# Chapter {} statements against bladesail\n\nWritten by `bladesail validate {}`: {}. \
+         Grid: {}. {} reproduced, {} not reproduced, {} not checkable.\n\n\
+         | id | thesis | bladesail | verdict | criterion or reason |\n|---|---|---|---|---|\n",
+        chapter.number,
+        chapter.name(),
+        chapter.subject,
+        report.grid,
+        report.reproduced,
+        report.not_reproduced,
+        report.not_checkable
+    );
+    for c in &report.checks {
+        out.push_str(&format!(
+            "| {} | {} | {} | **{}** | {} |\n",
+            c.id,
+            cell(&c.thesis),
+            cell(&c.bladesail),
+            c.verdict.word(),
+            cell(&c.note)
+        ));
+    }
+    out
+}
+
+/// One line per chapter, linking its table (relative to `dir`, where the summary lies).
+fn summary_markdown(run: &ValidationRun, dir: &Path) -> String {
+    let mut out = String::from(
+        "# bladesail against the thesis\n\nWritten by `bladesail validate`.\n\n\
+         | chapter | reproduced | not reproduced | not checkable | time, s | table |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for r in &run.chapters {
+        let table = r
+            .markdown_path
+            .strip_prefix(dir)
+            .unwrap_or(&r.markdown_path);
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {:.0} | [{}]({}) |\n",
+            r.chapter,
+            r.reproduced,
+            r.not_reproduced,
+            r.not_checkable,
+            r.wall_time_s,
+            table.display(),
+            table.display()
+        ));
+    }
+    out.push_str(&format!(
+        "\nIn all: {} reproduced, {} not reproduced, {} not checkable, {:.0} s.\n",
+        run.reproduced, run.not_reproduced, run.not_checkable, run.wall_time_s
+    ));
+    out
+}
