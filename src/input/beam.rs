@@ -40,12 +40,16 @@ pub struct BeamDynSpec {
     pub damping: BeamDynDamping,
 }
 
+/// Whether a BeamDyn blade takes its file's structural damping.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BeamDynDamping {
+    /// The blade file's `damp_type` and `mu1 … mu6`, as BeamDyn runs it.
     #[default]
     BladeFile,
-    None,
+    /// Undamped, whatever the blade file says.
+    #[serde(rename = "none")]
+    Undamped,
 }
 
 #[derive(Clone, Debug, Deserialize)]

@@ -4,7 +4,7 @@
 use super::beam::{BeamDynDamping, BeamDynSpec, DampingSpec, SectionSpec, SegmentSpec};
 use super::beamdyn;
 use super::{Check, SourceMap};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::beam::{kink_frame, ElementSpec};
 use crate::model::section::{MassProperties, SectionConstants, Stiffness};
 use crate::physics::linalg::twist_frame;
@@ -362,6 +362,14 @@ pub fn stress_damping(
                 primary.blade_file.display()
             ),
         ));
+    }
+    if let Some(big) = mu.iter().find(|&&m| m > MAX_STRESS_MU_S) {
+        return Err(Error::Input {
+            file: primary.blade_file.clone(),
+            line: None,
+            key: "mu1 … mu6".into(),
+            message: format!("{big} s is above the largest stress damping accepted, {MAX_STRESS_MU_S} s"),
+        });
     }
     Ok(beamdyn::damping_to_bladesail(mu))
 }

@@ -142,10 +142,15 @@ pub fn read_blade_damping(path: &Path) -> Result<Option<[f64; 6]>> {
 }
 
 /// BeamDyn's `mu1 … mu6` (force then moment components along its `[x, y, z]`) in our section
-/// order `[b1, b2, b3] = [z, −y, x]` for forces and moments alike, as [`to_bladesail_frame`]
-/// maps the matrices (a diagonal keeps no sign).
+/// order `[b1, b2, b3] = [z, −y, x]` for forces and moments alike, by the [`AXES`] that turn the
+/// matrices (a diagonal keeps no sign).
 pub fn damping_to_bladesail(mu: [f64; 6]) -> Vec6 {
-    Vec6::new(mu[2], mu[1], mu[0], mu[5], mu[4], mu[3])
+    let mut ours = Vec6::zeros();
+    for (axis, theirs, _) in AXES {
+        ours[axis] = mu[theirs];
+        ours[axis + 3] = mu[theirs + 3];
+    }
+    ours
 }
 
 pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {
@@ -216,10 +221,14 @@ pub fn read_blade(path: &Path) -> Result<Vec<BeamDynStation>> {
 }
 
 /// BeamDyn's section order `[x, y, z]` (x flapwise normal, y chordwise, z axial) to ours
-/// `[b1, b2, b3] = [z, −y, x]`, for both the force and the moment triples.
+/// `[b1, b2, b3] = [z, −y, x]`, for both the force and the moment triples: (our axis, BeamDyn's,
+/// sign).
+const AXES: [(usize, usize, f64); 3] = [(0, 2, 1.0), (1, 1, -1.0), (2, 0, 1.0)];
+
+/// A BeamDyn 6×6 section matrix in our axes ([`AXES`]).
 pub fn to_bladesail_frame(m: &Mat6) -> Mat6 {
     let mut t = Mat6::zeros();
-    for (ours, theirs, sign) in [(0, 2, 1.0), (1, 1, -1.0), (2, 0, 1.0)] {
+    for (ours, theirs, sign) in AXES {
         t[(ours, theirs)] = sign;
         t[(ours + 3, theirs + 3)] = sign;
     }

@@ -520,6 +520,13 @@ impl Stems {
     }
 }
 
+/// The longest part of a plot's file name: a manoeuvre given as a whole table on a sweep axis
+/// names itself by that table, and a file name is limited to 255 bytes.
+const MAX_NAME_PART: usize = 60;
+
+/// `name` with every character a file name might not take replaced by `-`; a name longer than
+/// [`MAX_NAME_PART`] is cut and ends in the FNV-1a hash of the whole, so that names that differ
+/// only past the cut stay apart.
 fn file_safe(name: &str) -> String {
     let safe: String = name
         .chars()
@@ -533,10 +540,16 @@ fn file_safe(name: &str) -> String {
         .collect();
     if safe.is_empty() {
         "unnamed".into()
+    } else if safe.len() > MAX_NAME_PART {
+        let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        });
+        format!("{}-{hash:016x}", &safe[..MAX_NAME_PART - 17])
     } else {
         safe
     }
 }
+
 
 fn pct(v: f64) -> String {
     if v.is_finite() {
@@ -697,5 +710,23 @@ impl fmt::Display for ReportSummary {
                 .map(|d| d.join("plots").display().to_string())
                 .unwrap_or_default()
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_names_make_short_distinct_file_names() {
+        assert_eq!(file_safe("engage"), "engage");
+        assert_eq!(file_safe("a b/c"), "a-b-c");
+        let table = |hold: u32| {
+            format!("{{ profile = \"froude-rig\", engage_s = 8.0, hold_speed_rpm = {hold}, hold_s = 30.0 }}")
+        };
+        let (a, b) = (file_safe(&table(100)), file_safe(&table(200)));
+        assert_eq!(a.len(), MAX_NAME_PART);
+        assert_ne!(a, b, "names that differ past the cut stay apart");
+        assert!(a.starts_with("--profile----froude-rig"), "{a}");
     }
 }

@@ -9,7 +9,8 @@
 //! curvature (3.80) and strain (3.81) equations and the gravity transport rows, written as
 //! `A·Ẋ + B·X' + Z(X) = 0` (Eq. 4.4) and multiplied by the element length.
 //!
-//! Every function here has a WGSL twin of the same name in `shaders/beam.wgsl`.
+//! Every function here has a WGSL twin of the same name in `shaders/beam.wgsl`, except BeamDyn's
+//! stress damping (`element_stress_damping*`), which only beam files take and the CPU runs.
 
 use super::linalg::{blocks, skew, Mat3, Mat6, Vec3, Vec6};
 use nalgebra::{SMatrix, SVector};
@@ -108,7 +109,8 @@ impl StepWeights {
 pub struct ElementHistory {
     /// `Ẋ = rate_gain·X̄ + rate_offset`.
     pub rate_offset: NodeValues,
-    /// `α_m·Δ·A·Ẋ_prev` (+ `α_f·G_prev` for the Z-averaged variant).
+    /// `α_m·(Δ·A·Ẋ_prev + D_prev)`, `D` the stress damping (+ `α_f·G_prev` for the Z-averaged
+    /// variant).
     pub residual_offset: NodeValues,
     pub midpoint_prev: NodeValues,
     pub difference_prev: NodeValues,

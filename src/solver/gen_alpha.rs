@@ -5,6 +5,7 @@ use crate::physics::beam::{
     ElementHistory, ElementLoad, ElementMatrix, NodeValues, StepWeights, FORCE, ROW_GRAVITY,
 };
 use crate::physics::linalg::Vec6;
+use nalgebra::SVector;
 
 /// Where the nonlinear term is evaluated (Ch. 4 §4.5 [U]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -55,17 +56,31 @@ impl GenAlpha {
         }
     }
 
-    /// Eq. 4.15 solved for the new rate: `Ẋ^j = (X^j − X^{j−1} − Δt(1−γ)Ẋ^{j−1})/(γΔt)`.
+    /// Eq. 4.15 solved for the new rate: `Ẋ^j = (X^j − X^{j−1} − Δt(1−γ)Ẋ^{j−1})/(γΔt)`; with
+    /// `X^j = 0`, the offset a step's rate adds to `X^j/(γΔt)`.
+    fn newmark_rate<const D: usize>(
+        &self,
+        dt: f64,
+        x: &SVector<f64, D>,
+        prev: &SVector<f64, D>,
+        prev_rate: &SVector<f64, D>,
+    ) -> SVector<f64, D> {
+        (x - prev - dt * (1.0 - self.gamma) * prev_rate) / (self.gamma * dt)
+    }
+
+    /// The new rate of an element's midpoint (Eq. 4.15).
     pub fn rate(&self, dt: f64, midpoint: &NodeValues, prev: &ElementStep) -> NodeValues {
-        (midpoint - prev.midpoint - dt * (1.0 - self.gamma) * prev.rate) / (self.gamma * dt)
+        self.newmark_rate(dt, midpoint, &prev.midpoint, &prev.rate)
     }
 
     /// [`GenAlpha::rate`] of the nodal difference of `[F; M]`.
     pub fn difference_rate(&self, dt: f64, difference: &NodeValues, prev: &ElementStep) -> Vec6 {
-        (difference.fixed_rows::<6>(FORCE)
-            - prev.difference.fixed_rows::<6>(FORCE)
-            - dt * (1.0 - self.gamma) * prev.difference_rate)
-            / (self.gamma * dt)
+        self.newmark_rate(
+            dt,
+            &difference.fixed_rows::<6>(FORCE).into_owned(),
+            &prev.difference.fixed_rows::<6>(FORCE).into_owned(),
+            &prev.difference_rate,
+        )
     }
 
     /// The parts of Eq. 4.14 that belong to the previous level, for one element.
@@ -78,21 +93,24 @@ impl GenAlpha {
     ) -> ElementHistory {
         // Stress damping is a rate term too: weighted as `A·Ẋ` is, not as the spatial operator,
         // so that the rates enter in the combination the scheme makes second-order accurate.
-        let mut residual_offset = self.alpha_m
-            * (length_m * (rate_matrix * prev.rate) + prev.stress_damping);
+        let mut residual_offset = self.alpha_m * length_m * (rate_matrix * prev.rate)
+            + self.alpha_m * prev.stress_damping;
         if self.averaging == Averaging::ZAveraged {
             residual_offset += self.alpha_f * prev.spatial;
         }
         // The gravity transport rows hold at the new level alone.
         residual_offset.fixed_rows_mut::<3>(ROW_GRAVITY).fill(0.0);
         ElementHistory {
-            rate_offset: -(prev.midpoint + dt * (1.0 - self.gamma) * prev.rate) / (self.gamma * dt),
+            rate_offset: self.newmark_rate(dt, &NodeValues::zeros(), &prev.midpoint, &prev.rate),
             residual_offset,
             midpoint_prev: prev.midpoint,
             difference_prev: prev.difference,
-            difference_rate_offset: -(prev.difference.fixed_rows::<6>(FORCE)
-                + dt * (1.0 - self.gamma) * prev.difference_rate)
-                / (self.gamma * dt),
+            difference_rate_offset: self.newmark_rate(
+                dt,
+                &Vec6::zeros(),
+                &prev.difference.fixed_rows::<6>(FORCE).into_owned(),
+                &prev.difference_rate,
+            ),
         }
     }
 }

@@ -8,13 +8,15 @@ use super::beam_system::BeamSystem;
 use super::block_tridiagonal::BlockTridiagonal;
 use super::newton::BlockSystem;
 use crate::error::{Error, Result};
-use crate::physics::beam::{ElementHistory, NodeValues, StepWeights, NODE_DOF, ROW_GRAVITY};
+use crate::physics::beam::{
+    ElementHistory, NodeValues, StepWeights, FORCE, NODE_DOF, ROW_GRAVITY,
+};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// QR sweeps allowed per row of the reduced matrix before the modal analysis gives up.
 const SCHUR_ITERATIONS_PER_ROW: usize = 100;
 /// A subdiagonal entry this small against its neighbours on the diagonal deflates the QR
-/// sweeps: a few ulps rather than nalgebra's one, since the reduced matrix spans many decades
+/// sweeps: 64 ulps rather than nalgebra's one, since the reduced matrix spans many decades
 /// (the algebraic rows' zero eigenvalues beside stress damping's dense cluster of real roots)
 /// and round-off can keep an entry of that cluster above one ulp for ever.
 const SCHUR_TOLERANCE: f64 = 64.0 * f64::EPSILON;
@@ -91,7 +93,7 @@ pub fn modes(problem: &BeamProblem, state: &BeamState, count: usize) -> Result<V
         .iter()
         .map(|e| ElementHistory {
             rate_offset: -e.midpoint,
-            difference_rate_offset: -e.difference.fixed_rows::<6>(0),
+            difference_rate_offset: -e.difference.fixed_rows::<6>(FORCE),
             ..ElementHistory::zero()
         })
         .collect();

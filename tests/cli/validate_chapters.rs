@@ -117,3 +117,38 @@ fn an_unknown_chapter_is_refused_with_the_known_ones() {
     );
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn a_chapter_that_cannot_run_leaves_no_table_of_its_run() {
+    // A sweeps folder with the sections but no beams: chapter 2 runs, chapter 4 cannot, and
+    // neither table nor the summary is written.
+    let root = scratch("partial");
+    let sweeps = root.join("sweeps");
+    std::fs::create_dir_all(sweeps.join("sections")).unwrap();
+    let builtin = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/sections");
+    for entry in std::fs::read_dir(&builtin).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(
+            &path,
+            sweeps.join("sections").join(path.file_name().unwrap()),
+        )
+        .unwrap();
+    }
+    let out = root.join("out");
+    let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
+        .args(["validate", "2", "4", "--sweeps"])
+        .arg(&sweeps)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("epps-chandra-750rpm-modal.toml"),
+        "{stderr}"
+    );
+    assert!(!out.join("chapter2/chapter-2.md").exists());
+    assert!(!out.join("summary.md").exists());
+    let _ = std::fs::remove_dir_all(&root);
+}

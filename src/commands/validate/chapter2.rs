@@ -1,7 +1,8 @@
-//! `bladesail validate chapter2`: the section constants the thesis prints for its Ch. 2
-//! validation cases (Tables 2.5–2.16, its own "Present" column unless noted) and for the IATR
-//! blade section of Ch. 9 (Eqs. 9.2–9.6), against the analysis of the built-in section files
-//! `sweeps/sections/*.toml`.
+//! `bladesail validate chapter2`: the classical stiffness, actuation and mass constants the
+//! thesis prints for its Ch. 2 validation cases (Tables 2.5–2.16, its own "Present" column
+//! unless noted) and for the IATR blade section of Ch. 9 (Eqs. 9.2–9.6), against the analysis of
+//! the built-in section files `sweeps/sections/*.toml`. The Vlasov terms, whose sectorial origin
+//! the thesis does not give, and the IATR's shear-flow couplings stay in docs/section.md's table.
 //!
 //! A number is reproduced within its row's tolerance: 0.1 % where the thesis's theory is this
 //! tool's, 1 % for the open C-channel's bending and against UM/VABS, 2 % for the IATR, whose
@@ -65,9 +66,11 @@ type Row = (
     f64,
 );
 
+/// Where the thesis's theory is this tool's: 0.1 %.
 const CLOSE: f64 = 1e-3;
 /// The open C-channel against the thesis's flap bending and against UM/VABS: 1 %.
 const OPEN: f64 = 0.01;
+/// The IATR, whose layup Table 9.1 gives to its printed digits only: 2 %.
 const IATR: f64 = 0.02;
 
 #[rustfmt::skip]
@@ -107,6 +110,7 @@ fn rows() -> Vec<Row> {
         ("AC-S11", "channel_active.toml", "active C-channel S11 = 1.880e8 N (Table 2.16)", 1.880e8, Stiffness(0, 0), 1.0, CLOSE),
         ("AC-S22", "channel_active.toml", "active C-channel S22 = 271.1 N·m² (Table 2.16)", 271.1, Stiffness(1, 1), 1.0, CLOSE),
         ("AC-S44", "channel_active.toml", "active C-channel S44 = 4.385e5 N·m² (Table 2.16)", 4.385e5, Stiffness(3, 3), 1.0, CLOSE),
+        ("AC-M3a", "channel_active.toml", "active C-channel M3a = −937.7 N·m (Table 2.16; the I-beam's input gap again, docs/section.md note (a))", -937.7, Actuation(3), 1.0, CLOSE),
         ("IATR-S11", "iatr_afc.toml", "IATR EA = 5.1734e6 N (Eq. 9.2)", 5.1734e6, Stiffness(0, 0), 1.0, IATR),
         ("IATR-S14", "iatr_afc.toml", "IATR S14 = −2.841e4 N·m (Eq. 9.2)", -2.841e4, Stiffness(0, 3), 1.0, IATR),
         ("IATR-S33", "iatr_afc.toml", "IATR EI flap = 245.17 N·m² (Eq. 9.2)", 245.17, Stiffness(2, 2), 1.0, IATR),

@@ -11,24 +11,42 @@ use crate::output::atomic::write_atomic;
 use crate::output::parquet::read_f64_column;
 use std::path::{Path, PathBuf};
 
-/// Runs the beam file `relative` (under `sweeps/beams/`), edited by `edit` when given (the
-/// edited copy goes to the chapter's folder).
+/// A variant of a built-in beam file: its name, and the lines replaced (each must be there).
+struct Variant {
+    name: &'static str,
+    replace: &'static [(&'static str, &'static str)],
+}
+
+/// Runs the beam file `relative` (under `sweeps/beams/`), or its `variant` (written to the
+/// chapter's folder), each with its own output folder.
 fn run_beam(
     options: &ValidateOptions,
     relative: &str,
-    edit: Option<&dyn Fn(String) -> String>,
+    variant: Option<&Variant>,
 ) -> Result<BeamReport> {
-    let mut path = builtin_input(&options.sweeps_dir, &format!("beams/{relative}"))?;
-    if let Some(edit) = edit {
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::output(&path, e))?;
-        let edited: PathBuf = options.out_dir.join(relative);
-        write_atomic(&edited, edit(text).as_bytes())?;
-        path = edited;
+    let path = builtin_input(&options.sweeps_dir, &format!("beams/{relative}"))?;
+    let Some(variant) = variant else {
+        let out = options.out_dir.join(relative.trim_end_matches(".toml"));
+        return beam::run(&path, Some(&out));
+    };
+    let mut text = std::fs::read_to_string(&path).map_err(|e| Error::output(&path, e))?;
+    for (line, by) in variant.replace {
+        if !text.lines().any(|l| l == *line) {
+            return Err(Error::Input {
+                file: path.clone(),
+                line: None,
+                key: "validate chapter4".into(),
+                message: format!(
+                    "the line `{line}`, which the variant `{}` replaces, is not there",
+                    variant.name
+                ),
+            });
+        }
+        text = text.replacen(&format!("{line}\n"), &format!("{by}\n"), 1);
     }
-    beam::run(
-        &path,
-        Some(&options.out_dir.join(relative.trim_end_matches(".toml"))),
-    )
+    let edited: PathBuf = options.out_dir.join(format!("{}.toml", variant.name));
+    write_atomic(&edited, text.as_bytes())?;
+    beam::run(&edited, Some(&options.out_dir.join(variant.name)))
 }
 
 fn first_frequency(report: &BeamReport) -> f64 {
@@ -46,15 +64,17 @@ fn tip_mm(report: &BeamReport) -> (f64, f64) {
     }
 }
 
-/// The largest change of the discrete energy after the release step, relative to its value then.
-fn energy_drift(history: &Path) -> Result<f64> {
+/// The largest change of the discrete energy after the release step, relative to its value
+/// then, and the number of steps after it.
+fn energy_drift(history: &Path) -> Result<(f64, usize)> {
     let energy = read_f64_column(history, "energy_j")?;
     let after_release = energy.get(1).copied().unwrap_or(f64::NAN);
-    Ok(energy
+    let drift = energy
         .iter()
         .skip(1)
         .map(|e| ((e - after_release) / after_release).abs())
-        .fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    Ok((drift, energy.len().saturating_sub(2)))
 }
 
 /// The grid in words and the checks of Ch. 4.
@@ -70,8 +90,6 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
         f,
         0.01,
     ));
-    // Table 4.1 prints two digits; the modal analysis about the gravity sag of a beam this
-    // flexible sits a few hundredths of a hertz from it (docs/beam.md).
     for (id, file, sweep) in [
         ("1b", "epps-chandra-30-modal.toml", 30),
         ("1c", "epps-chandra-45-modal.toml", 45),
@@ -86,7 +104,8 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
             ),
             format!("{f:.3} Hz"),
             verdict((f - 1.50).abs() < 0.05),
-            "within 0.05 Hz (the table's last digit)",
+            "within 0.05 Hz: the modal analysis about the gravity sag of so flexible a strip \
+             sits a few hundredths of a hertz above the table (docs/beam.md)",
         ));
     }
 
@@ -105,11 +124,12 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
         u3,
         0.01,
     ));
-    let end_node = |text: String| {
-        text.replace("elements = 10", "elements = 40").replace(
-            "[analysis]\n",
-            "[analysis]\ndisplacement_rule = \"end-node\"\n",
-        )
+    let end_node = Variant {
+        name: "active-beam-table-4-2-end-node",
+        replace: &[
+            ("elements = 10", "elements = 40"),
+            ("[analysis]", "[analysis]\ndisplacement_rule = \"end-node\""),
+        ],
     };
     let (u1, u3) = tip_mm(&run_beam(
         options,
@@ -136,12 +156,12 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
         BeamReport::Transient(t) => t.history_path,
         _ => PathBuf::new(),
     };
-    let drift = energy_drift(&history)?;
+    let (drift, steps) = energy_drift(&history)?;
     checks.push(check(
         "E",
         "undamped, load-free free vibration at ρ∞ = 1 with the state-averaged scheme: the \
          discrete energy is conserved (Eq. 4.13 with C_E = 0)",
-        format!("largest change after the release step {drift:.1e} of its value, 500 steps"),
+        format!("largest change after the release step {drift:.1e} of its value, {steps} steps"),
         verdict(drift < 1e-9),
         "below 1e-9 (round-off)",
     ));

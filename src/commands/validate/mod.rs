@@ -31,7 +31,9 @@ pub struct ValidateOptions {
 
 /// A chapter `validate` knows: its number, what it checks, and the function that runs it.
 pub struct Chapter {
+    /// The thesis's chapter number.
     pub number: u32,
+    /// What the chapter's checks are about, in the table's first line.
     pub subject: &'static str,
     checks: fn(&ValidateOptions) -> Result<ChapterChecks>,
 }
@@ -43,6 +45,7 @@ struct ChapterChecks {
 }
 
 impl Chapter {
+    /// `chapterN`, as the command line and the folders name it.
     pub fn name(&self) -> String {
         format!("chapter{}", self.number)
     }
@@ -215,9 +218,6 @@ impl fmt::Display for ValidationRun {
 /// The chapters a command line names: `all`, or names as `chapter9` or `9`, each once, in the
 /// thesis's order.
 pub fn select(names: &[String]) -> Result<Vec<&'static Chapter>> {
-    if names.iter().any(|n| n == "all") {
-        return Ok(CHAPTERS.iter().collect());
-    }
     let known = || {
         CHAPTERS
             .iter()
@@ -230,16 +230,19 @@ pub fn select(names: &[String]) -> Result<Vec<&'static Chapter>> {
     }
     let mut chosen = Vec::new();
     for name in names {
+        if name == "all" {
+            chosen.extend(CHAPTERS.iter());
+            continue;
+        }
         let number = name.strip_prefix("chapter").unwrap_or(name);
         let chapter = CHAPTERS
             .iter()
             .find(|c| c.number.to_string() == number)
             .ok_or_else(|| unknown(&format!("unknown chapter `{name}`"), &known()))?;
-        if !chosen.iter().any(|c: &&Chapter| c.number == chapter.number) {
-            chosen.push(chapter);
-        }
+        chosen.push(chapter);
     }
     chosen.sort_by_key(|c| c.number);
+    chosen.dedup_by_key(|c| c.number);
     Ok(chosen)
 }
 
@@ -253,11 +256,12 @@ fn unknown(what: &str, known: &str) -> Error {
 }
 
 /// Runs `chapters`: one alone into `options.out_dir`, several each into its own folder there,
-/// with a summary beside them.
+/// with a summary beside them. The tables are written once every chapter has run, so that a
+/// failed run leaves no table of this run beside those of an earlier one.
 pub fn run(chapters: &[&Chapter], options: &ValidateOptions) -> Result<ValidationRun> {
     let started = Instant::now();
     let several = chapters.len() > 1;
-    let mut reports = Vec::new();
+    let mut results = Vec::new();
     for chapter in chapters {
         let out_dir = if several {
             options.out_dir.join(chapter.name())
@@ -268,7 +272,16 @@ pub fn run(chapters: &[&Chapter], options: &ValidateOptions) -> Result<Validatio
             out_dir,
             ..options.clone()
         };
-        reports.push(run_chapter(chapter, &chapter_options)?);
+        let chapter_started = Instant::now();
+        std::fs::create_dir_all(&chapter_options.out_dir)
+            .map_err(|e| Error::output(&chapter_options.out_dir, e))?;
+        let checks = (chapter.checks)(&chapter_options)?;
+        let wall_time_s = chapter_started.elapsed().as_secs_f64();
+        results.push((chapter, chapter_options.out_dir, checks, wall_time_s));
+    }
+    let mut reports = Vec::new();
+    for (chapter, out_dir, checks, wall_time_s) in results {
+        reports.push(write_chapter(chapter, &out_dir, checks, wall_time_s)?);
     }
     let total = |f: fn(&ValidationReport) -> usize| reports.iter().map(f).sum::<usize>();
     let mut run = ValidationRun {
@@ -287,16 +300,15 @@ pub fn run(chapters: &[&Chapter], options: &ValidateOptions) -> Result<Validatio
     Ok(run)
 }
 
-fn run_chapter(chapter: &Chapter, options: &ValidateOptions) -> Result<ValidationReport> {
-    let started = Instant::now();
-    std::fs::create_dir_all(&options.out_dir).map_err(|e| Error::output(&options.out_dir, e))?;
-    let ChapterChecks { grid, checks } = (chapter.checks)(options)?;
+/// Counts a chapter's verdicts and writes its table as Markdown and JSON into `out_dir`.
+fn write_chapter(
+    chapter: &Chapter,
+    out_dir: &Path,
+    ChapterChecks { grid, checks }: ChapterChecks,
+    wall_time_s: f64,
+) -> Result<ValidationReport> {
     let count = |v: Verdict| checks.iter().filter(|c| c.verdict == v).count();
-    let file = |ext: &str| {
-        options
-            .out_dir
-            .join(format!("chapter-{}.{ext}", chapter.number))
-    };
+    let file = |ext: &str| out_dir.join(format!("chapter-{}.{ext}", chapter.number));
     let report = ValidationReport {
         chapter: chapter.name(),
         grid,
@@ -304,7 +316,7 @@ fn run_chapter(chapter: &Chapter, options: &ValidateOptions) -> Result<Validatio
         not_reproduced: count(Verdict::NotReproduced),
         not_checkable: count(Verdict::NotCheckable),
         checks,
-        wall_time_s: started.elapsed().as_secs_f64(),
+        wall_time_s,
         markdown_path: file("md"),
         json_path: file("json"),
     };
