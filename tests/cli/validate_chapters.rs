@@ -2,8 +2,8 @@
 //! summary, the exit code 1 while a statement is not reproduced, and the rows of Ch. 2 and 4
 //! with the thesis's numbers.
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("bladesail-validate-{tag}-{}", std::process::id()));
@@ -11,16 +11,23 @@ fn scratch(tag: &str) -> PathBuf {
     dir
 }
 
-/// Runs `bladesail validate ARGS --json --out OUT`; its exit code and JSON.
-fn validate(args: &[&str], out: &std::path::Path) -> (Option<i32>, serde_json::Value) {
-    let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
+/// Runs `bladesail validate ARGS --out OUT` from the repository's root.
+fn run_validate(args: &[&str], out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bladesail"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .arg("validate")
         .args(args)
-        .args(["--json", "--out"])
+        .arg("--out")
         .arg(out)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+/// [`run_validate`] with `--json`: its exit code and JSON.
+fn validate(args: &[&str], out: &Path) -> (Option<i32>, serde_json::Value) {
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let run = run_validate(&with_json, out);
     let json = serde_json::from_slice(&run.stdout).unwrap_or(serde_json::Value::Null);
     (run.status.code(), json)
 }
@@ -104,11 +111,7 @@ fn a_single_chapter_fills_its_folder_and_passes_when_every_row_is_reproduced() {
 #[test]
 fn an_unknown_chapter_is_refused_with_the_known_ones() {
     let out = scratch("unknown");
-    let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
-        .args(["validate", "chapter3", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let run = run_validate(&["chapter3"], &out);
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(
@@ -125,7 +128,7 @@ fn a_chapter_that_cannot_run_leaves_no_table_of_its_run() {
     let root = scratch("partial");
     let sweeps = root.join("sweeps");
     std::fs::create_dir_all(sweeps.join("sections")).unwrap();
-    let builtin = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/sections");
+    let builtin = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/sections");
     for entry in std::fs::read_dir(&builtin).unwrap() {
         let path = entry.unwrap().path();
         std::fs::copy(
@@ -135,13 +138,7 @@ fn a_chapter_that_cannot_run_leaves_no_table_of_its_run() {
         .unwrap();
     }
     let out = root.join("out");
-    let run = Command::new(env!("CARGO_BIN_EXE_bladesail"))
-        .args(["validate", "2", "4", "--sweeps"])
-        .arg(&sweeps)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let run = run_validate(&["2", "4", "--sweeps", sweeps.to_str().unwrap()], &out);
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(
