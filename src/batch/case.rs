@@ -44,6 +44,8 @@ pub struct Case {
     pub max_halvings: usize,
     pub history_every: usize,
     pub strike_threshold_pct_r: f64,
+    /// The metrics count the samples from this time on.
+    pub metrics_from_s: f64,
 }
 
 /// One blade's run.
@@ -96,7 +98,11 @@ impl Case {
                 format!("no rotor file at {}", rotor_path.display()),
             ));
         }
-        let (rotor_file, rotor_src): (RotorFile, SourceMap) = SourceMap::load(&rotor_path)?;
+        let (mut rotor_file, rotor_src): (RotorFile, SourceMap) = SourceMap::load(&rotor_path)?;
+        if let Some(collective_deg) = file.hub.collective_deg {
+            src.within("hub.collective_deg", collective_deg, -30.0, 30.0)?;
+            rotor_file.hub.collective_deg = collective_deg;
+        }
         let rotor_name = rotor_file.name.clone().unwrap_or_else(|| "rotor".into());
         let actuator = file
             .actuator
@@ -229,6 +235,17 @@ impl Case {
             1.0,
             1e6,
         )?;
+        let metrics_from_s = file.output.metrics_from_s;
+        if !(0.0..n.t_end_s).contains(&metrics_from_s) {
+            return Err(src.error(
+                "output.metrics_from_s",
+                format!(
+                    "must be in [0, numerics.t_end_s = {}) s, so that the metrics count at \
+                     least the last sample (got {metrics_from_s})",
+                    n.t_end_s
+                ),
+            ));
+        }
         Ok(Case {
             name,
             actuator,
@@ -255,6 +272,7 @@ impl Case {
             max_halvings: n.max_halvings,
             history_every: file.output.history_every,
             strike_threshold_pct_r: file.output.strike_threshold_pct_r,
+            metrics_from_s,
         })
     }
 
@@ -269,7 +287,7 @@ impl Case {
         let initial = lane.equilibrium(0.0)?;
         let mut transient = RotorTransient::new(&lane, initial);
         transient.max_halvings = self.max_halvings;
-        let mut accumulator = MetricAccumulator::default();
+        let mut accumulator = MetricAccumulator::from_time(self.metrics_from_s);
         let first = lane.sample(&transient.state);
         accumulator.add(&first);
         let mut samples = vec![first];

@@ -2,15 +2,26 @@
 
 use crate::records::{BladeSample, CaseMetrics};
 
-/// Running extremes of one blade's samples, as [`CaseMetrics`] of that blade.
+/// Running extremes of one blade's samples from `window_start_s` on, as [`CaseMetrics`] of
+/// that blade.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetricAccumulator {
     pub metrics: CaseMetrics,
+    /// Samples before this time are not counted: the thesis reads its Ch. 7 extremes from the
+    /// engagement alone, not from the rest before it (§7.3).
+    window_start_s: f64,
     in_contact: bool,
 }
 
 impl Default for MetricAccumulator {
     fn default() -> Self {
+        MetricAccumulator::from_time(0.0)
+    }
+}
+
+impl MetricAccumulator {
+    /// An accumulator that counts the samples at `window_start_s` and after.
+    pub fn from_time(window_start_s: f64) -> Self {
         MetricAccumulator {
             metrics: CaseMetrics {
                 tip_down_pct_r: f64::INFINITY,
@@ -19,13 +30,19 @@ impl Default for MetricAccumulator {
                 flap_angle_min_deg: f64::INFINITY,
                 ..Default::default()
             },
+            window_start_s,
             in_contact: false,
         }
     }
-}
 
-impl MetricAccumulator {
+    /// Counts `s` if it lies in the window. A contact that began before the window is not an
+    /// impact in it.
     pub fn add(&mut self, s: &BladeSample) {
+        let contact = s.stop_penetration_m > 0.0;
+        if s.time_s < self.window_start_s {
+            self.in_contact = contact;
+            return;
+        }
         let m = &mut self.metrics;
         if s.tip_total_pct_r < m.tip_down_pct_r {
             m.tip_down_pct_r = s.tip_total_pct_r;
@@ -39,7 +56,6 @@ impl MetricAccumulator {
         m.flap_angle_min_deg = m.flap_angle_min_deg.min(s.flap_angle_deg);
         m.lag_angle_max_deg = m.lag_angle_max_deg.max(s.lag_angle_deg.abs());
         m.flap_link_force_max_n = m.flap_link_force_max_n.max(s.flap_link_force_n.abs());
-        let contact = s.stop_penetration_m > 0.0;
         if contact && !self.in_contact {
             m.stop_impacts += 1;
         }

@@ -11,10 +11,11 @@ use serde::Deserialize;
 use std::path::PathBuf;
 
 /// The top-level sections a case file may have (a sweep's axis keys start with one of them).
-pub const CASE_SECTIONS: [&str; 11] = [
+pub const CASE_SECTIONS: [&str; 12] = [
     "name",
     "rotor",
     "actuator",
+    "hub",
     "manoeuvre",
     "environment",
     "aero",
@@ -34,6 +35,9 @@ pub struct CaseFile {
     pub rotor: PathBuf,
     /// The rotor's actuator set (`[actuators.vectors]` key, e.g. "afc" or "mfc").
     pub actuator: Option<String>,
+    /// Settings of this case's hub that replace the rotor file's.
+    #[serde(default)]
+    pub hub: HubSettings,
     pub manoeuvre: SpeedScheduleSpec,
     /// The airwake; absent: vacuum (no aerodynamic loads).
     pub environment: Option<AirwakeSpec>,
@@ -46,6 +50,15 @@ pub struct CaseFile {
     pub numerics: NumericsSpec,
     #[serde(default)]
     pub output: OutputSpec,
+}
+
+/// The hub settings a case may change without a rotor file of its own: the collective is set by
+/// hand between runs on the Froude rig's hub (thesis §6.3.3), so a sweep takes it as an axis.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HubSettings {
+    /// Replaces the rotor file's `hub.collective_deg`.
+    pub collective_deg: Option<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -104,6 +117,10 @@ pub struct OutputSpec {
     /// Keep every n-th step in the history.
     #[serde(default = "default_every")]
     pub history_every: usize,
+    /// The case metrics count the samples from this time on (the thesis's Ch. 7 extremes are
+    /// the engagement's, not the rest's before it).
+    #[serde(default)]
+    pub metrics_from_s: f64,
 }
 
 impl Default for OutputSpec {
@@ -111,6 +128,7 @@ impl Default for OutputSpec {
         OutputSpec {
             strike_threshold_pct_r: default_strike(),
             history_every: default_every(),
+            metrics_from_s: 0.0,
         }
     }
 }

@@ -114,3 +114,70 @@ fn flap_hinged_blade_stays_steady_at_full_speed() {
         );
     }
 }
+
+/// The Froude rig's vacuum engagement as a case text with `extra` appended, 8 s long, every step
+/// kept.
+fn froude_case(extra: &str) -> bladesail::Result<Case> {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases/froude12-engage-vacuum.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("t_end_s = 20.0", "t_end_s = 8.0");
+    Case::parse(&path, &format!("{text}{extra}"))
+}
+
+/// `output.metrics_from_s` leaves the rest before the engagement out of the metrics (the thesis
+/// reads its Ch. 7 peaks from the engagement, §7.4): the peaks are the extremes of the samples
+/// from then on, and a stop contact that began before it is no impact.
+#[test]
+fn the_metrics_window_counts_the_samples_from_its_start() {
+    let whole = froude_case("\n[output]\nhistory_every = 1\n").unwrap();
+    let windowed = froude_case("\n[output]\nhistory_every = 1\nmetrics_from_s = 7.0\n").unwrap();
+    let (all, late) = (
+        whole.run_blade(0, &|| {}).unwrap(),
+        windowed.run_blade(0, &|| {}).unwrap(),
+    );
+    assert_eq!(all.samples, late.samples, "the window changes no sample");
+    let m = &late.accumulator.metrics;
+    let kept: Vec<f64> = late
+        .samples
+        .iter()
+        .filter(|s| s.time_s >= 7.0)
+        .map(|s| s.tip_total_pct_r)
+        .collect();
+    let lowest = kept.iter().copied().fold(f64::INFINITY, f64::min);
+    let highest = kept.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(m.tip_down_pct_r, lowest);
+    assert_eq!(m.tip_up_pct_r, highest);
+    assert!(m.tip_down_time_s >= 7.0 && m.tip_up_time_s >= 7.0, "{m:?}");
+    // The blade rests on the droop stop from t = 0: a contact, and the whole run's lowest tip.
+    assert!(all.accumulator.metrics.stop_impacts >= 1);
+    assert!(all.accumulator.metrics.tip_down_pct_r <= m.tip_down_pct_r);
+    assert!(
+        m.stop_impacts < all.accumulator.metrics.stop_impacts,
+        "{m:?}"
+    );
+    let err = froude_case("\n[output]\nmetrics_from_s = 8.0\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("output.metrics_from_s") && err.contains("[0, numerics.t_end_s = 8)"),
+        "{err}"
+    );
+}
+
+/// A case sets the hub's collective in place of its rotor file's (the Froude rig's bolt
+/// setting, §6.3.3), inside the rotor file's range.
+#[test]
+fn a_case_sets_the_collective_of_its_hub() {
+    let pitched = froude_case("\n[hub]\ncollective_deg = -4.0\n").unwrap();
+    assert!((pitched.rotor.hub.geometry.pitch_rad - (-4f64).to_radians()).abs() < 1e-15);
+    assert_eq!(froude_case("").unwrap().rotor.hub.geometry.pitch_rad, 0.0);
+    let err = froude_case("\n[hub]\ncollective_deg = 31.0\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("froude12-engage-vacuum.toml") && err.contains("hub.collective_deg"),
+        "{err}"
+    );
+}

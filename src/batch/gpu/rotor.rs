@@ -806,7 +806,7 @@ fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
     let mut run = BladeRun {
         samples: Vec::new(),
         statistics: StepStatistics::default(),
-        accumulator: MetricAccumulator::default(),
+        accumulator: MetricAccumulator::from_time(case.metrics_from_s),
     };
     let first_sample = lane.sample(&initial);
     run.accumulator.add(&first_sample);
