@@ -101,7 +101,7 @@ pub fn plot_histories(path: &Path, title: &str, blades: &[BladeRun]) -> Result<(
                 .zip(labels.iter())
                 .map(|((v, t), label)| Series {
                     label,
-                    time_s: t,
+                    x: t,
                     values: v,
                 })
                 .collect(),

@@ -1,6 +1,7 @@
-//! Plots on plain slices: stacked time histories (thesis Fig. 9.14), SHOL curves as the thesis
-//! draws them (Keller's convention, Figs. 9.16–9.21), SHOL colour-band polars, and the strategy
-//! comparison as percent change (Figs. 9.53–9.54).
+//! Plots on plain slices: stacked time histories (thesis Fig. 9.14) and other stacked line
+//! panels (Figs. 5.4, 5.6), SHOL curves as the thesis draws them (Keller's convention, Figs.
+//! 9.16–9.21), SHOL colour-band polars, and the strategy comparison as percent change (Figs.
+//! 9.53–9.54).
 //!
 //! Both polar views put the wind-over-deck angle (WOD) on the azimuth with 0° at the top (bow,
 //! head wind) increasing clockwise, so starboard winds (WOD 90°) sit on the right. In the SHOL
@@ -53,11 +54,11 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-/// One line of a history panel.
+/// One line of a panel: its abscissae (the time, in a history) and its values.
 #[derive(Clone, Copy, Debug)]
 pub struct Series<'a> {
     pub label: &'a str,
-    pub time_s: &'a [f64],
+    pub x: &'a [f64],
     pub values: &'a [f64],
 }
 
@@ -133,6 +134,12 @@ fn same_grid_point(a: &PolarPoint, b: &PolarPoint) -> bool {
 /// Stacked panels sharing the time axis (x label "time [s]"), as the thesis's Fig. 9.14; a
 /// legend in each panel. PNG or SVG by the extension of `path`. Non-finite samples break lines.
 pub fn history_plot(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
+    line_plot(path, title, "time [s]", panels)
+}
+
+/// Stacked panels sharing the abscissa `x_label` (e.g. a coefficient against the angle of
+/// attack, as the thesis's Figs. 5.4 and 5.6), drawn as [`history_plot`] draws its panels.
+pub fn line_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
     if panels.is_empty() {
         return Err(Error::output(
             path,
@@ -141,21 +148,28 @@ pub fn history_plot(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
     }
     for panel in panels {
         for series in &panel.series {
-            if series.time_s.len() != series.values.len() {
+            if series.x.len() != series.values.len() {
                 return Err(Error::output(
                     path,
                     format!(
-                        "series `{}` of panel `{}` has {} times but {} values",
+                        "series `{}` of panel `{}` has {} abscissae but {} values",
                         series.label,
                         panel.y_label,
-                        series.time_s.len(),
+                        series.x.len(),
                         series.values.len()
                     ),
                 ));
             }
         }
     }
-    write_figure(path, &HistoryFigure { title, panels })
+    write_figure(
+        path,
+        &LineFigure {
+            title,
+            x_label,
+            panels,
+        },
+    )
 }
 
 /// A SHOL polar plot of `points` written as `<path_stem>.png` and `<path_stem>.svg`; returns
@@ -563,12 +577,13 @@ fn text_style(size: u32) -> TextStyle<'static> {
     (FONT, size).into_font().color(&BLACK)
 }
 
-struct HistoryFigure<'a> {
+struct LineFigure<'a> {
     title: &'a str,
+    x_label: &'a str,
     panels: &'a [Panel<'a>],
 }
 
-impl Figure for HistoryFigure<'_> {
+impl Figure for LineFigure<'_> {
     fn size(&self) -> (u32, u32) {
         (1000, 70 + 230 * self.panels.len() as u32)
     }
@@ -577,7 +592,7 @@ impl Figure for HistoryFigure<'_> {
         root.fill(&WHITE)?;
         let area = root.titled(self.title, text_style(24))?;
         let all_series = || self.panels.iter().flat_map(|p| p.series.iter());
-        let (t0, t1) = match finite_range(all_series().flat_map(|s| s.time_s.iter().copied())) {
+        let (x0, x1) = match finite_range(all_series().flat_map(|s| s.x.iter().copied())) {
             Some((lo, hi)) if hi > lo => (lo, hi),
             other => padded(other),
         };
@@ -590,7 +605,7 @@ impl Figure for HistoryFigure<'_> {
                 .margin(10)
                 .x_label_area_size(if last { 45 } else { 25 })
                 .y_label_area_size(80)
-                .build_cartesian_2d(t0..t1, y0..y1)?;
+                .build_cartesian_2d(x0..x1, y0..y1)?;
             let mut mesh = chart.configure_mesh();
             mesh.y_desc(panel.y_label)
                 .x_label_formatter(&|v| trim_number(*v))
@@ -598,13 +613,13 @@ impl Figure for HistoryFigure<'_> {
                 .label_style(text_style(14))
                 .axis_desc_style(text_style(15));
             if last {
-                mesh.x_desc("time [s]");
+                mesh.x_desc(self.x_label);
             }
             mesh.draw()?;
             for (k, series) in panel.series.iter().enumerate() {
                 let colour = PALETTE[k % PALETTE.len()];
                 let style = colour.stroke_width(2);
-                for (j, run) in finite_runs(series.time_s, series.values)
+                for (j, run) in finite_runs(series.x, series.values)
                     .into_iter()
                     .enumerate()
                 {
@@ -631,9 +646,9 @@ impl Figure for HistoryFigure<'_> {
 }
 
 /// The runs of consecutive finite samples, so gaps (failed steps) break the line.
-fn finite_runs(time_s: &[f64], values: &[f64]) -> Vec<Vec<(f64, f64)>> {
+fn finite_runs(x: &[f64], values: &[f64]) -> Vec<Vec<(f64, f64)>> {
     let mut runs = vec![Vec::new()];
-    for (&t, &v) in time_s.iter().zip(values) {
+    for (&t, &v) in x.iter().zip(values) {
         if t.is_finite() && v.is_finite() {
             runs.last_mut().expect("runs starts non-empty").push((t, v));
         } else if runs.last().is_some_and(|r| !r.is_empty()) {

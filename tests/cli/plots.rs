@@ -100,12 +100,12 @@ fn history(path: &Path, title: &str) -> bladesail::Result<()> {
                 series: vec![
                     Series {
                         label: "total",
-                        time_s: &t,
+                        x: &t,
                         values: &tip,
                     },
                     Series {
                         label: "elastic",
-                        time_s: &t,
+                        x: &t,
                         values: &elastic,
                     },
                 ],
@@ -114,7 +114,7 @@ fn history(path: &Path, title: &str) -> bladesail::Result<()> {
                 y_label: "flap hinge angle [deg]",
                 series: vec![Series {
                     label: "blade 1",
-                    time_s: &t,
+                    x: &t,
                     values: &flap,
                 }],
             },
@@ -174,13 +174,16 @@ fn history_rejects_mismatched_series() {
             y_label: "y",
             series: vec![Series {
                 label: "a",
-                time_s: &[0.0, 1.0],
+                x: &[0.0, 1.0],
                 values: &[0.0],
             }],
         }],
     )
     .unwrap_err();
-    assert!(err.to_string().contains("2 times but 1 values"), "{err}");
+    assert!(
+        err.to_string().contains("2 abscissae but 1 values"),
+        "{err}"
+    );
     let err = history(&dir.join("h.jpg"), "x").unwrap_err();
     assert!(err.to_string().contains(".png or .svg"), "{err}");
 }
@@ -440,4 +443,29 @@ fn report_notes_a_missing_baseline() {
     );
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     assert!(md.contains("Note: manoeuvre `engage` has no case"));
+}
+
+/// A sweep over other axes at one wind and WOD (the Froude rotor's collectives, hub speeds,
+/// rolls) gets its table and no one-cell polars.
+#[test]
+fn report_of_single_grid_points_draws_no_polars() {
+    let dir = out_dir("single-point");
+    let rows: Vec<ReportRow> = rows()
+        .into_iter()
+        .filter(|r| r.wind_kn == rows()[0].wind_kn && r.wod_deg == rows()[0].wod_deg)
+        .collect();
+    assert_eq!(rows.len(), 2, "one point of each strategy");
+    let options = ReportOptions {
+        strike_threshold_pct_r: 6.0,
+        baseline_strategy: "baseline".into(),
+    };
+    let summary = write_report(&dir, "t", &rows, &options).unwrap();
+    assert!(summary.plots.is_empty(), "{:?}", summary.plots);
+    assert!(!dir.join("plots").exists());
+    assert!(
+        summary.notes[0].contains("single (wind, WOD) point"),
+        "{:?}",
+        summary.notes
+    );
+    assert_eq!(summary.groups.len(), 2, "both groups in the table");
 }
