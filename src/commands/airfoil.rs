@@ -41,6 +41,37 @@ pub struct AirfoilReport {
     pub cn: Vec<f64>,
 }
 
+impl AirfoilReport {
+    /// C_n on the up- and on the downstroke of the cycle, each at the sample nearest `deg`.
+    pub fn cn_on_strokes(&self, deg: f64) -> (f64, f64) {
+        let n = self.alpha_deg.len();
+        let at = |up: bool| {
+            (0..n)
+                .filter(|&i| (self.alpha_deg[(i + 1) % n] > self.alpha_deg[i]) == up)
+                .min_by(|&a, &b| {
+                    (self.alpha_deg[a] - deg)
+                        .abs()
+                        .total_cmp(&(self.alpha_deg[b] - deg).abs())
+                })
+                .map_or(f64::NAN, |i| self.cn[i])
+        };
+        (at(true), at(false))
+    }
+
+    /// ∮ C_n dα (α in rad) over the cycle: positive for the clockwise loop of a stalling
+    /// section, whose downstroke carries less normal force.
+    pub fn loop_area(&self) -> f64 {
+        let n = self.alpha_deg.len();
+        (0..n)
+            .map(|i| {
+                let j = (i + 1) % n;
+                0.5 * (self.cn[i] + self.cn[j])
+                    * (self.alpha_deg[j] - self.alpha_deg[i]).to_radians()
+            })
+            .sum()
+    }
+}
+
 /// Reads `file` and runs its motion.
 pub fn run(file: &Path) -> Result<AirfoilReport> {
     let (case, airfoil) = AirfoilCase::load(file)?;
@@ -153,6 +184,43 @@ pub fn oscillate(
         cm: rows.cm,
         cn: rows.cn,
     }
+}
+
+/// The circulatory lift after a step in α to `alpha_rad` at constant `speed_m_s`, over the
+/// attached slope times α (Wagner's φ(s) in the indicial model, Eq. 5.17), every `ds`
+/// semichords up to `s_end`: pairs (s, C_l/(aα)).
+pub fn indicial_step(
+    airfoil: &Airfoil,
+    config: &AeroConfig,
+    chord_m: f64,
+    speed_m_s: f64,
+    alpha_rad: f64,
+    ds: f64,
+    s_end: f64,
+) -> Vec<(f64, f64)> {
+    let speed_of_sound = 340.0;
+    let geom = SectionGeometry::quarter_chord_reference(chord_m, 1.225, speed_of_sound);
+    let dt = ds * chord_m / (2.0 * speed_m_s);
+    let mut state = AeroState::default();
+    section_loads(
+        config,
+        airfoil,
+        &geom,
+        Vec3::new(0.0, speed_m_s, 0.0),
+        Vec3::zeros(),
+        &mut state,
+        0.0,
+    );
+    let (sin_a, cos_a) = alpha_rad.sin_cos();
+    let v_rel = Vec3::new(0.0, speed_m_s * cos_a, -speed_m_s * sin_a);
+    let quasi_steady = airfoil.attached_slope_per_rad(speed_m_s / speed_of_sound) * alpha_rad;
+    let steps = (s_end / ds).round() as usize;
+    (1..=steps)
+        .map(|j| {
+            let loads = section_loads(config, airfoil, &geom, v_rel, Vec3::zeros(), &mut state, dt);
+            (j as f64 * ds, loads.cl / quasi_steady)
+        })
+        .collect()
 }
 
 #[derive(Default)]

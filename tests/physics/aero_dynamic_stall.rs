@@ -51,32 +51,11 @@ fn deep_stall_cycle_overshoots_the_static_maximum_with_hysteresis() {
     // C_M,min ≈ −0.1…−0.2.
     assert!((1.2..2.2).contains(&r.cn_max), "C_n,max = {}", r.cn_max);
     // Loop: ∮ C_n dα over the cycle, and upstroke vs downstroke at the same α.
-    let n = r.alpha_deg.len();
-    let area: f64 = (0..n)
-        .map(|i| {
-            let j = (i + 1) % n;
-            0.5 * (r.cn[i] + r.cn[j]) * (r.alpha_deg[j] - r.alpha_deg[i]).to_radians()
-        })
-        .sum();
+    let area = r.loop_area();
     assert!(area > 0.01, "clockwise hysteresis loop, area {area}");
-    let at = |up: bool, deg: f64| {
-        (0..n)
-            .filter(|&i| (r.alpha_deg[(i + 1) % n] > r.alpha_deg[i]) == up)
-            .min_by(|&a, &b| {
-                (r.alpha_deg[a] - deg)
-                    .abs()
-                    .total_cmp(&(r.alpha_deg[b] - deg).abs())
-            })
-            .map(|i| r.cn[i])
-            .unwrap()
-    };
     for deg in [12.0, 14.0, 15.0] {
-        assert!(
-            at(true, deg) > at(false, deg) + 0.05,
-            "C_n at {deg}°: up {} down {}",
-            at(true, deg),
-            at(false, deg)
-        );
+        let (up, down) = r.cn_on_strokes(deg);
+        assert!(up > down + 0.05, "C_n at {deg}°: up {up} down {down}");
     }
 }
 

@@ -1,13 +1,10 @@
 //! Model B (Sec. 5.3): Wagner step response (Eqs 5.16–5.22) and harmonic pitching against
 //! Theodorsen and the Jones approximation (Eqs 5.16–5.17).
 
-use bladesail::commands::airfoil::oscillate;
+use bladesail::commands::airfoil::{indicial_step, oscillate};
 use bladesail::input::airfoil::Motion;
 use bladesail::physics::aero::unsteady::wagner;
-use bladesail::physics::aero::{
-    section_loads, AeroConfig, AeroModel, AeroState, Airfoil, FitOptions, SectionGeometry,
-};
-use bladesail::physics::linalg::Vec3;
+use bladesail::physics::aero::{AeroConfig, AeroModel, Airfoil, FitOptions};
 use std::f64::consts::PI;
 
 fn naca0012() -> Airfoil {
@@ -23,30 +20,15 @@ fn unsteady(noncirculatory: bool) -> AeroConfig {
 
 /// C_l/(aα) after a step in α at constant speed, sampled every `ds` semichords up to `s_end`.
 fn step_response(ds: f64, s_end: f64) -> Vec<(f64, f64)> {
-    let (chord, speed, alpha) = (1.0, 50.0, 2f64.to_radians());
-    let g = SectionGeometry::quarter_chord_reference(chord, 1.225, 340.0);
-    let af = naca0012();
-    let config = unsteady(false);
-    let dt = ds * chord / (2.0 * speed);
-    let mut state = AeroState::default();
-    section_loads(
-        &config,
-        &af,
-        &g,
-        Vec3::new(0.0, speed, 0.0),
-        Vec3::zeros(),
-        &mut state,
-        0.0,
-    );
-    let v_rel = Vec3::new(0.0, speed * alpha.cos(), -speed * alpha.sin());
-    let a = af.attached_slope_per_rad(speed / 340.0);
-    let n = (s_end / ds).round() as usize;
-    (1..=n)
-        .map(|j| {
-            let l = section_loads(&config, &af, &g, v_rel, Vec3::zeros(), &mut state, dt);
-            (j as f64 * ds, l.cl / (a * alpha))
-        })
-        .collect()
+    indicial_step(
+        &naca0012(),
+        &unsteady(false),
+        1.0,
+        50.0,
+        2f64.to_radians(),
+        ds,
+        s_end,
+    )
 }
 
 /// The response is Wagner's φ(s) = 1 − 0.165e^{−0.0455s} − 0.335e^{−0.3s}

@@ -11,7 +11,6 @@ pub const WAGNER_A2: f64 = 0.335;
 pub const WAGNER_B2: f64 = 0.3;
 
 /// Wagner's indicial lift function (Jones approximation, Eq. 5.17).
-#[cfg(feature = "internals")]
 pub fn wagner(s: f64) -> f64 {
     1.0 - WAGNER_A1 * (-WAGNER_B1 * s).exp() - WAGNER_A2 * (-WAGNER_B2 * s).exp()
 }
