@@ -64,12 +64,17 @@ enum Command {
     /// text, Markdown and JSON; exit 1 when a statement is not reproduced. Reference:
     /// docs/validation/.
     Validate {
-        /// Chapters: chapter2, chapter4, chapter9 (or 2, 4, 9), or all.
+        /// Chapters: chapter2, chapter4 … chapter9 (or 2, 4, 5, 6, 7, 8, 9), or all.
         #[arg(required = true)]
         chapters: Vec<String>,
-        /// Chapter 9: WOD every 45° instead of every 15° (about a third of the time).
+        /// Chapter 9: WOD every 45° instead of every 15° (about a third of the time); chapters
+        /// 7 and 8: the duration and the roll grids cut to a few collectives.
         #[arg(long)]
         quick: bool,
+        /// A repository root: copy each chapter's table to its docs/validation/ and rewrite the
+        /// README's validation block from every table there.
+        #[arg(long)]
+        publish: Option<PathBuf>,
         /// Output folder (default: results/validate-<chapter>/ for one chapter, results/validate/
         /// with a folder per chapter for several); a rerun resumes chapter 9's sweeps.
         #[arg(long)]
@@ -216,6 +221,7 @@ fn main() -> ExitCode {
             sweeps,
             threads,
             json,
+            publish,
         } => commands::validate::select(&chapters)
             .and_then(|chosen| {
                 let out_dir = out.unwrap_or_else(|| match chosen.as_slice() {
@@ -230,6 +236,7 @@ fn main() -> ExitCode {
                         quick,
                         threads,
                         show_progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+                        publish,
                     },
                 )
             })

@@ -152,9 +152,11 @@ fn quoted(path: &Path) -> String {
 }
 
 /// Runs every blade of `case` for [`STEPS`] steps (the library's own shortening: `t_end_s`)
-/// and checks that each step was taken and gave finite metrics.
+/// and checks that each step was taken and gave finite metrics; the metrics count every step,
+/// since a full run's window may open after the shortened end.
 fn run_briefly(label: &str, mut case: Case) {
     case.t_end_s = STEPS as f64 * case.dt_s;
+    case.metrics_from_s = 0.0;
     assert_eq!(case.steps(), STEPS, "{label}");
     let run = case
         .run(&|| {})

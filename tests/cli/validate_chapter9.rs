@@ -19,6 +19,7 @@ fn report() -> &'static ValidationReport {
             quick: true,
             threads: None,
             show_progress: false,
+            publish: None,
         };
         let chapters = select(&["chapter9".to_string()]).unwrap();
         let mut run = run(&chapters, &options).expect("validate chapter9 --quick runs");

@@ -10,10 +10,8 @@
 //! stated in the row. Statements whose inputs this tool does not have (the measured frigate
 //! records and the experimental airwake of §9.3.2) are listed as not checkable, with why.
 
-use super::{check, verdict, ChapterChecks, ValidateOptions, Verdict};
-use crate::batch::backend::{BackendChoice, GpuPrecision};
+use super::{check, run_sweep_file, verdict, ChapterChecks, ValidateOptions, Verdict};
 use crate::batch::case::Case;
-use crate::batch::engine::SweepOptions;
 use crate::commands::builtin_input;
 use crate::error::{Error, Result};
 use crate::input::manoeuvre::{DYNAMIC_AMPLITUDE_V, DYNAMIC_DC_OFFSET_V};
@@ -107,17 +105,7 @@ fn run_grid(
         base.display().to_string()
     );
     crate::output::atomic::write_atomic(&sweep_path, text.as_bytes())?;
-    let outcome = crate::commands::sweep::run(
-        &sweep_path,
-        Some(&dir.join("results")),
-        true,
-        &SweepOptions {
-            threads: options.threads,
-            backend: BackendChoice::Cpu,
-            gpu_precision: GpuPrecision::Auto,
-        },
-        &crate::commands::TerminalProgress::new(options.show_progress),
-    )?;
+    let outcome = run_sweep_file(&sweep_path, &dir.join("results"), options)?;
     Ok(report_rows(&read_cases(&outcome.cases_path)?))
 }
 

@@ -8,10 +8,22 @@
 
 mod chapter2;
 mod chapter4;
+mod chapter5;
+mod chapter6;
+mod chapter7;
+mod chapter8;
 mod chapter9;
+mod froude;
 
+use crate::batch::backend::{BackendChoice, GpuPrecision};
+use crate::batch::engine::SweepOptions;
+use crate::commands::sweep::SweepOutcome;
+use crate::commands::TerminalProgress;
 use crate::error::{Error, Result};
+use crate::input::case::CASE_SECTIONS;
+use crate::input::sweep::Sweep;
 use crate::output::atomic::write_atomic;
+use crate::output::manifest::{read_manifest, MANIFEST_FILE};
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -23,10 +35,12 @@ pub struct ValidateOptions {
     pub sweeps_dir: PathBuf,
     /// The folder of a single chapter, or the parent of one folder per chapter.
     pub out_dir: PathBuf,
-    /// Chapter 9: WOD every 45° instead of every 15°.
+    /// Chapter 9: WOD every 45° instead of every 15°; Chapters 7 and 8: the long grids cut.
     pub quick: bool,
     pub threads: Option<usize>,
     pub show_progress: bool,
+    /// A repository's root whose `docs/validation/` tables and README block the run rewrites.
+    pub publish: Option<PathBuf>,
 }
 
 /// A chapter `validate` knows: its number, what it checks, and the function that runs it.
@@ -52,7 +66,7 @@ impl Chapter {
 }
 
 /// Every chapter, in the thesis's order.
-pub const CHAPTERS: [Chapter; 3] = [
+pub const CHAPTERS: [Chapter; 7] = [
     Chapter {
         number: 2,
         subject: "thin-walled active cross-sections (Tables 2.5–2.16, Eqs. 9.2–9.6)",
@@ -62,6 +76,27 @@ pub const CHAPTERS: [Chapter; 3] = [
         number: 4,
         subject: "the beam and its time scheme (Tables 4.1, 4.2)",
         checks: chapter4::checks,
+    },
+    Chapter {
+        number: 5,
+        subject: "2-D aerodynamics: the quasi-steady fits, the indicial model and \
+                  Leishman–Beddoes (Eqs. 5.2–5.27, App. D, Figs. 5.4, 5.6)",
+        checks: chapter5::checks,
+    },
+    Chapter {
+        number: 6,
+        subject: "the Froude-scaled blade as built (Table 6.2)",
+        checks: chapter6::checks,
+    },
+    Chapter {
+        number: 7,
+        subject: "the Froude rotor in the wind tunnel (Tables 7.1–7.4)",
+        checks: chapter7::checks,
+    },
+    Chapter {
+        number: 8,
+        subject: "the Froude rotor on the ship-motion platform (Tables 8.2, 8.5)",
+        checks: chapter8::checks,
     },
     Chapter {
         number: 9,
@@ -99,6 +134,26 @@ pub struct Check {
     pub verdict: Verdict,
     /// Why, for a verdict other than reproduced; the criterion, for reproduced.
     pub note: String,
+}
+
+/// Runs the sweep file `sweep` of a chapter into `results` on the CPU. It resumes what an
+/// earlier run of the same grid finished there, and starts afresh over another grid's results
+/// (a `--quick` run's, say).
+fn run_sweep_file(sweep: &Path, results: &Path, options: &ValidateOptions) -> Result<SweepOutcome> {
+    let manifest = results.join(MANIFEST_FILE);
+    let same_grid = !manifest.is_file()
+        || read_manifest(&manifest)?.sweep_hash == Sweep::load(sweep, &CASE_SECTIONS)?.hash;
+    crate::commands::sweep::run(
+        sweep,
+        Some(results),
+        same_grid,
+        &SweepOptions {
+            threads: options.threads,
+            backend: BackendChoice::Cpu,
+            gpu_precision: GpuPrecision::Auto,
+        },
+        &TerminalProgress::new(options.show_progress),
+    )
 }
 
 fn check(id: &str, thesis: &str, bladesail: String, verdict: Verdict, note: &str) -> Check {
@@ -185,6 +240,8 @@ pub struct ValidationRun {
     pub wall_time_s: f64,
     /// `summary.md` beside the chapters' folders, when there is more than one chapter.
     pub summary_path: Option<PathBuf>,
+    /// The README whose validation block `--publish` rewrote.
+    pub published_readme: Option<PathBuf>,
 }
 
 impl ValidationRun {
@@ -210,6 +267,9 @@ impl fmt::Display for ValidationRun {
         )?;
         if let Some(path) = &self.summary_path {
             write!(f, "\nsummary: {}", path.display())?;
+        }
+        if let Some(path) = &self.published_readme {
+            write!(f, "\npublished: docs/validation/ and {}", path.display())?;
         }
         Ok(())
     }
@@ -290,6 +350,7 @@ pub fn run(chapters: &[&Chapter], options: &ValidateOptions) -> Result<Validatio
         not_checkable: total(|r| r.not_checkable),
         wall_time_s: started.elapsed().as_secs_f64(),
         summary_path: None,
+        published_readme: None,
         chapters: reports,
     };
     if several {
@@ -297,7 +358,90 @@ pub fn run(chapters: &[&Chapter], options: &ValidateOptions) -> Result<Validatio
         write_atomic(&path, summary_markdown(&run, &options.out_dir).as_bytes())?;
         run.summary_path = Some(path);
     }
+    if let Some(root) = &options.publish {
+        run.published_readme = Some(publish(&run, root)?);
+    }
     Ok(run)
+}
+
+/// The lines of the README between which `--publish` writes the chapters' summary.
+pub const README_BEGIN: &str = "<!-- written by `bladesail validate --publish .`: begin -->";
+pub const README_END: &str = "<!-- written by `bladesail validate --publish .`: end -->";
+
+/// The published table of chapter `number` under `root`, as Markdown (`md`) or JSON.
+fn published_table(root: &Path, number: u32, ext: &str) -> PathBuf {
+    root.join("docs/validation")
+        .join(format!("chapter-{number}-table.{ext}"))
+}
+
+/// Copies each chapter's table of `run` to `root/docs/validation/chapter-N-table.{md,json}` and
+/// rewrites the README's validation block from every published chapter; the README's path.
+fn publish(run: &ValidationRun, root: &Path) -> Result<PathBuf> {
+    let readme = root.join("README.md");
+    let text = std::fs::read_to_string(&readme).map_err(|e| Error::output(&readme, e))?;
+    // Checked before any table is copied, so a README without the block changes nothing.
+    splice_block(&readme, &text, "")?;
+    for report in &run.chapters {
+        let number = CHAPTERS
+            .iter()
+            .find(|c| c.name() == report.chapter)
+            .map_or(0, |c| c.number);
+        let markdown = std::fs::read(&report.markdown_path)
+            .map_err(|e| Error::output(&report.markdown_path, e))?;
+        write_atomic(&published_table(root, number, "md"), &markdown)?;
+        // The published table names its own files, relative to the root, not the run's.
+        let json_path = published_table(root, number, "json");
+        let mut json = serde_json::to_value(report).map_err(|e| Error::output(&json_path, e))?;
+        for (key, ext) in [("markdown_path", "md"), ("json_path", "json")] {
+            json[key] = format!("docs/validation/chapter-{number}-table.{ext}").into();
+        }
+        let text = serde_json::to_string_pretty(&json).map_err(|e| Error::output(&json_path, e))?;
+        write_atomic(&json_path, text.as_bytes())?;
+    }
+    let block = readme_block(root)?;
+    write_atomic(&readme, splice_block(&readme, &text, &block)?.as_bytes())?;
+    Ok(readme)
+}
+
+/// `text` with the lines between [`README_BEGIN`] and [`README_END`] replaced by `block`.
+fn splice_block(readme: &Path, text: &str, block: &str) -> Result<String> {
+    let missing = || Error::Input {
+        file: readme.to_path_buf(),
+        line: None,
+        key: "--publish".into(),
+        message: format!("the README has no block between `{README_BEGIN}` and `{README_END}`"),
+    };
+    let begin = text.find(README_BEGIN).ok_or_else(missing)? + README_BEGIN.len();
+    let end = text[begin..].find(README_END).ok_or_else(missing)? + begin;
+    Ok(format!("{}\n{block}{}", &text[..begin], &text[end..]))
+}
+
+/// The README's validation block: one row per chapter published under `root/docs/validation/`.
+pub fn readme_block(root: &Path) -> Result<String> {
+    let mut out = String::from(
+        "| chapter | what it checks | reproduced | not reproduced | not checkable | table |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for chapter in &CHAPTERS {
+        let path = published_table(root, chapter.number, "json");
+        if !path.is_file() {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::output(&path, e))?;
+        let json: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| Error::output(&path, e))?;
+        let count = |key: &str| json[key].as_u64().unwrap_or(0);
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | [docs/validation/chapter-{n}-table.md](docs/validation/chapter-{n}-table.md) |\n",
+            chapter.number,
+            chapter.subject,
+            count("reproduced"),
+            count("not_reproduced"),
+            count("not_checkable"),
+            n = chapter.number
+        ));
+    }
+    Ok(out)
 }
 
 /// Counts a chapter's verdicts and writes its table as Markdown and JSON into `out_dir`.
