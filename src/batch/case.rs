@@ -14,11 +14,11 @@ use crate::physics::actuation::Actuation;
 use crate::physics::aero::SectionGeometry;
 use crate::physics::linalg::Vec3;
 use crate::physics::ship_motion::ShipMotion;
-use crate::physics::speed_schedule::RotationSense;
+use crate::physics::speed_schedule::{RotationSense, SpeedSchedule};
 use crate::records::{BladeSample, CaseMetrics};
 use crate::solver::beam_solver::StepStatistics;
 use crate::solver::newton::NewtonOptions;
-use crate::solver::rotor_solver::{AeroCase, BladeLane, RotorCase, RotorTransient};
+use crate::solver::rotor_solver::{AeroCase, BladeLane, RotorCase, RotorState, RotorTransient};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -46,6 +46,8 @@ pub struct Case {
     pub strike_threshold_pct_r: f64,
     /// The metrics count the samples from this time on.
     pub metrics_from_s: f64,
+    /// Each blade held at this flap angle and let go at t = 0; `None`: the equilibrium start.
+    pub release_flap_angle_rad: Option<f64>,
 }
 
 /// One blade's run.
@@ -236,16 +238,20 @@ impl Case {
             1e6,
         )?;
         let metrics_from_s = file.output.metrics_from_s;
-        if !(0.0..n.t_end_s).contains(&metrics_from_s) {
+        let last_step_s = n.t_end_s - n.dt_s;
+        if !(0.0..=last_step_s).contains(&metrics_from_s) {
             return Err(src.error(
                 "output.metrics_from_s",
                 format!(
-                    "must be in [0, numerics.t_end_s = {}) s, so that the metrics count at \
-                     least the last sample (got {metrics_from_s})",
-                    n.t_end_s
+                    "must be in [0, numerics.t_end_s − dt_s = {last_step_s}] s, so that the \
+                     metrics count at least two samples (got {metrics_from_s})"
                 ),
             ));
         }
+        let release_flap_angle_rad = match &file.release {
+            None => None,
+            Some(r) => Some(check_release(&src, &rotor, &speed, r.flap_angle_deg)?),
+        };
         Ok(Case {
             name,
             actuator,
@@ -273,7 +279,17 @@ impl Case {
             history_every: file.output.history_every,
             strike_threshold_pct_r: file.output.strike_threshold_pct_r,
             metrics_from_s,
+            release_flap_angle_rad,
         })
+    }
+
+    /// Blade `lane`'s state at t = 0: held at the release angle and let go, or the equilibrium
+    /// (at rest on the droop stops, or the steady spin).
+    pub fn initial_state(&self, lane: &BladeLane) -> Result<RotorState> {
+        match self.release_flap_angle_rad {
+            Some(angle) => lane.held_equilibrium(0.0, angle),
+            None => lane.equilibrium(0.0),
+        }
     }
 
     /// Steps in the run.
@@ -284,7 +300,7 @@ impl Case {
     /// Blade `index` from its initial equilibrium to `t_end_s`; `on_step` is told each step.
     pub fn run_blade(&self, index: usize, on_step: &(dyn Fn() + Sync)) -> Result<BladeRun> {
         let lane = BladeLane::new(&self.rotor, &self.inputs, index);
-        let initial = lane.equilibrium(0.0)?;
+        let initial = self.initial_state(&lane)?;
         let mut transient = RotorTransient::new(&lane, initial);
         transient.max_halvings = self.max_halvings;
         let mut accumulator = MetricAccumulator::from_time(self.metrics_from_s);
@@ -320,4 +336,29 @@ impl Case {
         );
         Ok(CaseRun { metrics, blades })
     }
+}
+
+/// The release angle of `[release] flap_angle_deg`, in rad: a blade let go from rest, on a flap
+/// hinge, between its stops.
+fn check_release(
+    src: &SourceMap,
+    rotor: &RotorModel,
+    speed: &SpeedSchedule,
+    flap_angle_deg: f64,
+) -> Result<f64> {
+    let key = "release.flap_angle_deg";
+    if speed.at(0.0).omega_rad_s != 0.0 {
+        return Err(src.error(
+            key,
+            "a blade is let go from rest: the hub speed at t = 0 must be 0",
+        ));
+    }
+    if !rotor.hub.hinges.flap_free() {
+        return Err(src.error(key, "the rotor has no flap hinge to let go about"));
+    }
+    let (lo, hi) = rotor.hub.stops.as_ref().map_or((-30.0, 30.0), |s| {
+        (s.flap.lower_rad.to_degrees(), s.flap.upper_rad.to_degrees())
+    });
+    src.within(key, flap_angle_deg, lo, hi)?;
+    Ok(flap_angle_deg.to_radians())
 }

@@ -2,13 +2,17 @@
 
 use crate::records::{BladeSample, CaseMetrics};
 
+/// A sample this close before the window's start is in it: the step times are sums of steps
+/// (and of halved ones), so the step that lands on the start may fall just short of it.
+const WINDOW_TOLERANCE_S: f64 = 1e-9;
+
 /// Running extremes of one blade's samples from `window_start_s` on, as [`CaseMetrics`] of
 /// that blade.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetricAccumulator {
     pub metrics: CaseMetrics,
     /// Samples before this time are not counted: the thesis reads its Ch. 7 extremes from the
-    /// engagement alone, not from the rest before it (§7.3).
+    /// engagement alone, not from the rest before it (§7.4).
     window_start_s: f64,
     in_contact: bool,
 }
@@ -39,7 +43,7 @@ impl MetricAccumulator {
     /// impact in it.
     pub fn add(&mut self, s: &BladeSample) {
         let contact = s.stop_penetration_m > 0.0;
-        if s.time_s < self.window_start_s {
+        if s.time_s < self.window_start_s - WINDOW_TOLERANCE_S {
             self.in_contact = contact;
             return;
         }

@@ -11,7 +11,7 @@ use serde::Deserialize;
 use std::path::PathBuf;
 
 /// The top-level sections a case file may have (a sweep's axis keys start with one of them).
-pub const CASE_SECTIONS: [&str; 12] = [
+pub const CASE_SECTIONS: [&str; 13] = [
     "name",
     "rotor",
     "actuator",
@@ -22,6 +22,7 @@ pub const CASE_SECTIONS: [&str; 12] = [
     "ship_motion",
     "actuation",
     "ship",
+    "release",
     "numerics",
     "output",
 ];
@@ -47,6 +48,8 @@ pub struct CaseFile {
     pub actuation: Option<ActuationSpec>,
     #[serde(default)]
     pub ship: ShipSpec,
+    /// The blade held at a flap angle and let go at t = 0; absent: the equilibrium start.
+    pub release: Option<ReleaseSpec>,
     pub numerics: NumericsSpec,
     #[serde(default)]
     pub output: OutputSpec,
@@ -59,6 +62,14 @@ pub struct CaseFile {
 pub struct HubSettings {
     /// Replaces the rotor file's `hub.collective_deg`.
     pub collective_deg: Option<f64>,
+}
+
+/// The drop tests' start: the rotor at rest, each blade held at `flap_angle_deg` on its flap
+/// hinge until t = 0 (thesis Ch. 4 §4.6 from 9.7°; §7.2 from the flap stop).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReleaseSpec {
+    pub flap_angle_deg: f64,
 }
 
 #[derive(Clone, Debug, Deserialize)]

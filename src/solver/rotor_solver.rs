@@ -532,6 +532,62 @@ impl BladeLane<'_> {
         ))
     }
 
+    /// The equilibrium at time t with the flap hinge held at `flap_angle_rad` (the lag hinge
+    /// locked at zero): the drop tests' blade held up and let go (Ch. 4 §4.6's "static
+    /// configuration at 9.7°", §7.2's release from the flap stop), solved as a static problem. The hold is a stiff two-sided stop centred on the angle, replacing the hub's
+    /// stops for the solve; the state returned is evaluated with the real hub, so a transient
+    /// started from it is the release.
+    pub fn held_equilibrium(&self, t: f64, flap_angle_rad: f64) -> Result<RotorState> {
+        use crate::model::rotor::HubStops;
+        use crate::physics::stops::{Retraction, StopLaw, StopPair};
+        let mut inputs = self.inputs(t);
+        let real = &self.rotor.hub;
+        let arm = real.geometry.flap_link_length_m.max(1e-3);
+        let mut held = real.clone();
+        if held.hinges == Hinges::FlapLag {
+            held.hinges = Hinges::Flap;
+        }
+        // A rotational stiffness k·r² of 1e9 N·m/rad: 1e-9 rad per N·m of hinge moment.
+        let stiffness = 1e9 / (arm * arm);
+        held.stops = Some(HubStops {
+            law: StopLaw {
+                stiffness_n_m: stiffness,
+                damping_n_s_m: 0.0,
+                contact_arm_m: arm,
+                no_pull: false,
+            },
+            flap: StopPair {
+                lower_rad: flap_angle_rad,
+                upper_rad: flap_angle_rad,
+            },
+            lag: StopPair {
+                lower_rad: 0.0,
+                upper_rad: 0.0,
+            },
+            retraction: Retraction::Never,
+        });
+        let real_engaged = inputs.stops_engaged;
+        inputs.stops_engaged = 1.0;
+        let (y, loads, aero) = self.solve_steady(
+            &held,
+            &inputs,
+            flap_angle_rad,
+            "rotor equilibrium with the flap hinge held",
+        )?;
+        inputs.stops_engaged = real_engaged;
+        let weights = StepWeights::STEADY;
+        Ok(self.converged(
+            real,
+            y,
+            inputs,
+            loads,
+            aero,
+            &HubHistory::default(),
+            &weights,
+            None,
+        ))
+    }
+
     /// Newton on the steady equations of `hub` at `inputs`, from the rigid guess with the flap
     /// hinge at `start_flap`, in vacuum (Ch. 9: "brought to static equilibrium under gravity in
     /// vacuum"): the unknowns, loads and aerodynamic states.
@@ -748,63 +804,6 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
 // Verification helpers (issue #3's "Must show" checks).
 
 impl BladeLane<'_> {
-    /// The equilibrium at time t with the flap hinge held at `flap_angle_rad` (the lag hinge
-    /// locked at zero): the drop test's "static configuration at 9.7°" (Ch. 4 §4.6), solved as a
-    /// static problem. The hold is a stiff two-sided stop centred on the angle, replacing the hub's
-    /// stops for the solve; the state returned is evaluated with the real hub, so a transient
-    /// started from it is the release.
-    #[cfg(feature = "internals")]
-    pub fn held_equilibrium(&self, t: f64, flap_angle_rad: f64) -> Result<RotorState> {
-        use crate::model::rotor::HubStops;
-        use crate::physics::stops::{Retraction, StopLaw, StopPair};
-        let mut inputs = self.inputs(t);
-        let real = &self.rotor.hub;
-        let arm = real.geometry.flap_link_length_m.max(1e-3);
-        let mut held = real.clone();
-        if held.hinges == Hinges::FlapLag {
-            held.hinges = Hinges::Flap;
-        }
-        // A rotational stiffness k·r² of 1e9 N·m/rad: 1e-9 rad per N·m of hinge moment.
-        let stiffness = 1e9 / (arm * arm);
-        held.stops = Some(HubStops {
-            law: StopLaw {
-                stiffness_n_m: stiffness,
-                damping_n_s_m: 0.0,
-                contact_arm_m: arm,
-                no_pull: false,
-            },
-            flap: StopPair {
-                lower_rad: flap_angle_rad,
-                upper_rad: flap_angle_rad,
-            },
-            lag: StopPair {
-                lower_rad: 0.0,
-                upper_rad: 0.0,
-            },
-            retraction: Retraction::Never,
-        });
-        let real_engaged = inputs.stops_engaged;
-        inputs.stops_engaged = 1.0;
-        let (y, loads, aero) = self.solve_steady(
-            &held,
-            &inputs,
-            flap_angle_rad,
-            "rotor equilibrium with the flap hinge held",
-        )?;
-        inputs.stops_engaged = real_engaged;
-        let weights = StepWeights::STEADY;
-        Ok(self.converged(
-            real,
-            y,
-            inputs,
-            loads,
-            aero,
-            &HubHistory::default(),
-            &weights,
-            None,
-        ))
-    }
-
     /// The largest scaled residual of the steady (`Ẋ = 0`) equations at `state` (each row over
     /// its equation scale, as Newton measures it): small when the state is a steady solution.
     #[cfg(feature = "internals")]

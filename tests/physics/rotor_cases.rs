@@ -139,17 +139,19 @@ fn the_metrics_window_counts_the_samples_from_its_start() {
     );
     assert_eq!(all.samples, late.samples, "the window changes no sample");
     let m = &late.accumulator.metrics;
+    // The step that lands on 7 s sums to a hair below it, and is in the window.
+    let from = 7.0 - 1e-9;
     let kept: Vec<f64> = late
         .samples
         .iter()
-        .filter(|s| s.time_s >= 7.0)
+        .filter(|s| s.time_s >= from)
         .map(|s| s.tip_total_pct_r)
         .collect();
     let lowest = kept.iter().copied().fold(f64::INFINITY, f64::min);
     let highest = kept.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     assert_eq!(m.tip_down_pct_r, lowest);
     assert_eq!(m.tip_up_pct_r, highest);
-    assert!(m.tip_down_time_s >= 7.0 && m.tip_up_time_s >= 7.0, "{m:?}");
+    assert!(m.tip_down_time_s >= from && m.tip_up_time_s >= from, "{m:?}");
     // The blade rests on the droop stop from t = 0: a contact, and the whole run's lowest tip.
     assert!(all.accumulator.metrics.stop_impacts >= 1);
     assert!(all.accumulator.metrics.tip_down_pct_r <= m.tip_down_pct_r);
@@ -161,7 +163,7 @@ fn the_metrics_window_counts_the_samples_from_its_start() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("output.metrics_from_s") && err.contains("[0, numerics.t_end_s = 8)"),
+        err.contains("output.metrics_from_s") && err.contains("t_end_s − dt_s = 7.998]"),
         "{err}"
     );
 }
@@ -180,4 +182,37 @@ fn a_case_sets_the_collective_of_its_hub() {
         err.contains("froude12-engage-vacuum.toml") && err.contains("hub.collective_deg"),
         "{err}"
     );
+}
+
+/// `[release] flap_angle_deg`: the drop test of §7.2 starts with the blade held at the flap
+/// stop (6.3°, Table 6.2) and falls onto the droop stop (−8°); a release needs a rotor at rest.
+#[test]
+fn a_released_blade_falls_from_its_angle_onto_the_droop_stop() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/cases/froude12-drop.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("t_end_s = 4.0", "t_end_s = 1.0");
+    let case = Case::parse(&path, &text).unwrap();
+    let run = case.run_blade(0, &|| {}).unwrap();
+    let first = &run.samples[0];
+    assert!(
+        (first.flap_angle_deg - 6.3).abs() < 1e-6,
+        "{}",
+        first.flap_angle_deg
+    );
+    assert!(
+        run.samples
+            .iter()
+            .any(|s| s.stop_penetration_m > 0.0 && s.flap_angle_deg < -7.0),
+        "the blade reaches the droop stop within 1 s"
+    );
+    for (bad, needle) in [
+        ("flap_angle_deg = 6.3", "flap_angle_deg = 7.0"),
+        ("omega_rad_s = 0.0", "omega_rad_s = 5.0"),
+    ] {
+        let err = Case::parse(&path, &text.replace(bad, needle))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("release.flap_angle_deg"), "{err}");
+    }
 }

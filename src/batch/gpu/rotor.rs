@@ -802,7 +802,7 @@ pub fn run_lanes(
 /// Blade `blade` of `case` at its equilibrium: its packed state and its host side.
 fn start_lane(case: &Case, blade: usize) -> Result<(Vec<f64>, LaneRun<'_>)> {
     let lane = BladeLane::new(&case.rotor, &case.inputs, blade);
-    let initial = lane.equilibrium(0.0)?;
+    let initial = case.initial_state(&lane)?;
     let mut run = BladeRun {
         samples: Vec::new(),
         statistics: StepStatistics::default(),
