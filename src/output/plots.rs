@@ -138,7 +138,8 @@ pub fn history_plot(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
 }
 
 /// Stacked panels sharing the abscissa `x_label` (e.g. a coefficient against the angle of
-/// attack, as the thesis's Figs. 5.4 and 5.6), drawn as [`history_plot`] draws its panels.
+/// attack, as the thesis's Figs. 5.4 and 5.6); a legend in each panel. PNG or SVG by the
+/// extension of `path`. Non-finite samples break lines.
 pub fn line_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
     if panels.is_empty() {
         return Err(Error::output(

@@ -341,7 +341,7 @@ impl Deflection {
 fn grid_points(group: &[&ReportRow]) -> usize {
     let mut points: Vec<(f64, f64)> = group.iter().map(|r| (r.wind_kn, r.wod_deg)).collect();
     points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    points.dedup();
+    points.dedup_by(|a, b| a.0.total_cmp(&b.0).is_eq() && a.1.total_cmp(&b.1).is_eq());
     points.len()
 }
 
@@ -368,19 +368,25 @@ pub fn write_report(
     let mut plots = Vec::new();
     let mut notes = Vec::new();
     let mut summaries = Vec::new();
-    // A polar of one cell says nothing: a sweep over other axes (collective, hub speed, roll)
-    // at one wind and WOD gets its table without them.
-    let polars = groups.values().any(|g| grid_points(g) > 1);
-    let plotted: &[Deflection] = if polars { &Deflection::BOTH } else { &[] };
-    if !polars && !rows.is_empty() {
+    // A polar of one cell says nothing: a group at one wind and WOD (a sweep over collective,
+    // hub speed or roll) gets its table row without one.
+    let spans = |g: &[&ReportRow]| grid_points(g) > 1;
+    let drawn = |span: bool| -> &[Deflection] {
+        if span {
+            &Deflection::BOTH
+        } else {
+            &[]
+        }
+    };
+    if groups.values().any(|g| !spans(g)) {
         notes.push(
-            "no SHOL plots: every (manoeuvre, strategy) group is a single (wind, WOD) point"
+            "no SHOL plots for the (manoeuvre, strategy) groups of a single (wind, WOD) point"
                 .into(),
         );
     }
 
     for (&(manoeuvre, strategy), group) in &groups {
-        for &d in plotted {
+        for &d in drawn(spans(group)) {
             let stem = stems.claim(&plots_dir, &["shol", manoeuvre, strategy, d.column()])?;
             let threshold = matches!(d, Deflection::Down).then_some(strike);
             let title = format!("{title}: {manoeuvre}, {strategy}");
@@ -425,7 +431,7 @@ pub fn write_report(
             .map(|(k, g)| (k.1, g))
             .collect();
         panels.sort_by_key(|(name, _)| *name != options.baseline_strategy);
-        for &d in plotted {
+        for &d in drawn(panels.iter().any(|(_, g)| spans(g))) {
             let stem = stems.claim(&plots_dir, &["shol-curves", manoeuvre, d.column()])?;
             let ring = matches!(d, Deflection::Down).then_some(options.strike_threshold_pct_r);
             plots.extend(shol_curves(
@@ -459,7 +465,7 @@ pub fn write_report(
         if others.is_empty() {
             continue;
         }
-        for &d in plotted {
+        for &d in drawn(spans(base)) {
             let stem = stems.claim(&plots_dir, &["compare", manoeuvre, d.column()])?;
             let strategies: Vec<(String, Vec<PolarPoint>)> = others
                 .iter()
