@@ -76,7 +76,8 @@ enum Command {
         #[arg(long)]
         publish: Option<PathBuf>,
         /// Output folder (default: results/validate-<chapter>/ for one chapter, results/validate/
-        /// with a folder per chapter for several); a rerun resumes chapter 9's sweeps.
+        /// with a folder per chapter for several); a rerun resumes the sweeps of chapters 7–9
+        /// where they ran the same grid, and starts them afresh over another.
         #[arg(long)]
         out: Option<PathBuf>,
         /// The repository's sweeps/ folder (the built-in rotor and cases).

@@ -186,9 +186,9 @@ pub fn oscillate(
     }
 }
 
-/// The circulatory lift after a step in α to `alpha_rad` at constant `speed_m_s`, over the
-/// attached slope times α (Wagner's φ(s) in the indicial model, Eq. 5.17), every `ds`
-/// semichords up to `s_end`: pairs (s, C_l/(aα)).
+/// The lift after a step in α to `alpha_rad` at constant `speed_m_s`, over the attached slope
+/// times α, every `ds` semichords up to `s_end`: pairs (s, C_l/(aα)). Without the
+/// non-circulatory loads in `config` this is Wagner's φ(s) of the indicial model (Eq. 5.17).
 pub fn indicial_step(
     airfoil: &Airfoil,
     config: &AeroConfig,

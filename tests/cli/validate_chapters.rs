@@ -270,9 +270,12 @@ fn chapters_seven_and_eight_judge_the_froude_rotor_on_its_own_runs() {
         e4["bladesail"].as_str().unwrap().contains("18 of 18"),
         "{e4}"
     );
-    for id in ["V0", "S1", "S4", "S7"] {
+    for id in ["S1", "S4", "S7"] {
         assert_eq!(row(seven, id)["verdict"], "not-checkable", "{id}");
     }
+    // §7.2's drop test: still air's loads change the blade's response (its residual ringing).
+    let v0 = row(seven, "V0");
+    assert_eq!(v0["verdict"], "reproduced", "{v0}");
     // A statement bladesail does not reproduce says what was found about why.
     let e3 = row(seven, "E3");
     assert_eq!(e3["verdict"], "not-reproduced", "{e3}");

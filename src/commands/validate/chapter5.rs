@@ -10,7 +10,7 @@
 //! bladesail's own cycles; the agreement with the experiment is not checkable. The two cycles'
 //! C_n and C_m loops are drawn beside the table.
 
-use super::{check, number_check, verdict, ChapterChecks, ValidateOptions, Verdict};
+use super::{check, number_check, verdict, with_finding, ChapterChecks, ValidateOptions};
 use crate::commands::airfoil::{indicial_step, oscillate, AirfoilReport};
 use crate::commands::builtin_input;
 use crate::error::Result;
@@ -167,7 +167,8 @@ fn model_a(checks: &mut Vec<super::Check>) {
     );
     checks.push(check(
         "D1-stall",
-        "the same: abrupt stall at α_L = 10° from aα (0.850) to 1.15 sin 2α (0.393) (App. D.1)",
+        "the same: abrupt stall at α_L = 10° from aα (0.850) to 1.15 sin 2α (0.393) (App. D.1); \
+         at 9.99° and 10.01° the branches give 0.849 and 0.394",
         format!("C_l {below:.3} at 9.99°, {above:.3} at 10.01°"),
         verdict((below - 0.849).abs() < 2e-3 && (above - 0.394).abs() < 2e-3),
         "both within 0.002 of the two branches at 10°",
@@ -309,7 +310,7 @@ fn model_c(options: &ValidateOptions, checks: &mut Vec<super::Check>) -> Result<
         )
         .cm;
     let break_below = |r: &AirfoilReport| r.cm_min < static_min - 0.05;
-    checks.push(check(
+    let moment = check(
         "5.6-moment-break",
         "the same: a sharp nose-down moment break near the maximum angle, as the vortex \
          passes over the chord (§5.4, Fig. 5.6)",
@@ -318,16 +319,22 @@ fn model_c(options: &ValidateOptions, checks: &mut Vec<super::Check>) -> Result<
              and Beddoes's C_N1 = {LB_1989_CN1}; static C_m at the maximum angle {static_min:.3}",
             stall.cm_min, strong.cm_min
         ),
-        if break_below(&stall) {
-            Verdict::Reproduced
-        } else {
-            Verdict::NotReproduced
-        },
-        "C_m,min at least 0.05 below the static C_m at the maximum angle. Found: Table D.1 \
-         gives no C_N1; with the thesis's \"quasi-stall\" reading (the static C_l at α1, \
-         1.10 here) the separation starts earlier, the vortex runs its course and hands over \
-         to Model A near 16° on the upstroke, before the maximum angle; with L-B 1989's 1.45 \
-         the break comes at 18° (docs/aerodynamics.md)",
+        verdict(break_below(&stall)),
+        "C_m,min at least 0.05 below the static C_m at the maximum angle",
+    );
+    checks.push(with_finding(
+        moment,
+        &format!(
+            "Table D.1 gives no C_N1; with the thesis's \"quasi-stall\" reading (the static C_l \
+             at α1) the separation starts earlier, the vortex runs its course and the model \
+             hands over to Model A on the upstroke, before the maximum angle; with L-B 1989's \
+             {LB_1989_CN1} the break {} (docs/aerodynamics.md)",
+            if break_below(&strong) {
+                "comes"
+            } else {
+                "does not come either"
+            }
+        ),
     ));
     loops_plot(
         &options.out_dir.join("fig5_6_dynamic_stall.png"),
@@ -350,7 +357,8 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
     Ok(ChapterChecks {
         grid: "the quasi-steady fits at their equations' angles, a Wagner step, and the \
                built-in cycles sweeps/airfoils/naca0012_{attached_k0.1,fig5_4_attached,\
-               fig5_6_dynamic_stall}.toml; plots fig5_4_attached.png, fig5_6_dynamic_stall.png"
+               fig5_6_dynamic_stall}.toml; their loops are drawn in the run's folder \
+               (fig5_4_attached.png, fig5_6_dynamic_stall.png)"
             .into(),
         checks,
     })

@@ -6,7 +6,7 @@
 //! and its flap stiffness from Table 6.2's mass and sag. Table 6.2's frequency cannot come with
 //! that sag on any blade (the row says why), so it is reported as not reproduced.
 
-use super::{check, number_check, ChapterChecks, ValidateOptions, Verdict};
+use super::{check, number_check, verdict, ChapterChecks, ValidateOptions};
 use crate::commands::builtin_input;
 use crate::error::Result;
 use crate::input::rotor::RotorFile;
@@ -76,9 +76,9 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
                 "{f1_hz:.3} Hz about the sag, clamped; {:+.0} %",
                 100.0 * (f1_hz / 1.04 - 1.0)
             ),
-            Verdict::NotReproduced,
+            verdict((f1_hz / 1.04 - 1.0).abs() < 0.05),
             &format!(
-                "no blade has both of Table 6.2's relaxed values: gravity loads every mass and \
+                "within 5 %. Found: no blade has both of Table 6.2's relaxed values: gravity loads every mass and \
                  the flexibility is positive, so f1 ≥ √(g/δ_tip)/2π, {bound_hz:.2} Hz for this \
                  sag; the table's other two columns pair sag and frequency as a uniform \
                  cantilever does. The file keeps the sag (sweeps/rotors/froude12.toml)"

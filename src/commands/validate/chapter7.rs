@@ -8,11 +8,92 @@
 //! experiment are listed as not checkable. The airwake is the `crossflow` substitute for
 //! Wall's measured one, which is not available (`sweeps/cases/froude12-tunnel.toml`).
 
-use super::froude::{distinct, find, increasing, run_sweep, slashed, window_start_s, Cut, Run};
-use super::{check, verdict, ChapterChecks, ValidateOptions, Verdict};
+use super::froude::{distinct, find, increasing, run_sweep, slashed, Cut, Run};
+use super::{check, not_checkable, verdict, with_finding, ChapterChecks, ValidateOptions, Verdict};
+use crate::batch::case::Case;
+use crate::commands::builtin_input;
 use crate::error::Result;
+use crate::physics::speed_schedule::{HubState, SpeedSchedule};
+use std::f64::consts::PI;
 
 const TUNNEL_CASE: &str = "cases/froude12-tunnel.toml";
+const DROP_CASE: &str = "cases/froude12-drop.toml";
+
+/// What the drop test's response is compared by.
+struct DropResponse {
+    /// The first touch of the droop stop, s after the release.
+    contact_s: f64,
+    /// The highest flap angle after it, above the droop stop, deg.
+    rebound_deg: f64,
+    /// The RMS of the elastic tip's motion about its mean over the last second, %R.
+    residual_pct_r: f64,
+}
+
+/// Blade 0 of `case` let go at t = 0, as the drop test is read.
+fn drop_response(case: &Case) -> Result<DropResponse> {
+    let samples = case.run_blade(0, &|| {})?.samples;
+    let droop_deg = case
+        .rotor
+        .hub
+        .stops
+        .as_ref()
+        .map_or(f64::NAN, |s| s.flap.lower_rad.to_degrees());
+    let contact = samples
+        .iter()
+        .position(|s| s.stop_penetration_m > 0.0 && s.flap_angle_deg < 0.0);
+    let (contact_s, rebound_deg) = contact.map_or((f64::NAN, f64::NAN), |i| {
+        let highest = samples[i..]
+            .iter()
+            .map(|s| s.flap_angle_deg)
+            .fold(f64::NEG_INFINITY, f64::max);
+        (samples[i].time_s, highest - droop_deg)
+    });
+    let last: Vec<f64> = samples
+        .iter()
+        .filter(|s| s.time_s >= case.t_end_s - 1.0)
+        .map(|s| s.tip_elastic_pct_r)
+        .collect();
+    let mean = last.iter().sum::<f64>() / last.len().max(1) as f64;
+    let residual_pct_r =
+        (last.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / last.len().max(1) as f64).sqrt();
+    Ok(DropResponse {
+        contact_s,
+        rebound_deg,
+        residual_pct_r,
+    })
+}
+
+/// V0: the drop test of §7.2 with and without the still air's aerodynamic loads.
+fn v0(options: &ValidateOptions) -> Result<super::Check> {
+    let mut case = Case::load(&builtin_input(&options.sweeps_dir, DROP_CASE)?)?;
+    let air = drop_response(&case)?;
+    case.inputs.aero = None;
+    let vacuum = drop_response(&case)?;
+    let differs = |a: f64, b: f64| (a - b).abs() > 0.1 * b.abs();
+    Ok(check(
+        "V0",
+        "drop test: the blade let go from the flap stop onto the droop stop, rotor stopped, \
+         still air; the simulation matches the measured histories only with the aerodynamic \
+         loads, not in vacuum (§7.2, Fig. 7.5)",
+        format!(
+            "with air / in vacuum: first contact {:.3}/{:.3} s, rebound {:.2}°/{:.2}° above the \
+             droop stop, residual elastic tip motion over the last second {:.3}/{:.3} %R RMS \
+             (sweeps/cases/froude12-drop.toml)",
+            air.contact_s,
+            vacuum.contact_s,
+            air.rebound_deg,
+            vacuum.rebound_deg,
+            air.residual_pct_r,
+            vacuum.residual_pct_r
+        ),
+        verdict(
+            differs(air.rebound_deg, vacuum.rebound_deg)
+                || differs(air.residual_pct_r, vacuum.residual_pct_r),
+        ),
+        "the aerodynamic loads change the rebound or the residual motion by more than 10 %; \
+         the measured histories themselves are in the figure only",
+    ))
+}
 
 /// Table 7.2's six runs as (collective, nominal wind m/s); the aero-model sweep adds (0°, 8).
 const TABLE_7_2_RUNS: [(f64, f64); 6] = [
@@ -24,6 +105,9 @@ const TABLE_7_2_RUNS: [(f64, f64); 6] = [
     (-4.0, 4.0),
 ];
 
+/// Table 7.3's engagement time, s: the only one the thesis simulated (§7.3).
+const TABLE_7_3_ENGAGE_S: f64 = 8.0;
+
 /// E3's durations that the experiment's motor followed (its 2 s runs are outliers, §6.4).
 const FOLLOWED_DURATIONS_S: [f64; 4] = [4.0, 8.0, 12.0, 15.0];
 
@@ -31,20 +115,75 @@ fn any(_: &Run) -> bool {
     true
 }
 
-/// `check` with what was found about why, where its statement is not reproduced.
-fn with_finding(mut check: super::Check, found: &str) -> super::Check {
-    if check.verdict == Verdict::NotReproduced {
-        check.note = format!("{} Found: {found}", check.note);
+/// The tunnel runs' engagement (Eq. E.3 from `start_s` to `hold_rad_s`), to place a peak.
+struct Engagement {
+    start_s: f64,
+    hold_rad_s: f64,
+}
+
+impl Engagement {
+    /// The hub when run `r`'s downward peak came, for an engagement of `engage_s`.
+    fn at_peak(&self, r: &Run, engage_s: f64) -> HubState {
+        SpeedSchedule::froude_rig(self.hold_rad_s, self.start_s, engage_s, 30.0, 8.0, 0.0)
+            .at(r.down_time_s)
     }
-    check
 }
 
 /// Where the 0° deck's downward peaks lie: bladesail's own finding for E1, E2 and S6.
-const FIRST_PASS: &str = "15 of the 18 downward peaks lie on blade 0's first pass over the \
-     port (windward) half of the disc, ψ 50–140°, 1.5–2 s into the engagement at Ω 1.8–3.4 \
-     rad/s: a nearly static bending of the slow blade under the airwake there, which deepens \
-     with wind at every collective. The airwake is the crossflow substitute, not Wall's \
-     measured one, whose downwash over the disc this trend depends on.";
+fn first_pass(deck0: &[Run], engagement: &Engagement) -> String {
+    let on_first: Vec<(f64, f64)> = deck0
+        .iter()
+        .filter_map(|r| {
+            let hub = engagement.at_peak(r, TABLE_7_3_ENGAGE_S);
+            (hub.psi_rad > 0.0 && hub.psi_rad < 2.0 * PI)
+                .then_some((r.down_time_s - engagement.start_s, hub.omega_rad_s))
+        })
+        .collect();
+    let range = |f: fn(&(f64, f64)) -> f64| {
+        on_first
+            .iter()
+            .map(f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            })
+    };
+    let (t0, t1) = range(|p| p.0);
+    let (w0, w1) = range(|p| p.1);
+    let winds = distinct(deck0, |r| r.wind_m_s);
+    format!(
+        "{} of the {} downward peaks come in the first revolution of the hub, {t0:.1}–{t1:.1} s \
+         into the engagement at Ω {w0:.1}–{w1:.1} rad/s, where the slow blade bends almost \
+         statically under the airwake; at 0° collective that peak deepens with wind ({} %R at \
+         {} m/s). The airwake is the crossflow substitute, not Wall's measured one, whose \
+         downwash over the disc this depends on",
+        on_first.len(),
+        deck0.len(),
+        slashed(&peaks(deck0, 0.0, &winds, |r| r.down)),
+        slashed(&winds)
+    )
+}
+
+/// Every (collective, wind) of the grid ran to its end (a failed case leaves a hole in a trend).
+fn complete(runs: &[Run]) -> bool {
+    let (c, w) = (
+        distinct(runs, |r| r.collective_deg),
+        distinct(runs, |r| r.wind_m_s),
+    );
+    !runs.is_empty()
+        && c.iter()
+            .all(|&c| w.iter().all(|&w| find(runs, c, w, any).is_some()))
+}
+
+/// A trend whose grid lacks runs it needs.
+fn incomplete(id: &str) -> super::Check {
+    check(
+        id,
+        "see the table's other rows",
+        "—".into(),
+        Verdict::NotReproduced,
+        "the grid lacks runs this trend needs (a case failed, or --sweeps names another grid)",
+    )
+}
 
 /// Each run's peak, by collective and wind, where the grid has it.
 fn peaks(runs: &[Run], collective: f64, winds: &[f64], f: fn(&Run) -> f64) -> Vec<f64> {
@@ -71,9 +210,12 @@ fn grows_with_collective(runs: &[Run], collectives: &[f64], wind: f64) -> bool {
         && increasing(&downward_by_collective(runs, &negative, wind))
 }
 
-fn e1(deck0: &[Run]) -> super::Check {
+fn e1(deck0: &[Run], engagement: &Engagement) -> super::Check {
     let collectives = distinct(deck0, |r| r.collective_deg);
     let winds = distinct(deck0, |r| r.wind_m_s);
+    if winds.len() < 2 || !collectives.contains(&0.0) || !complete(deck0) {
+        return incomplete("E1");
+    }
     let (lowest, highest) = (winds[0], winds[winds.len() - 1]);
     let change = |c: f64, f: fn(&Run) -> f64| {
         let p = peaks(deck0, c, &[lowest, highest], f);
@@ -119,12 +261,15 @@ fn e1(deck0: &[Run]) -> super::Check {
          0°, up grows with wind and |Δdown| (lowest to highest wind) is below half of Δup and \
          below every other collective's",
     );
-    with_finding(row, FIRST_PASS)
+    with_finding(row, &first_pass(deck0, engagement))
 }
 
-fn e2(deck0: &[Run]) -> super::Check {
+fn e2(deck0: &[Run], engagement: &Engagement) -> super::Check {
     let collectives = distinct(deck0, |r| r.collective_deg);
     let winds = distinct(deck0, |r| r.wind_m_s);
+    if !complete(deck0) {
+        return incomplete("E2");
+    }
     let negative_stronger = |w: f64| {
         collectives.iter().filter(|&&c| c > 0.0).all(|&c| {
             match (find(deck0, -c, w, any), find(deck0, c, w, any)) {
@@ -157,36 +302,52 @@ fn e2(deck0: &[Run]) -> super::Check {
         verdict(ok),
         "at each wind |down| grows with |C| on both sides of 0°, and |down(−C)| > |down(+C)|",
     );
-    with_finding(row, FIRST_PASS)
+    with_finding(row, &first_pass(deck0, engagement))
 }
 
-fn e3(durations: &[Run]) -> super::Check {
-    let collectives = distinct(durations, |r| r.collective_deg);
-    let winds = distinct(durations, |r| r.wind_m_s);
-    let engage = |r: &Run| r.number("manoeuvre.engage_s");
-    let (mut worst_spread, mut shallower_at_longest, mut points) = (0.0f64, 0, 0);
-    for &c in &collectives {
-        for &w in &winds {
+/// The engagement duration of a durations run, s.
+fn engage(r: &Run) -> f64 {
+    r.number("manoeuvre.engage_s")
+}
+
+/// The downward peaks over [`FOLLOWED_DURATIONS_S`] of each (collective, wind) that has two or
+/// more of them.
+fn downs_by_duration(durations: &[Run]) -> Vec<Vec<f64>> {
+    let mut groups = Vec::new();
+    for c in distinct(durations, |r| r.collective_deg) {
+        for w in distinct(durations, |r| r.wind_m_s) {
             let down: Vec<f64> = FOLLOWED_DURATIONS_S
                 .iter()
                 .filter_map(|&t| find(durations, c, w, |r| engage(r) == t).map(|r| r.down))
                 .collect();
-            if down.len() < 2 {
-                continue;
-            }
-            points += 1;
-            let (lo, hi) = down
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
-                    (a.min(d), b.max(d))
-                });
-            let mean = down.iter().sum::<f64>() / down.len() as f64;
-            worst_spread = worst_spread.max((hi - lo) / mean.abs());
-            if down[down.len() - 1] >= down[0] {
-                shallower_at_longest += 1;
+            if down.len() >= 2 {
+                groups.push(down);
             }
         }
     }
+    groups
+}
+
+/// The largest (max − min)/|mean| of the downward peak over the durations (NaN: none).
+fn duration_spread(durations: &[Run]) -> f64 {
+    downs_by_duration(durations)
+        .iter()
+        .map(|down| {
+            let lo = down.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = down.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (hi - lo) / (down.iter().sum::<f64>() / down.len() as f64).abs()
+        })
+        .fold(f64::NAN, f64::max)
+}
+
+fn e3(durations: &[Run], engagement: &Engagement) -> super::Check {
+    let groups = downs_by_duration(durations);
+    let points = groups.len();
+    let shallower_at_longest = groups
+        .iter()
+        .filter(|down| down[down.len() - 1] >= down[0])
+        .count();
+    let worst_spread = duration_spread(durations);
     let row = check(
         "E3",
         "the engagement duration (4–15 s) has little effect on the peaks, which fall slightly \
@@ -201,13 +362,29 @@ fn e3(durations: &[Run]) -> super::Check {
         "at every (collective, wind) the spread (max − min)/|mean| is below 10 %, and the 15 s \
          peak is no deeper than the 4 s one at half of them or more",
     );
+    let by_duration: Vec<String> = distinct(durations, engage)
+        .iter()
+        .map(|&t| {
+            let mut omega: Vec<f64> = durations
+                .iter()
+                .filter(|r| engage(r) == t)
+                .map(|r| engagement.at_peak(r, t).omega_rad_s)
+                .collect();
+            omega.sort_by(f64::total_cmp);
+            format!(
+                "{:.1} at {t} s",
+                omega.get(omega.len() / 2).copied().unwrap_or(f64::NAN)
+            )
+        })
+        .collect();
     with_finding(
         row,
-        "the deepest peak comes on the first pass, 90–100° of hub rotation into the \
-         engagement; the longer the engagement, the slower the hub there (1.7 rad/s at 15 s, \
-         2.8 rad/s at 8 s), the less the centrifugal stiffening and the deeper the peak. The \
-         experiment's motor lagged its profile (§6.3.4) and its initial azimuth is in Fig. 7.4 \
-         only; bladesail's hub follows Eq. E.3 exactly from ψ = 0.",
+        &format!(
+            "in the longer engagements the downward peak comes at a slower hub (median Ω \
+             there, rad/s: {}), with less centrifugal stiffening, and is deeper. The experiment's motor lagged its profile (§6.3.4) and its initial \
+             azimuth is in Fig. 7.4 only; bladesail's hub follows Eq. E.3 exactly from ψ = 0",
+            by_duration.join(", ")
+        ),
     )
 }
 
@@ -275,56 +452,97 @@ fn e5(deck0: &[Run], deck20: &[Run]) -> super::Check {
          smaller on the −20° deck at every wind; up is higher on the −20° deck in every \
          common run",
     );
+    let winning_winds = distinct(
+        &in_set
+            .iter()
+            .filter(|r| r.up > r.down.abs())
+            .map(|&r| r.clone())
+            .collect::<Vec<_>>(),
+        |r| r.wind_m_s,
+    );
+    let floor = in_set
+        .iter()
+        .map(|r| r.down)
+        .fold(f64::NEG_INFINITY, f64::max);
     with_finding(
         row,
-        "the upward peaks do rise on the −20° deck, but exceed |down| only at 8 m/s: the \
-         rest on the droop stop (about −26 %R) is a floor under every downward peak, and the \
-         substitute airwake's upwash over the rolled deck is the one the thesis's Wall \
-         airwake would set.",
+        &format!(
+            "the upward peaks exceed |down| only at {} m/s; no downward peak at 0/4/6° is \
+             shallower than {floor:.1} %R, the rest on the droop stop being a floor under \
+             every one. The upwash over the rolled deck is the crossflow substitute's",
+            if winning_winds.is_empty() {
+                "no wind".into()
+            } else {
+                slashed(&winning_winds)
+            }
+        ),
     )
 }
 
-fn e6(earlier: &[super::Check], deck0: &[Run], deck20: &[Run]) -> super::Check {
-    let held = |id: &str| {
-        earlier
-            .iter()
-            .any(|c| c.id == id && c.verdict == Verdict::Reproduced)
-    };
-    let pairs = common(deck0, deck20);
+fn e6(deck0: &[Run], deck20: &[Run], durations: &[Run]) -> super::Check {
     let largest = |r: &Run| r.down.abs().max(r.up.abs());
-    let amplified = pairs
+    let collectives = distinct(deck0, |r| r.collective_deg);
+    let winds = distinct(deck0, |r| r.wind_m_s);
+    let (Some(&lowest), Some(&highest)) = (winds.first(), winds.last()) else {
+        return incomplete("E6");
+    };
+    let at = |c: f64, w: f64| find(deck0, c, w, any).map_or(f64::NAN, largest);
+    let by_wind = collectives
+        .iter()
+        .filter(|&&c| at(c, highest) > at(c, lowest))
+        .count();
+    let (Some(&most_negative), Some(&most_positive)) = (collectives.first(), collectives.last())
+    else {
+        return incomplete("E6");
+    };
+    let by_collective = winds
+        .iter()
+        .filter(|&&w| at(most_negative, w) > at(0.0, w) && at(most_positive, w) > at(0.0, w))
+        .count();
+    let pairs = common(deck0, deck20);
+    let by_roll = pairs
         .iter()
         .filter(|(a, b)| largest(b) > largest(a))
         .count();
-    let trends = ["E1", "E2", "E3"]
-        .iter()
-        .map(|id| format!("{id} {}", if held(id) { "holds" } else { "does not" }))
-        .collect::<Vec<_>>()
-        .join(", ");
+    let spread = duration_spread(durations);
     check(
         "E6",
         "raising or lowering the collective, raising the wind and rolling the deck all amplify \
          blade sailing; the profile plays a minimal role (Ch. 10 conclusions)",
         format!(
-            "{trends}; the largest |deflection| is larger on the −20° deck in {amplified} of {} \
-             common runs",
-            pairs.len()
+            "max(|down|, |up|) larger at {highest} than at {lowest} m/s at {by_wind} of {} \
+             collectives; larger at {most_negative}° and at {most_positive}° than at 0° at \
+             {by_collective} of {} winds; larger on the −20° deck in {by_roll} of {} common \
+             runs; the downward peak's spread over the durations {:.1} %",
+            collectives.len(),
+            winds.len(),
+            pairs.len(),
+            100.0 * spread
         ),
-        verdict(held("E1") && held("E2") && held("E3") && amplified == pairs.len()),
-        "E1, E2 and E3 reproduced, and max(|down|, |up|) larger on the −20° deck in every \
-         common (collective, wind)",
+        verdict(
+            by_wind == collectives.len()
+                && by_collective == winds.len()
+                && !pairs.is_empty()
+                && by_roll == pairs.len()
+                && spread < 0.10,
+        ),
+        "the largest deflection grows from the lowest to the highest wind at every collective, \
+         is larger at both extreme collectives than at 0° at every wind and larger on the −20° \
+         deck in every common run, and the durations move the downward peak by less than 10 %",
     )
 }
 
-/// The aerodynamic model of an aero-model sweep's run.
+/// The aerodynamic model of an aero-model sweep's run, from its `aero` table.
 fn model(r: &Run) -> &'static str {
-    let aero = r.text("aero");
-    if aero.contains("quasi-steady") {
-        "qs"
-    } else if aero.contains("noncirculatory = true") {
-        "lb-nc"
-    } else {
-        "lb"
+    let aero = r.axes.iter().find(|(k, _)| k == "aero").map(|(_, v)| v);
+    let field = |key: &str| aero.and_then(|a| a.get(key));
+    match (
+        field("kind").and_then(toml::Value::as_str),
+        field("noncirculatory").and_then(toml::Value::as_bool),
+    ) {
+        (Some("quasi-steady"), _) => "qs",
+        (_, Some(true)) => "lb-nc",
+        _ => "lb",
     }
 }
 
@@ -375,14 +593,22 @@ fn s2(aero: &[Run]) -> super::Check {
         "QS deeper than L-B, total and elastic, in at least 5 of 6 runs, by less than 10 %, \
          and the gap at 0° growing with wind",
     );
-    with_finding(
-        row,
-        "L-B is the deeper by 0.2–1.3 %R in 5 of the 6 runs; at 0°, 8 m/s its peak (−44.6 \
-         %R) lies on the first pass (ψ 135°, Ω 3.4 rad/s) where the quasi-steady run stays \
-         above −28.6 %R: there the 64A010's abrupt quasi-steady stall at 10° (App. D.1) drops \
-         the lift that L-B's lagged stall onset keeps. The L-B switching logic of Fig. 5.7 is \
-         lost in the thesis's text (docs/aerodynamics.md).",
-    )
+    let largest_gap = TABLE_7_2_RUNS
+        .iter()
+        .chain([&(0.0, 8.0)])
+        .filter_map(|&(c, w)| Some((c, w, with(c, w, "qs")?, with(c, w, "lb")?)))
+        .max_by(|a, b| (a.2.down - a.3.down).total_cmp(&(b.2.down - b.3.down)));
+    let finding = largest_gap.map_or_else(String::new, |(c, w, qs, lb)| {
+        format!(
+            "the largest gap, at {c:+}°, {w} m/s: L-B {:.1} %R at {:.2} s against \
+             quasi-steady {:.1} %R. The 64A010's quasi-steady lift drops abruptly at 10° (App. \
+             D.1) where L-B's lagged stall onset keeps it, the likely cause, not traced here; \
+             the L-B switching logic of Fig. 5.7 is lost from the thesis's text \
+             (docs/aerodynamics.md)",
+            lb.down, lb.down_time_s, qs.down
+        )
+    });
+    with_finding(row, &finding)
 }
 
 fn s3(aero: &[Run]) -> super::Check {
@@ -409,9 +635,12 @@ fn s3(aero: &[Run]) -> super::Check {
     )
 }
 
-fn s6(deck0: &[Run]) -> super::Check {
+fn s6(deck0: &[Run], engagement: &Engagement) -> super::Check {
     let collectives = distinct(deck0, |r| r.collective_deg);
     let winds = distinct(deck0, |r| r.wind_m_s);
+    if !complete(deck0) {
+        return incomplete("S6");
+    }
     let up_rises = |w: f64| {
         let up: Vec<f64> = collectives
             .iter()
@@ -446,51 +675,47 @@ fn s6(deck0: &[Run]) -> super::Check {
         "at each wind |down| grows with |C| on both sides of 0° and up rises from the lowest \
          collective to the highest",
     );
-    with_finding(row, FIRST_PASS)
-}
-
-fn not_checkable(id: &str, thesis: &str, why: &str) -> super::Check {
-    check(id, thesis, "—".into(), Verdict::NotCheckable, why)
+    with_finding(row, &first_pass(deck0, engagement))
 }
 
 /// The grid in words and the checks of Ch. 7.
 pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
-    let window = window_start_s(options, TUNNEL_CASE)?;
+    let base = Case::load(&builtin_input(&options.sweeps_dir, TUNNEL_CASE)?)?;
+    let window = base.metrics_from_s;
+    // The tunnel runs rest until the window opens, then engage to the rig's 22 rad/s (Table
+    // 7.1, the rotor's Ω_max).
+    let engagement = Engagement {
+        start_s: window,
+        hold_rad_s: base.rotor.hub.omega_max_rad_s,
+    };
     let deck0 = run_sweep(options, "froude-tunnel-deck0.toml", &[], window)?;
     let deck20 = run_sweep(options, "froude-tunnel-deck20.toml", &[], window)?;
     let aero = run_sweep(options, "froude-tunnel-aero-models.toml", &[], window)?;
+    let durations_cut = [
+        Cut {
+            key: "hub.collective_deg",
+            keep: &[0, 2, 5],
+        },
+        Cut {
+            key: "environment.wind_kn",
+            keep: &[0, 2],
+        },
+    ];
     let durations = run_sweep(
         options,
         "froude-tunnel-durations.toml",
-        &[
-            Cut {
-                key: "hub.collective_deg",
-                keep: &[0, 2, 5],
-            },
-            Cut {
-                key: "environment.wind_kn",
-                keep: &[0, 2],
-            },
-        ],
+        &durations_cut,
         window,
     )?;
 
-    let mut checks = vec![
-        not_checkable(
-            "V0",
-            "drop test: the blade released from the flap stop onto the droop stop, still air, \
-             matches the experiment only with aerodynamic loads (§7.2, Fig. 7.5)",
-            "bladesail starts a case from rest on the droop stop or from the steady spin; a \
-             blade held at the flap stop and released is not an initial state it has",
-        ),
-        e1(&deck0),
-        e2(&deck0),
-        e3(&durations),
+    let checks = vec![
+        v0(options)?,
+        e1(&deck0, &engagement),
+        e2(&deck0, &engagement),
+        e3(&durations, &engagement),
         e4(&deck0),
         e5(&deck0, &deck20),
-    ];
-    checks.push(e6(&checks, &deck0, &deck20));
-    checks.extend([
+        e6(&deck0, &deck20, &durations),
         not_checkable(
             "S1",
             "all three aerodynamic models capture the main features of blade sailing (§7.3)",
@@ -503,7 +728,7 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
             "Run16 P16 (6°, 8 m/s) is poorly predicted by every model (§7.3)",
             "a comparison with the experiment, in figures only",
         ),
-        s6(&deck0),
+        s6(&deck0, &engagement),
         not_checkable(
             "S7",
             "upward deflections are predicted better than downward ones: the neoprene droop \
@@ -511,14 +736,15 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
             "a comparison with the experiment, in figures only; bladesail too models the stop \
              as a linear spring (Eq. E.2)",
         ),
-    ]);
+    ];
     let runs = deck0.len() + deck20.len() + aero.len() + durations.len();
     Ok(ChapterChecks {
         grid: format!(
             "{runs} runs of the built-in Froude rotor (sweeps/froude-tunnel-*.toml{}): the \
-             crossflow substitute for Wall's airwake, 8 s engagements, peaks from {window} s",
+             crossflow substitute for Wall's airwake, 8 s engagements (2–15 s in the durations \
+             grid), peaks from {window} s; the drop test sweeps/cases/froude12-drop.toml",
             if options.quick {
-                ", durations cut to collectives −8, 0, 8° and 4, 8 m/s"
+                ", the durations grid cut to collectives −8, 0, 8° at 4 and 8 m/s"
             } else {
                 ""
             }

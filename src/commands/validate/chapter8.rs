@@ -9,11 +9,12 @@
 //! not checkable, and the runs are made with synthetic stand-ins.
 
 use super::froude::{distinct, increasing, run_sweep, slashed, window_start_s, Cut, Run};
-use super::{check, verdict, ChapterChecks, ValidateOptions, Verdict};
+use super::{check, not_checkable, verdict, with_finding, ChapterChecks, ValidateOptions};
 use crate::error::Result;
 use toml::Value;
 
 const PLATFORM_CASE: &str = "cases/froude12-platform.toml";
+const SEAS_CASE: &str = "cases/froude12-platform-seas.toml";
 
 /// The hub speed's axis: the hub frequencies #1 … #6 of Table 8.2, as rpm.
 const HUB_AXIS: &str = "manoeuvre.hold_speed_rpm";
@@ -42,9 +43,9 @@ fn select(runs: &[Run], c: f64, hub: f64, f: f64) -> Vec<&Run> {
         })
         .collect();
     selected.sort_by(|a, b| {
-        (a.number(HUB_AXIS), roll_hz(a))
-            .partial_cmp(&(b.number(HUB_AXIS), roll_hz(b)))
-            .expect("finite")
+        a.number(HUB_AXIS)
+            .total_cmp(&b.number(HUB_AXIS))
+            .then(roll_hz(a).total_cmp(&roll_hz(b)))
     });
     selected
 }
@@ -109,7 +110,7 @@ fn m2(runs: &[Run]) -> super::Check {
 fn m5(runs: &[Run]) -> super::Check {
     let hubs = distinct(runs, |r| r.number(HUB_AXIS));
     let rolls = distinct(runs, roll_hz);
-    let (mut beats, mut fastest_growth, mut collectives) = (0, 0, 0);
+    let (mut beats, mut fastest_growth, mut shallowest, mut collectives) = (0, 0, 0, 0);
     let mut detail = Vec::new();
     for c in distinct(runs, |r| r.collective_deg) {
         let down = |hub: f64, f: f64| select(runs, c, hub, f).first().map_or(f64::NAN, |r| r.down);
@@ -129,6 +130,11 @@ fn m5(runs: &[Run]) -> super::Check {
             .max_by(|&a, &b| growth(a).total_cmp(&growth(b)))
             .unwrap_or(f64::NAN);
         beats += usize::from(deeper);
+        let highest_roll = rolls[rolls.len() - 1];
+        shallowest += usize::from(
+            down(third, highest_roll)
+                > down(hubs[0], highest_roll).max(down(hubs[1], highest_roll)),
+        );
         fastest_growth += usize::from(most == third);
         let highest = rolls[rolls.len() - 1];
         detail.push(format!(
@@ -141,7 +147,7 @@ fn m5(runs: &[Run]) -> super::Check {
             hubs.iter().position(|&h| h == most).map_or(0, |i| i + 1)
         ));
     }
-    let mut row = check(
+    let row = check(
         "M5",
         "at hub speed #3 the peak grows fastest with roll frequency, and at high roll \
          frequencies its downward peak exceeds those at lower hub speeds, at every collective \
@@ -152,22 +158,14 @@ fn m5(runs: &[Run]) -> super::Check {
          downward peak than hubs #1 and #2, and the growth of |down| from the lowest to the \
          highest roll frequency is largest at hub #3",
     );
-    if row.verdict == Verdict::NotReproduced {
-        row.note = format!(
-            "{} Found: at the highest roll frequency hub #3 gives the shallowest of the three \
-             slowest hubs' downward peaks and the deepest is at hub #1: in bladesail's rotor \
-             the centrifugal stiffening outweighs the gyroscopic term at every hub speed. The \
-             roll axis's place (0.44 m below the hub, assumed) sets the tip's inertial load; \
-             the platform's other moving parts, which the thesis blames for M3, are not \
-             modelled.",
-            row.note
-        );
-    }
-    row
-}
-
-fn not_checkable(id: &str, thesis: &str, why: &str) -> super::Check {
-    check(id, thesis, "—".into(), Verdict::NotCheckable, why)
+    let finding = format!(
+        "at the highest roll frequency hub #3 gives the shallowest of the three slowest hubs' \
+         downward peaks at {shallowest} of {collectives} collectives: in bladesail's rotor the \
+         faster hub's centrifugal stiffening (M1) outweighs the gyroscopic term. The roll \
+         axis's place (0.44 m below the hub, assumed) sets the tip's inertial load; the \
+         platform's other moving parts, which the thesis blames for M3, are not modelled"
+    );
+    with_finding(row, &finding)
 }
 
 /// The grid in words and the checks of Ch. 8.
@@ -182,7 +180,12 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
         }],
         window,
     )?;
-    let seas = run_sweep(options, "froude-platform-seas.toml", &[], 0.0)?;
+    let seas = run_sweep(
+        options,
+        "froude-platform-seas.toml",
+        &[],
+        window_start_s(options, SEAS_CASE)?,
+    )?;
     let checks = vec![
         m1(&roll),
         m2(&roll),
@@ -212,17 +215,22 @@ pub(super) fn checks(options: &ValidateOptions) -> Result<ChapterChecks> {
     ];
     Ok(ChapterChecks {
         grid: format!(
-            "{} runs of the built-in Froude rotor on the platform (sweeps/froude-platform-*.toml{}): \
-             still air, quasi-steady aerodynamics, 5° roll, peaks from {window} s; collectives \
-             {}°, roll frequencies {} Hz",
+            "{} runs of the built-in Froude rotor on the platform, still air, quasi-steady \
+             aerodynamics: sweeps/froude-platform-roll.toml{}, 5° roll, peaks from {window} s, \
+             collectives {}°, roll frequencies {} Hz; sweeps/froude-platform-seas.toml, {} runs",
             roll.len() + seas.len(),
-            if options.quick { ", roll grid cut to 0° collective" } else { "" },
+            if options.quick {
+                ", roll grid cut to 0° collective"
+            } else {
+                ""
+            },
             slashed(&distinct(&roll, |r| r.collective_deg)),
             distinct(&roll, roll_hz)
                 .iter()
                 .map(|f| format!("{f}"))
                 .collect::<Vec<_>>()
-                .join("/")
+                .join("/"),
+            seas.len()
         ),
         checks,
     })

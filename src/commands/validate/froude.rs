@@ -28,6 +28,8 @@ pub(super) struct Run {
     pub wind_m_s: f64,
     pub axes: Vec<(String, Value)>,
     pub down: f64,
+    /// When the downward peak came, s.
+    pub down_time_s: f64,
     pub up: f64,
     /// The elastic part's downward peak over the window, where the sweep keeps the case's
     /// history; NaN otherwise.
@@ -42,14 +44,6 @@ impl Run {
             .find(|(k, _)| k == key)
             .and_then(|(_, v)| value_number(v))
             .unwrap_or(f64::NAN)
-    }
-
-    /// An axis value (a table) as TOML text, e.g. the `aero` of the case.
-    pub fn text(&self, key: &str) -> String {
-        self.axes
-            .iter()
-            .find(|(k, _)| k == key)
-            .map_or_else(String::new, |(_, v)| v.to_string())
     }
 }
 
@@ -90,32 +84,48 @@ pub(super) fn run_sweep(
             key: "base".into(),
             message: "a built-in Froude sweep names its base case".into(),
         })?;
-    // The cut sweep lies in the output folder: its base is named absolutely.
+    // The written sweep lies in the output folder: its base is named absolutely.
     let base = builtin_input(&options.sweeps_dir, base)?;
     let base = std::fs::canonicalize(&base).map_err(|e| Error::output(&base, e))?;
-    sweep.insert("base".into(), Value::String(base.display().to_string()));
-    if options.quick {
-        for cut in cuts {
-            cut_axis(&mut sweep, cut, &source)?;
+    let base_collective_deg = crate::batch::case::Case::load(&base)?
+        .rotor
+        .hub
+        .geometry
+        .pitch_rad
+        .to_degrees();
+    let base_line = format!("base = {}", Value::String(base.display().to_string()));
+    let cut = options.quick && !cuts.is_empty();
+    let body = if cut {
+        // Cut through the table; its keys come out sorted, so the case ids differ from the
+        // built-in file's (these sweeps keep no history by id).
+        sweep.insert("base".into(), Value::String(base.display().to_string()));
+        for c in cuts {
+            cut_axis(&mut sweep, c, &source)?;
         }
-    }
+        toml::to_string(&sweep).map_err(|e| Error::output(&source, e))?
+    } else {
+        // The file as it is, axes in its order, with the base named absolutely.
+        text.lines()
+            .map(|l| {
+                if l.starts_with("base =") {
+                    base_line.as_str()
+                } else {
+                    l
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
     let written = dir.join("sweep.toml");
-    let body = toml::to_string(&sweep).map_err(|e| Error::output(&written, e))?;
     let header = format!(
         "# Written by `bladesail validate` from sweeps/{file}{}.\n",
-        if options.quick {
-            ", cut for --quick"
-        } else {
-            ""
-        }
+        if cut { ", cut for --quick" } else { "" }
     );
-    crate::output::atomic::write_atomic(&written, format!("{header}{body}").as_bytes())?;
+    crate::output::atomic::write_atomic(&written, format!("{header}{body}\n").as_bytes())?;
     let outcome = run_sweep_file(&written, &dir.join("results"), options)?;
-    let histories = outcome.cases_path.with_file_name("histories.parquet");
-    let elastic = if histories.is_file() {
-        elastic_downward_peaks(&histories, window_start_s)?
-    } else {
-        Vec::new()
+    let elastic = match &outcome.histories_path {
+        Some(histories) => elastic_downward_peaks(histories, window_start_s)?,
+        None => Vec::new(),
     };
     Ok(read_cases(&outcome.cases_path)?
         .into_iter()
@@ -129,7 +139,8 @@ pub(super) fn run_sweep(
             };
             let wind_kn = number(WIND_COLUMN).unwrap_or(0.0);
             Run {
-                collective_deg: number("hub.collective_deg").unwrap_or(0.0),
+                collective_deg: number("hub.collective_deg").unwrap_or(base_collective_deg),
+                down_time_s: row.metrics.tip_down_time_s,
                 wind_m_s: (10.0 * wind_kn * M_S_PER_KN).round() / 10.0,
                 down: row.metrics.tip_down_pct_r,
                 up: row.metrics.tip_up_pct_r,
@@ -142,18 +153,29 @@ pub(super) fn run_sweep(
 
 /// Keeps the values `cut.keep` of the axis `cut.key` (in `[axes]` or a `[[zip]]` group).
 fn cut_axis(sweep: &mut toml::Table, cut: &Cut, source: &Path) -> Result<()> {
-    let keep = |values: &Value| -> Value {
-        let list = values.as_array().cloned().unwrap_or_default();
-        Value::Array(
-            cut.keep
-                .iter()
-                .filter_map(|&i| list.get(i).cloned())
-                .collect(),
-        )
+    let error = |message: &str| Error::Input {
+        file: source.to_path_buf(),
+        line: None,
+        key: cut.key.into(),
+        message: format!("validate's --quick cut: {message}"),
+    };
+    let keep = |values: &Value| -> Result<Value> {
+        let list = values
+            .as_array()
+            .ok_or_else(|| error("the axis is not a list"))?;
+        cut.keep
+            .iter()
+            .map(|&i| {
+                list.get(i)
+                    .cloned()
+                    .ok_or_else(|| error(&format!("the axis has no value {i}")))
+            })
+            .collect::<Result<Vec<_>>>()
+            .map(Value::Array)
     };
     if let Some(axes) = sweep.get_mut("axes").and_then(Value::as_table_mut) {
         if let Some(values) = axes.get(cut.key) {
-            let kept = keep(values);
+            let kept = keep(values)?;
             axes.insert(cut.key.into(), kept);
             return Ok(());
         }
@@ -162,18 +184,13 @@ fn cut_axis(sweep: &mut toml::Table, cut: &Cut, source: &Path) -> Result<()> {
         for group in zips.iter_mut().filter_map(Value::as_table_mut) {
             if group.contains_key(cut.key) {
                 for (_, values) in group.iter_mut() {
-                    *values = keep(values);
+                    *values = keep(values)?;
                 }
                 return Ok(());
             }
         }
     }
-    Err(Error::Input {
-        file: source.to_path_buf(),
-        line: None,
-        key: cut.key.into(),
-        message: "validate's --quick cut names an axis this sweep does not have".into(),
-    })
+    Err(error("the sweep has no such axis"))
 }
 
 /// The most negative elastic tip height of each case over `t ≥ window_start_s`, by case index

@@ -23,7 +23,7 @@ use crate::error::{Error, Result};
 use crate::input::case::CASE_SECTIONS;
 use crate::input::sweep::Sweep;
 use crate::output::atomic::write_atomic;
-use crate::output::manifest::{read_manifest, MANIFEST_FILE};
+use crate::output::manifest::{read_manifest, CASES_FILE, HISTORIES_FILE, MANIFEST_FILE};
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -143,6 +143,16 @@ fn run_sweep_file(sweep: &Path, results: &Path, options: &ValidateOptions) -> Re
     let manifest = results.join(MANIFEST_FILE);
     let same_grid = !manifest.is_file()
         || read_manifest(&manifest)?.sweep_hash == Sweep::load(sweep, &CASE_SECTIONS)?.hash;
+    if !same_grid {
+        // Gone before the run starts, so that a run killed early cannot leave another grid's
+        // rows under this grid's manifest.
+        for file in [MANIFEST_FILE, CASES_FILE, HISTORIES_FILE] {
+            let path = results.join(file);
+            if path.exists() {
+                std::fs::remove_file(&path).map_err(|e| Error::output(&path, e))?;
+            }
+        }
+    }
     crate::commands::sweep::run(
         sweep,
         Some(results),
@@ -164,6 +174,19 @@ fn check(id: &str, thesis: &str, bladesail: String, verdict: Verdict, note: &str
         verdict,
         note: note.into(),
     }
+}
+
+/// A statement whose evidence this tool does not have, with why.
+fn not_checkable(id: &str, thesis: &str, why: &str) -> Check {
+    check(id, thesis, "—".into(), Verdict::NotCheckable, why)
+}
+
+/// `check` with what was found about why, where its statement is not reproduced.
+fn with_finding(mut check: Check, found: &str) -> Check {
+    if check.verdict == Verdict::NotReproduced {
+        check.note = format!("{}. Found: {found}", check.note);
+    }
+    check
 }
 
 fn verdict(ok: bool) -> Verdict {
@@ -200,6 +223,8 @@ fn number_check(id: &str, thesis: &str, reference: f64, ours: f64, tolerance: f6
 #[derive(Debug, Serialize)]
 pub struct ValidationReport {
     pub chapter: String,
+    /// The thesis's chapter number.
+    pub number: u32,
     pub grid: String,
     pub checks: Vec<Check>,
     pub reproduced: usize,
@@ -320,6 +345,20 @@ fn unknown(what: &str, known: &str) -> Error {
 /// failed run leaves no table of this run beside those of an earlier one.
 pub fn run(chapters: &[&Chapter], options: &ValidateOptions) -> Result<ValidationRun> {
     let started = Instant::now();
+    if let Some(root) = &options.publish {
+        if options.quick {
+            return Err(Error::Input {
+                file: PathBuf::from("validate"),
+                line: None,
+                key: "--publish".into(),
+                message: "the published tables are the full grids': drop --quick".into(),
+            });
+        }
+        // Checked before hours of work, and again when the tables are copied.
+        let readme = root.join("README.md");
+        let text = std::fs::read_to_string(&readme).map_err(|e| Error::output(&readme, e))?;
+        splice_block(&readme, &text, "")?;
+    }
     let several = chapters.len() > 1;
     let mut results = Vec::new();
     for chapter in chapters {
@@ -382,10 +421,7 @@ fn publish(run: &ValidationRun, root: &Path) -> Result<PathBuf> {
     // Checked before any table is copied, so a README without the block changes nothing.
     splice_block(&readme, &text, "")?;
     for report in &run.chapters {
-        let number = CHAPTERS
-            .iter()
-            .find(|c| c.name() == report.chapter)
-            .map_or(0, |c| c.number);
+        let number = report.number;
         let markdown = std::fs::read(&report.markdown_path)
             .map_err(|e| Error::output(&report.markdown_path, e))?;
         write_atomic(&published_table(root, number, "md"), &markdown)?;
@@ -455,6 +491,7 @@ fn write_chapter(
     let file = |ext: &str| out_dir.join(format!("chapter-{}.{ext}", chapter.number));
     let report = ValidationReport {
         chapter: chapter.name(),
+        number: chapter.number,
         grid,
         reproduced: count(Verdict::Reproduced),
         not_reproduced: count(Verdict::NotReproduced),
