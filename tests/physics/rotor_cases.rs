@@ -151,7 +151,10 @@ fn the_metrics_window_counts_the_samples_from_its_start() {
     let highest = kept.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     assert_eq!(m.tip_down_pct_r, lowest);
     assert_eq!(m.tip_up_pct_r, highest);
-    assert!(m.tip_down_time_s >= from && m.tip_up_time_s >= from, "{m:?}");
+    assert!(
+        m.tip_down_time_s >= from && m.tip_up_time_s >= from,
+        "{m:?}"
+    );
     // The blade rests on the droop stop from t = 0: a contact, and the whole run's lowest tip.
     assert!(all.accumulator.metrics.stop_impacts >= 1);
     assert!(all.accumulator.metrics.tip_down_pct_r <= m.tip_down_pct_r);
