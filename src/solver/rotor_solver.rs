@@ -506,19 +506,31 @@ impl BladeLane<'_> {
         if at_rest && hub.hinges == Hinges::FlapLag {
             hub.hinges = Hinges::Flap;
         }
-        let start_flap = match (&hub.stops, at_rest && hub.hinges.flap_free()) {
+        // Resting on the droop stop: the penetration the blade's weight moment about the hinge
+        // would give, so that Newton starts in contact.
+        let on_droop_stop = match (&hub.stops, hub.hinges.flap_free()) {
             (Some(stops), true) if inputs.stops_engaged > 0.0 => {
-                // Resting on the droop stop: start at the penetration the blade's weight
-                // moment about the hinge would give, so Newton starts in contact.
                 let weight_moment = self.weight_moment(&inputs);
                 let k_rot = inputs.stops_engaged
                     * stops.law.stiffness_n_m
                     * stops.law.contact_arm_m.powi(2);
-                stops.flap.lower_rad - weight_moment / k_rot.max(f64::MIN_POSITIVE)
+                Some(stops.flap.lower_rad - weight_moment / k_rot.max(f64::MIN_POSITIVE))
             }
-            _ => 0.0,
+            _ => None,
         };
-        let (y, loads, aero) = self.solve_steady(&hub, &inputs, start_flap, "rotor equilibrium")?;
+        let start_flap = on_droop_stop.filter(|_| at_rest).unwrap_or(0.0);
+        let (y, loads, aero) =
+            match self.solve_steady(&hub, &inputs, start_flap, "rotor equilibrium") {
+                // A slow spin (the Froude rig below about 10 rad/s) leaves the blade on its
+                // droop stop, which Newton does not reach from a level hinge.
+                Err(level) => match on_droop_stop.filter(|_| !at_rest) {
+                    Some(start) => self
+                        .solve_steady(&hub, &inputs, start, "rotor equilibrium")
+                        .map_err(|_| level)?,
+                    None => return Err(level),
+                },
+                solved => solved?,
+            };
         let weights = StepWeights::STEADY;
         Ok(self.converged(
             &hub,
@@ -534,9 +546,10 @@ impl BladeLane<'_> {
 
     /// The equilibrium at time t with the flap hinge held at `flap_angle_rad` (the lag hinge
     /// locked at zero): the drop tests' blade held up and let go (Ch. 4 §4.6's "static
-    /// configuration at 9.7°", §7.2's release from the flap stop), solved as a static problem. The hold is a stiff two-sided stop centred on the angle, replacing the hub's
-    /// stops for the solve; the state returned is evaluated with the real hub, so a transient
-    /// started from it is the release.
+    /// configuration at 9.7°", §7.2's release from the flap stop), solved as a static problem.
+    /// The hold is a stiff two-sided stop centred on the angle, replacing the hub's stops for
+    /// the solve; the state returned is evaluated with the real hub, so a transient started
+    /// from it is the release.
     pub fn held_equilibrium(&self, t: f64, flap_angle_rad: f64) -> Result<RotorState> {
         use crate::model::rotor::HubStops;
         use crate::physics::stops::{Retraction, StopLaw, StopPair};

@@ -219,3 +219,33 @@ fn a_released_blade_falls_from_its_angle_onto_the_droop_stop() {
         assert!(err.contains("release.flap_angle_deg"), "{err}");
     }
 }
+
+/// A slow constant spin of the Froude rig starts from its steady state on the droop stop: below
+/// about 11.5 rad/s the centrifugal moment cannot lift the blade off it (the equilibrium solve
+/// reaches the contact from the stop's side when a level hinge does not converge), and the run
+/// stays there.
+#[test]
+fn a_slow_constant_spin_starts_on_the_droop_stop() {
+    let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/rotors/froude12.toml");
+    for (omega, on_stop) in [(5.0, true), (22.0, false)] {
+        let text = format!(
+            "rotor = {:?}\n[manoeuvre]\nprofile = \"constant\"\nomega_rad_s = {omega}\n\
+             [numerics]\ndt_s = 2e-3\nt_end_s = 0.1\n",
+            rotor.display().to_string()
+        );
+        let case = Case::parse(&std::env::temp_dir().join("froude-spin.toml"), &text).unwrap();
+        let run = case.run_blade(0, &|| {}).unwrap();
+        let first = run.samples[0].flap_angle_deg;
+        assert_eq!(
+            first < -8.0,
+            on_stop,
+            "Ω = {omega}: flap {first}° (droop stop −8°)"
+        );
+        for s in &run.samples {
+            assert!(
+                (s.flap_angle_deg - first).abs() < 1e-6,
+                "Ω = {omega}: steady"
+            );
+        }
+    }
+}
