@@ -7,7 +7,7 @@ use crate::input::airfoil::check_aero_config;
 use crate::input::case::CaseFile;
 use crate::input::manoeuvre::ActuationContext;
 use crate::input::rotor::RotorFile;
-use crate::input::rotor_input::rotor_model;
+use crate::input::rotor_input::{rotor_model, MAX_COLLECTIVE_DEG};
 use crate::input::{Check, SourceMap};
 use crate::model::rotor::RotorModel;
 use crate::physics::actuation::Actuation;
@@ -102,7 +102,12 @@ impl Case {
         }
         let (mut rotor_file, rotor_src): (RotorFile, SourceMap) = SourceMap::load(&rotor_path)?;
         if let Some(collective_deg) = file.hub.collective_deg {
-            src.within("hub.collective_deg", collective_deg, -30.0, 30.0)?;
+            src.within(
+                "hub.collective_deg",
+                collective_deg,
+                -MAX_COLLECTIVE_DEG,
+                MAX_COLLECTIVE_DEG,
+            )?;
             rotor_file.hub.collective_deg = collective_deg;
         }
         let rotor_name = rotor_file.name.clone().unwrap_or_else(|| "rotor".into());

@@ -56,6 +56,9 @@ fn segment_flags(
         .collect())
 }
 
+/// The largest |collective| a rotor file or a case may set, deg.
+pub const MAX_COLLECTIVE_DEG: f64 = 30.0;
+
 /// The rotor of `file`, with the actuator set `actuator` (default: the file's `default`).
 pub fn rotor_model(
     file: &RotorFile,
@@ -79,7 +82,12 @@ pub fn rotor_model(
     )?;
     let h = &file.hub;
     src.non_negative("hub.flap_hinge_offset_m", h.flap_hinge_offset_m)?;
-    src.within("hub.collective_deg", h.collective_deg, -30.0, 30.0)?;
+    src.within(
+        "hub.collective_deg",
+        h.collective_deg,
+        -MAX_COLLECTIVE_DEG,
+        MAX_COLLECTIVE_DEG,
+    )?;
     src.non_negative("hub.flap_damper_nms", h.flap_damper_nms)?;
     src.non_negative("hub.lag_damper_nms", h.lag_damper_nms)?;
     let flap_link = link(&h.flap_link, src, "hub.flap_link")?;

@@ -251,3 +251,58 @@ pub(super) fn window_start_s(options: &ValidateOptions, case: &str) -> Result<f6
     let path = builtin_input(&options.sweeps_dir, case)?;
     Ok(crate::batch::case::Case::load(&path)?.metrics_from_s)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sweep() -> toml::Table {
+        toml::from_str(
+            "[axes]\n\"environment.wind_kn\" = [4, 6, 8]\n\
+             [[zip]]\n\"hub.collective_deg\" = [0, 4, 8]\n\"numerics.t_end_s\" = [10, 12, 16]\n",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_cut_keeps_the_values_it_names_and_cuts_a_zip_group_alike() {
+        let mut s = sweep();
+        let source = Path::new("s.toml");
+        cut_axis(
+            &mut s,
+            &Cut {
+                key: "environment.wind_kn",
+                keep: &[0, 2],
+            },
+            source,
+        )
+        .unwrap();
+        cut_axis(
+            &mut s,
+            &Cut {
+                key: "hub.collective_deg",
+                keep: &[2],
+            },
+            source,
+        )
+        .unwrap();
+        assert_eq!(s["axes"]["environment.wind_kn"].to_string(), "[4, 8]");
+        let group = &s["zip"][0];
+        assert_eq!(group["hub.collective_deg"].to_string(), "[8]");
+        assert_eq!(group["numerics.t_end_s"].to_string(), "[16]");
+    }
+
+    #[test]
+    fn a_cut_past_the_axis_or_of_no_axis_is_an_error() {
+        let source = Path::new("s.toml");
+        for (key, keep, needle) in [
+            ("environment.wind_kn", &[3usize][..], "no value 3"),
+            ("ship_motion", &[0usize][..], "no such axis"),
+        ] {
+            let err = cut_axis(&mut sweep(), &Cut { key, keep }, source)
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(needle), "{err}");
+        }
+    }
+}

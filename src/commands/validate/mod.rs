@@ -568,3 +568,36 @@ fn summary_markdown(run: &ValidationRun, dir: &Path) -> String {
     ));
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn readme() -> PathBuf {
+        PathBuf::from("README.md")
+    }
+
+    #[test]
+    fn the_block_between_the_markers_is_replaced_and_the_rest_kept() {
+        let text = format!("head\n{README_BEGIN}\nold\nrows\n{README_END}\ntail\n");
+        let out = splice_block(&readme(), &text, "new\n").unwrap();
+        assert_eq!(
+            out,
+            format!("head\n{README_BEGIN}\nnew\n{README_END}\ntail\n")
+        );
+        // Splicing again gives the same text: the block has no memory of the old rows.
+        assert_eq!(splice_block(&readme(), &out, "new\n").unwrap(), out);
+    }
+
+    #[test]
+    fn a_readme_without_both_markers_in_order_is_refused() {
+        for text in [
+            format!("{README_BEGIN}\nno end\n"),
+            format!("{README_END}\nno begin\n"),
+            format!("{README_END}\nreversed\n{README_BEGIN}\n"),
+        ] {
+            let err = splice_block(&readme(), &text, "x").unwrap_err().to_string();
+            assert!(err.contains("no block between"), "{err}");
+        }
+    }
+}
