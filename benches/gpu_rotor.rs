@@ -37,7 +37,7 @@ fn main() {
                 .expect("BLADESAIL_BENCH_ELASTIC_ELEMENTS: a count")
         })
         .unwrap_or(22);
-    let Some(ctx) = GpuContext::new(false, AdapterPreference::F64First)
+    let Some(ctx) = GpuContext::new(false, AdapterPreference::F64First, None)
         .ok()
         .filter(|c| c.has_shader_f64())
     else {

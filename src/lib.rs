@@ -46,6 +46,8 @@ mod error;
 pub use batch::backend::{BackendChoice, GpuPrecision};
 pub use batch::case::{BladeRun, Case, CaseRun};
 pub use batch::engine::{Quiet, SweepOptions, SweepPlan, SweepProgress, SweepRun};
+pub use batch::gpu::AdapterChoice;
+pub use batch::shard::Shard;
 pub use error::{Error, Result};
 pub use input::section::analyze_file as analyze_section_file;
 pub use input::sweep::Sweep;

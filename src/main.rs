@@ -55,7 +55,66 @@ enum Command {
         /// "f32 mode"). Ignored with --backend cpu.
         #[arg(long, value_enum, default_value_t)]
         gpu_precision: bladesail::GpuPrecision,
+        /// The GPU adapter to use: its index in `bladesail gpu-check`'s list (from 0) or a part
+        /// of its name; for machines with several GPUs.
+        #[arg(long, value_parser = bladesail::AdapterChoice::parse)]
+        adapter: Option<bladesail::AdapterChoice>,
+        /// Run only shard K of N (K from 0, as $SLURM_ARRAY_TASK_ID) into OUT/shards/
+        /// shard-K-of-N/; `bladesail merge OUT` joins the parts. Reference: docs/cluster.md.
+        #[arg(long, value_parser = bladesail::Shard::parse)]
+        shard: Option<bladesail::Shard>,
         /// Print the outcome as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Join the parts the shards of a split sweep left in DIR/shards/ into DIR: the same
+    /// cases.parquet, histories, plots and summary.md one process writes. Reference:
+    /// docs/cluster.md.
+    Merge {
+        /// The sweep's output folder (the shards' --out).
+        dir: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// How far a sweep has come: cases done, failed and left per shard, which shards run,
+    /// and an ETA.
+    Status {
+        /// The sweep's output folder.
+        dir: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write (and with --submit, submit through sbatch) a Slurm job array that runs a sweep
+    /// as N shards, and a merge job that runs once every task succeeded. Reference:
+    /// docs/cluster.md.
+    Slurm {
+        file: PathBuf,
+        /// Array tasks, one shard each.
+        #[arg(long)]
+        tasks: usize,
+        /// Output folder (default: results/<sweep name>/); the scripts go to its slurm/.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        partition: Option<String>,
+        /// Each task's time limit (HH:MM:SS, D-HH:MM:SS or minutes).
+        #[arg(long)]
+        time: Option<String>,
+        /// CPUs per task; each shard runs that many threads.
+        #[arg(long, default_value_t = 1)]
+        cpus_per_task: usize,
+        /// GPUs per task (Slurm's --gpus-per-task); pair with --backend gpu or auto.
+        #[arg(long)]
+        gpus_per_task: Option<usize>,
+        /// The shards' --backend.
+        #[arg(long, value_enum, default_value_t)]
+        backend: bladesail::BackendChoice,
+        /// The shards' --adapter.
+        #[arg(long, value_parser = bladesail::AdapterChoice::parse)]
+        adapter: Option<bladesail::AdapterChoice>,
+        /// Submit both scripts with sbatch (else only write them).
+        #[arg(long)]
+        submit: bool,
         #[arg(long)]
         json: bool,
     },
@@ -201,6 +260,8 @@ fn main() -> ExitCode {
             threads,
             backend,
             gpu_precision,
+            adapter,
+            shard,
             json,
         } => commands::sweep::run(
             &file,
@@ -210,11 +271,42 @@ fn main() -> ExitCode {
                 threads,
                 backend,
                 gpu_precision,
+                adapter,
+                shard,
             },
             &commands::TerminalProgress::new(std::io::stderr().is_terminal()),
         )
         .and_then(|r| emit(r, json)),
         Command::Report { dir, json } => commands::sweep::report(&dir).and_then(|r| emit(r, json)),
+        Command::Merge { dir, json } => commands::sweep::merge(&dir).and_then(|r| emit(r, json)),
+        Command::Status { dir, json } => commands::status::run(&dir).and_then(|r| emit(r, json)),
+        Command::Slurm {
+            file,
+            tasks,
+            out,
+            partition,
+            time,
+            cpus_per_task,
+            gpus_per_task,
+            backend,
+            adapter,
+            submit,
+            json,
+        } => commands::slurm::run(
+            &file,
+            &commands::slurm::SlurmOptions {
+                tasks,
+                out,
+                partition,
+                time,
+                cpus_per_task,
+                gpus_per_task,
+                backend,
+                adapter,
+                submit,
+            },
+        )
+        .and_then(|r| emit(r, json)),
         Command::Validate {
             chapters,
             quick,

@@ -5,7 +5,7 @@
 
 use super::case::{BladeRun, Case};
 use super::gpu::rotor::{run_lanes, Chunking, RotorKernel};
-use super::gpu::{AdapterPreference, GpuContext, Precision};
+use super::gpu::{AdapterChoice, AdapterPreference, GpuContext, Precision};
 use crate::error::{Error, Result};
 use crate::solver::rotor_solver::worst_sample_difference;
 use rayon::prelude::*;
@@ -329,10 +329,11 @@ impl SweepBackend {
     pub fn select(
         choice: BackendChoice,
         precision: GpuPrecision,
+        adapter: Option<&AdapterChoice>,
         cases: &[Case],
     ) -> Result<(SweepBackend, Option<String>)> {
         let gpu = |require_hardware: bool| -> Result<GpuBackend> {
-            let ctx = GpuContext::new(require_hardware, precision.adapter_preference())?;
+            let ctx = GpuContext::new(require_hardware, precision.adapter_preference(), adapter)?;
             let precision = precision.resolve(&ctx.adapter_info().name, ctx.has_shader_f64())?;
             let backend = GpuBackend::in_precision(ctx, precision)?;
             if let Some(case) = cases.first() {
@@ -341,6 +342,13 @@ impl SweepBackend {
             Ok(backend)
         };
         Ok(match choice {
+            BackendChoice::Cpu if adapter.is_some() => {
+                return Err(Error::Gpu(
+                    "--adapter names a GPU adapter, which --backend cpu does not use: leave \
+                     one of them out"
+                        .into(),
+                ))
+            }
             BackendChoice::Cpu => (SweepBackend::Cpu, None),
             BackendChoice::Gpu => match gpu(false) {
                 Ok(g) => (SweepBackend::Gpu(Box::new(g)), None),

@@ -11,9 +11,11 @@
 //! its case failed, with the reason, and the batch goes on.
 
 use super::backend::{Backend, BackendChoice, GpuPrecision, LaneJob, SweepBackend};
+use super::gpu::AdapterChoice;
 use super::case::{BladeRun, Case};
 use super::grid::CaseSpec;
 use super::metrics::MetricAccumulator;
+use super::shard::{self, CaseCost, Shard};
 use crate::error::{Error, Result};
 use crate::input::case::CASE_SECTIONS;
 use crate::input::sweep::Sweep;
@@ -37,12 +39,19 @@ pub struct SweepOptions {
     pub backend: BackendChoice,
     /// The GPU kernel's precision (ignored on the CPU).
     pub gpu_precision: GpuPrecision,
+    /// The GPU adapter to open instead of the best ranked one (`--adapter`).
+    pub adapter: Option<AdapterChoice>,
+    /// Run only this shard's cases (`--shard K/N`).
+    pub shard: Option<Shard>,
 }
 
 /// How a sweep ran; its rows went to the sink.
 #[derive(Debug, Serialize)]
 pub struct SweepRun {
     pub name: String,
+    /// The shard that ran, when the sweep was split.
+    pub shard: Option<Shard>,
+    /// The cases this run covers: the sweep's, or its shard's.
     pub cases_total: usize,
     /// Cases the sink had finished (`--resume`).
     pub cases_resumed: usize,
@@ -58,8 +67,9 @@ impl std::fmt::Display for SweepRun {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{}: {} cases ({} resumed, {} failed), {} lanes on {} in {:.1} s",
+            "{}{}: {} cases ({} resumed, {} failed), {} lanes on {} in {:.1} s",
             self.name,
+            self.shard.map_or(String::new(), |s| format!(" shard {s}")),
             self.cases_total,
             self.cases_resumed,
             self.cases_failed,
@@ -199,10 +209,11 @@ fn case_row(
 }
 
 /// What the engine needs of a case before it builds it for its batch.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 struct CaseSize {
     blades: usize,
     steps: usize,
+    manoeuvre: String,
 }
 
 /// What a running sweep tells whoever runs it: notices (the backend it chose and why) and its
@@ -230,6 +241,9 @@ impl SweepProgress for Quiet {}
 pub struct SweepPlan {
     sweep: Sweep,
     sizes: Vec<CaseSize>,
+    /// The cases to run, in index order: all, or the shard's.
+    selected: Vec<usize>,
+    shard: Option<Shard>,
     backend: SweepBackend,
     /// Why the backend is not the one asked for, when it is not.
     backend_notice: Option<String>,
@@ -253,6 +267,10 @@ impl SweepPlan {
             let _ = sizes[spec.index].set(CaseSize {
                 blades: case.rotor.blades,
                 steps: case.steps(),
+                manoeuvre: table_value(&spec.table, "manoeuvre.profile")
+                    .and_then(Value::as_str)
+                    .unwrap_or_default()
+                    .to_string(),
             });
             Ok(())
         })?;
@@ -260,9 +278,22 @@ impl SweepPlan {
             .into_iter()
             .map(|c| c.into_inner().expect("validation built every case"))
             .collect();
-        let first_case = match sweep.case_count() {
-            0 => None,
-            _ => Some(build_case(&sweep, &sweep.case(0))?),
+        let selected: Vec<usize> = match options.shard {
+            None => (0..sizes.len()).collect(),
+            Some(shard) => shard::cases_of(
+                &sizes
+                    .iter()
+                    .map(|s| CaseCost {
+                        lane_steps: (s.blades * s.steps) as u64,
+                        manoeuvre: s.manoeuvre.clone(),
+                    })
+                    .collect::<Vec<_>>(),
+                shard,
+            ),
+        };
+        let first_case = match selected.first() {
+            None => None,
+            Some(&i) => Some(build_case(&sweep, &sweep.case(i))?),
         };
         let threads = options.threads.unwrap_or_else(rayon::current_num_threads);
         if threads == 0 {
@@ -275,11 +306,14 @@ impl SweepPlan {
         let (backend, backend_notice) = SweepBackend::select(
             options.backend,
             options.gpu_precision,
+            options.adapter.as_ref(),
             first_case.as_slice(),
         )?;
         Ok(SweepPlan {
             sweep,
             sizes,
+            selected,
+            shard: options.shard,
             backend,
             backend_notice,
             pool,
@@ -291,6 +325,11 @@ impl SweepPlan {
     /// The sweep as loaded.
     pub fn sweep(&self) -> &Sweep {
         &self.sweep
+    }
+
+    /// The shard this plan runs, with its cases in index order; `None` for the whole sweep.
+    pub fn shard(&self) -> Option<(Shard, &[usize])> {
+        self.shard.map(|s| (s, self.selected.as_slice()))
     }
 
     /// What will run the sweep.
@@ -308,9 +347,11 @@ impl SweepPlan {
     pub fn run(&self, sink: &mut dyn SweepSink, progress: &dyn SweepProgress) -> Result<SweepRun> {
         let sweep = &self.sweep;
         let sizes = &self.sizes;
+        let selected: std::collections::BTreeSet<usize> = self.selected.iter().copied().collect();
         let mut rows: BTreeMap<usize, CaseRow> = sink
             .finished_rows()?
             .into_iter()
+            .filter(|r| selected.contains(&r.index))
             .map(|r| (r.index, r))
             .collect();
         // Histories are not in the cases table: a resumed sweep runs its history cases again
@@ -336,7 +377,12 @@ impl SweepPlan {
             .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
             .count();
 
-        let todo: Vec<usize> = (0..sizes.len()).filter(|i| !rows.contains_key(i)).collect();
+        let todo: Vec<usize> = self
+            .selected
+            .iter()
+            .copied()
+            .filter(|i| !rows.contains_key(i))
+            .collect();
         let lanes_total: usize = todo.iter().map(|&i| sizes[i].blades).sum();
         let steps_total: u64 = todo
             .iter()
@@ -403,7 +449,7 @@ impl SweepPlan {
                 rows.insert(i, row);
                 done += 1;
             }
-            progress.cases(done, sizes.len(), failed);
+            progress.cases(done, self.selected.len(), failed);
             sink.batch(
                 &table(&rows),
                 histories_changed.then_some(histories.as_slice()),
@@ -415,7 +461,8 @@ impl SweepPlan {
         sink.finish(&table(&rows), wall_time_s)?;
         Ok(SweepRun {
             name: sweep.name.clone(),
-            cases_total: sizes.len(),
+            shard: self.shard,
+            cases_total: self.selected.len(),
             cases_resumed: resumed,
             cases_failed: failed,
             lanes_run: lanes_total,

@@ -7,3 +7,4 @@ pub mod gpu;
 pub mod gpu_check;
 pub mod grid;
 pub mod metrics;
+pub mod shard;

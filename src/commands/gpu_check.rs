@@ -216,7 +216,7 @@ pub fn run(options: &GpuCheckOptions) -> Result<GpuCheckReport> {
         ));
     }
     let t = Instant::now();
-    let ctx = match GpuContext::new(false, AdapterPreference::F64First) {
+    let ctx = match GpuContext::new(false, AdapterPreference::F64First, None) {
         Ok(ctx) if ctx.has_shader_f64() => ctx,
         Ok(ctx) => {
             let message = format!("adapter {} lacks SHADER_F64", ctx.describe());
@@ -387,6 +387,7 @@ fn sweep_stage(sweep: &Path, out_dir: &Path, choice: BackendChoice) -> StageOutc
             threads: None,
             backend: choice,
             gpu_precision: GpuPrecision::F64,
+            ..Default::default()
         },
         &super::TerminalProgress::new(false),
     ) {
@@ -407,10 +408,10 @@ fn sweep_stage(sweep: &Path, out_dir: &Path, choice: BackendChoice) -> StageOutc
 impl fmt::Display for GpuCheckReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "bladesail gpu-check ({} CPU cores)", self.cpu_cores)?;
-        for a in &self.adapters {
+        for (i, a) in self.adapters.iter().enumerate() {
             writeln!(
                 f,
-                "adapter: {} ({}, {}, driver {}; f64 {}; storage binding ≤ {} MiB)",
+                "adapter {i}: {} ({}, {}, driver {}; f64 {}; storage binding ≤ {} MiB)",
                 a.name,
                 a.backend,
                 a.device_type,

@@ -10,6 +10,8 @@ pub mod beam;
 pub mod gpu_check;
 pub mod run;
 pub mod section;
+pub mod slurm;
+pub mod status;
 pub mod sweep;
 pub mod validate;
 

@@ -1,9 +1,11 @@
 //! `bladesail sweep FILE.toml` and `bladesail report DIR`: a SHOL sweep on all cores into its
-//! results folder, and its plots and summary regenerated from the cases table alone.
+//! results folder (or one shard of it into its part of that folder), and its plots and summary
+//! regenerated from the cases table alone.
 
 use crate::batch::engine::{SweepOptions, SweepPlan, SweepProgress, SweepRun};
 use crate::error::Result;
 use crate::output::folder::{report_folder, SweepFolder};
+use crate::output::merge::{merge_shards, MergeSummary};
 use crate::output::report::ReportSummary;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -16,7 +18,8 @@ pub struct SweepOutcome {
     pub out_dir: PathBuf,
     pub cases_path: PathBuf,
     pub histories_path: Option<PathBuf>,
-    pub report: ReportSummary,
+    /// `None` for a shard, whose report `bladesail merge` writes.
+    pub report: Option<ReportSummary>,
 }
 
 impl std::fmt::Display for SweepOutcome {
@@ -26,12 +29,20 @@ impl std::fmt::Display for SweepOutcome {
         if let Some(h) = &self.histories_path {
             writeln!(f, "histories: {}", h.display())?;
         }
-        write!(f, "{}", self.report)
+        match &self.report {
+            Some(report) => write!(f, "{report}"),
+            None => write!(
+                f,
+                "once every shard has finished: bladesail merge {}",
+                self.out_dir.display()
+            ),
+        }
     }
 }
 
 /// Runs a sweep file into `out` (default `results/<sweep name>/`); with `resume` the cases an
-/// earlier run of the same sweep finished there are kept. The folder is touched only once
+/// earlier run of the same sweep finished there are kept. With `options.shard` only that
+/// shard's cases run, into its part `out/shards/shard-K-of-N/`. The folder is touched only once
 /// every case checked and the backend is chosen.
 pub fn run(
     file: &Path,
@@ -45,7 +56,12 @@ pub fn run(
         || Path::new("results").join(&plan.sweep().name),
         Path::to_path_buf,
     );
-    let mut folder = SweepFolder::open(&out_dir, plan.sweep(), resume)?;
+    let mut folder = match plan.shard() {
+        None => SweepFolder::open(&out_dir, plan.sweep(), resume)?,
+        Some((shard, cases)) => {
+            SweepFolder::open_shard(&out_dir, plan.sweep(), resume, shard, cases)?
+        }
+    };
     let run = plan.run(&mut folder, progress)?;
     Ok(SweepOutcome {
         run,
@@ -58,4 +74,9 @@ pub fn run(
 
 pub fn report(dir: &Path) -> Result<ReportSummary> {
     report_folder(dir)
+}
+
+/// `bladesail merge DIR`: the shards' parts joined (`output::merge`).
+pub fn merge(dir: &Path) -> Result<MergeSummary> {
+    merge_shards(dir)
 }

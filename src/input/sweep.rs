@@ -228,7 +228,7 @@ pub fn case_id(index: usize, width: usize) -> String {
 }
 
 /// Ids have at least 4 digits, more when the count needs them, so that they sort as text.
-fn id_width(count: usize) -> usize {
+pub fn id_width(count: usize) -> usize {
     count.saturating_sub(1).max(1).to_string().len().max(4)
 }
 

@@ -1,15 +1,19 @@
 //! A sweep's results folder, `results/<sweep>/`: the sink that keeps a running sweep's rows.
 //! It is locked from its opening to its drop; after each batch `cases.parquet` (and the kept
 //! histories) and `manifest.json` are written atomically, so that an interrupted sweep leaves a
-//! folder `--resume` goes on from; at the end the report and the plots.
+//! folder `--resume` goes on from; at the end the report and the plots. A shard of a split
+//! sweep writes the same files but the report into its part, `shards/shard-K-of-N/`, which
+//! `bladesail merge` joins (`output::merge`).
 
+use crate::batch::shard::Shard;
 use crate::error::{Error, Result};
 use crate::input::sweep::Sweep;
 use crate::output::cases::{read_cases, write_cases};
 use crate::output::history::{write_histories, BladeHistory};
 use crate::output::lock::{lock_output_dir, OutputLock};
 use crate::output::manifest::{
-    finished_cases, utc_now, write_manifest, Manifest, CASES_FILE, HISTORIES_FILE, MANIFEST_FILE,
+    finished_cases, read_manifest, utc_now, write_manifest, Manifest, ShardPart, CASES_FILE,
+    HISTORIES_FILE, MANIFEST_FILE, SHARDS_DIR,
 };
 use crate::output::report::{write_sweep_report, ReportSummary};
 use crate::records::{CaseHistory, CaseRow, CaseStatus, SweepRunner, SweepSink};
@@ -20,6 +24,8 @@ pub struct SweepFolder<'a> {
     sweep: &'a Sweep,
     resume: bool,
     manifest: Option<Manifest>,
+    /// The shard this folder is the part of, when the sweep is split.
+    part: Option<ShardPart>,
     histories_written: bool,
     cases_written: bool,
     report: Option<ReportSummary>,
@@ -36,12 +42,37 @@ impl<'a> SweepFolder<'a> {
             sweep,
             resume,
             manifest: None,
+            part: None,
             histories_written: false,
             cases_written: false,
             report: None,
         })
     }
 
+    /// Locks the part of shard `shard` (with its `cases`, ascending) in the sweep's output
+    /// folder `sweep_dir`: `sweep_dir/shards/shard-K-of-N/`, which no other shard writes.
+    pub fn open_shard(
+        sweep_dir: &Path,
+        sweep: &'a Sweep,
+        resume: bool,
+        shard: Shard,
+        cases: &[usize],
+    ) -> Result<Self> {
+        let dir = shard_dir(sweep_dir, shard);
+        let mut folder = Self::open(&dir, sweep, resume)?;
+        folder.part = Some(ShardPart {
+            index: shard.index,
+            count: shard.count,
+            sweep_cases: sweep.case_count(),
+            cases: cases.to_vec(),
+        });
+        Ok(folder)
+    }
+
+    /// The folder the files go to.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
     pub fn cases_path(&self) -> PathBuf {
         self.dir.join(CASES_FILE)
     }
@@ -52,11 +83,17 @@ impl<'a> SweepFolder<'a> {
             .then(|| self.dir.join(HISTORIES_FILE))
     }
 
-    /// The report, once the sweep finished.
-    pub fn into_report(self) -> Result<ReportSummary> {
-        let dir = self.dir;
-        self.report
-            .ok_or_else(|| Error::output(dir, "the sweep did not finish: no report was written"))
+    /// The report, once the sweep finished; `None` for a shard's part, whose report is the
+    /// merge's.
+    pub fn into_report(self) -> Result<Option<ReportSummary>> {
+        match (self.report, self.part) {
+            (Some(report), _) => Ok(Some(report)),
+            (None, Some(_)) => Ok(None),
+            (None, None) => Err(Error::output(
+                self.dir,
+                "the sweep did not finish: no report was written",
+            )),
+        }
     }
 
     fn write_manifest(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
@@ -80,21 +117,43 @@ impl<'a> SweepFolder<'a> {
 
 impl SweepSink for SweepFolder<'_> {
     fn finished_rows(&mut self) -> Result<Vec<CaseRow>> {
-        if self.resume {
-            finished_cases(&self.dir, self.sweep)
-        } else {
-            Ok(Vec::new())
+        if !self.resume {
+            return Ok(Vec::new());
         }
+        let rows = finished_cases(&self.dir, self.sweep)?;
+        let manifest_path = self.dir.join(MANIFEST_FILE);
+        if let (Some(part), true) = (&self.part, manifest_path.exists()) {
+            let there = read_manifest(&manifest_path)?.shard;
+            if there.as_ref().map(|p| &p.cases) != Some(&part.cases) {
+                return Err(Error::output(
+                    &manifest_path,
+                    format!(
+                        "holds other cases than shard {}/{} of this sweep has now: delete {} \
+                         or run without --resume",
+                        part.index,
+                        part.count,
+                        self.dir.display()
+                    ),
+                ));
+            }
+        }
+        Ok(rows)
     }
 
     fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> Result<()> {
-        self.manifest = Some(Manifest::start(
+        let mut manifest = Manifest::start(
             self.sweep,
             &runner.backend,
             runner.adapter.clone(),
             runner.precision.as_deref(),
             runner.threads,
-        ));
+        );
+        manifest.cases_resumed = rows.len();
+        if let Some(part) = &self.part {
+            manifest.cases_total = part.cases.len();
+            manifest.shard = Some(part.clone());
+        }
+        self.manifest = Some(manifest);
         self.write_manifest(rows, 0.0)
     }
 
@@ -130,12 +189,19 @@ impl SweepSink for SweepFolder<'_> {
         if !self.cases_written {
             write_cases(&self.cases_path(), rows)?;
         }
-        self.report = Some(write_sweep_report(&self.dir, &self.sweep.name, rows)?);
+        if self.part.is_none() {
+            self.report = Some(write_sweep_report(&self.dir, &self.sweep.name, rows)?);
+        }
         if let Some(manifest) = self.manifest.as_mut() {
             manifest.finished_utc = Some(utc_now());
         }
         self.write_manifest(rows, wall_time_s)
     }
+}
+
+/// The part of shard `shard` in the sweep's output folder `sweep_dir`.
+pub fn shard_dir(sweep_dir: &Path, shard: Shard) -> PathBuf {
+    sweep_dir.join(SHARDS_DIR).join(shard.folder_name())
 }
 
 /// Regenerates the plots and the summary of a sweep folder from its cases table.

@@ -11,6 +11,9 @@ use std::path::Path;
 /// The lock file's name inside the locked folder.
 pub const LOCK_FILE: &str = ".bladesail.lock";
 
+/// Further tries, 50 ms apart, before a held lock is taken as another run's.
+const LOCK_ATTEMPTS: usize = 10;
+
 /// Holds the lock on a folder until dropped.
 #[derive(Debug)]
 pub struct OutputLock {
@@ -30,7 +33,15 @@ pub fn check_writable(dir: &Path) -> Result<()> {
     std::fs::remove_file(&probe).map_err(|e| Error::output(&probe, e))
 }
 
-/// Creates `dir` if needed and locks it for this process; refuses when another holds it.
+/// Whether a run holds `dir`'s lock now. Probing takes the lock for an instant, which is why
+/// [`lock_output_dir`] tries a few times before it refuses.
+pub fn is_locked(dir: &Path) -> bool {
+    File::open(dir.join(LOCK_FILE))
+        .is_ok_and(|file| matches!(file.try_lock_shared(), Err(TryLockError::WouldBlock)))
+}
+
+/// Creates `dir` if needed and locks it for this process; refuses when another holds it (for
+/// longer than a probe's instant: `bladesail status` checks the locks of running shards).
 pub fn lock_output_dir(dir: &Path) -> Result<OutputLock> {
     std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
     let path = dir.join(LOCK_FILE);
@@ -40,7 +51,15 @@ pub fn lock_output_dir(dir: &Path) -> Result<OutputLock> {
         .write(true)
         .open(&path)
         .map_err(|e| Error::output(&path, e))?;
-    match file.try_lock() {
+    let mut attempt = file.try_lock();
+    for _ in 0..LOCK_ATTEMPTS {
+        if !matches!(attempt, Err(TryLockError::WouldBlock)) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        attempt = file.try_lock();
+    }
+    match attempt {
         Ok(()) => Ok(OutputLock { _file: file }),
         Err(TryLockError::WouldBlock) => Err(Error::output(
             dir,

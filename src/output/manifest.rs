@@ -15,11 +15,16 @@ pub const MANIFEST_FILE: &str = "manifest.json";
 pub const CASES_FILE: &str = "cases.parquet";
 /// The kept histories' file name in a sweep's output folder (`[output] histories`).
 pub const HISTORIES_FILE: &str = "histories.parquet";
+/// The folder of a split sweep's parts, `shard-K-of-N/` each, in its output folder.
+pub const SHARDS_DIR: &str = "shards";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
     pub sweep_file: PathBuf,
+    /// The sweep's `name` (absent in manifests written before it was recorded).
+    #[serde(default)]
+    pub sweep_name: String,
     /// [`Sweep::hash`]: a resumed run must find the same.
     pub sweep_hash: String,
     pub bladesail_version: String,
@@ -32,7 +37,11 @@ pub struct Manifest {
     #[serde(default)]
     pub precision: Option<String>,
     pub threads: usize,
+    /// The cases this folder is for: the sweep's, or its shard's.
     pub cases_total: usize,
+    /// Of the finished cases, those an earlier run left (`--resume`).
+    #[serde(default)]
+    pub cases_resumed: usize,
     pub cases_ok: usize,
     pub cases_failed: usize,
     pub wall_time_s: f64,
@@ -40,6 +49,26 @@ pub struct Manifest {
     pub started_utc: String,
     /// Absent while the sweep runs or after it was interrupted.
     pub finished_utc: Option<String>,
+    /// In a shard's part (`--shard K/N`): which shard, and its cases.
+    #[serde(default)]
+    pub shard: Option<ShardPart>,
+    /// In a folder `bladesail merge` wrote: how many shards it joined.
+    #[serde(default)]
+    pub shards_merged: Option<usize>,
+}
+
+/// The shard a part of a sweep's output folder holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardPart {
+    /// K of `--shard K/N`.
+    pub index: usize,
+    /// N of `--shard K/N`.
+    pub count: usize,
+    /// The whole sweep's case count.
+    pub sweep_cases: usize,
+    /// The shard's case indices, ascending.
+    pub cases: Vec<usize>,
 }
 
 impl Manifest {
@@ -53,6 +82,7 @@ impl Manifest {
     ) -> Self {
         Manifest {
             sweep_file: sweep.file.clone(),
+            sweep_name: sweep.name.clone(),
             sweep_hash: sweep.hash.clone(),
             bladesail_version: env!("CARGO_PKG_VERSION").to_string(),
             backend: backend.to_string(),
@@ -60,11 +90,14 @@ impl Manifest {
             precision: precision.map(String::from),
             threads,
             cases_total: sweep.case_count(),
+            cases_resumed: 0,
             cases_ok: 0,
             cases_failed: 0,
             wall_time_s: 0.0,
             started_utc: utc_now(),
             finished_utc: None,
+            shard: None,
+            shards_merged: None,
         }
     }
 }

@@ -6,6 +6,7 @@ pub mod folder;
 pub mod history;
 pub mod lock;
 pub mod manifest;
+pub mod merge;
 pub mod parquet;
 pub mod plots;
 pub mod report;

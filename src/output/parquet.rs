@@ -35,18 +35,46 @@ pub fn write_batch(path: &Path, batch: &RecordBatch) -> Result<()> {
 
 /// Reads the f64 column `name` of a table [`write_f64_table`] wrote.
 pub fn read_f64_column(path: &Path, name: &str) -> Result<Vec<f64>> {
+    let mut out = Vec::new();
+    for batch in read_batches(path)? {
+        out.extend(f64_values(path, &batch, name)?);
+    }
+    Ok(out)
+}
+
+/// Reads every column of a table [`write_f64_table`] wrote, in its order.
+pub fn read_f64_table(path: &Path) -> Result<Vec<(String, Vec<f64>)>> {
+    let batches = read_batches(path)?;
+    let Some(first) = batches.first() else {
+        return Ok(Vec::new());
+    };
+    let names: Vec<String> = first.schema().fields().iter().map(|f| f.name().clone()).collect();
+    names
+        .into_iter()
+        .map(|name| {
+            let mut values = Vec::new();
+            for batch in &batches {
+                values.extend(f64_values(path, batch, &name)?);
+            }
+            Ok((name, values))
+        })
+        .collect()
+}
+
+fn read_batches(path: &Path) -> Result<Vec<RecordBatch>> {
     let file = std::fs::File::open(path).map_err(|e| Error::output(path, e))?;
     let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
         .and_then(|b| b.build())
         .map_err(|e| Error::output(path, e))?;
-    let mut out = Vec::new();
-    for batch in reader {
-        let batch = batch.map_err(|e| Error::output(path, e))?;
-        let column = batch
-            .column_by_name(name)
-            .and_then(|c| c.as_any().downcast_ref::<Float64Array>())
-            .ok_or_else(|| Error::output(path, format!("no f64 column `{name}`")))?;
-        out.extend(column.values().iter().copied());
-    }
-    Ok(out)
+    reader
+        .map(|batch| batch.map_err(|e| Error::output(path, e)))
+        .collect()
+}
+
+fn f64_values<'b>(path: &Path, batch: &'b RecordBatch, name: &str) -> Result<&'b [f64]> {
+    batch
+        .column_by_name(name)
+        .and_then(|c| c.as_any().downcast_ref::<Float64Array>())
+        .map(|c| c.values().as_ref())
+        .ok_or_else(|| Error::output(path, format!("no f64 column `{name}`")))
 }

@@ -197,6 +197,7 @@ fn every_axis_that_varies_gets_its_own_plot_group() {
         let outcome = sweep_in(&dir, axis).unwrap_or_else(|e| panic!("{tag}: {e}"));
         let groups: Vec<String> = outcome
             .report
+            .expect("a whole sweep's report")
             .groups
             .iter()
             .map(|g| format!("{} / {}", g.manoeuvre, g.strategy))
@@ -490,6 +491,8 @@ fn the_strategy_label_names_the_actuator_the_rotor_defaults_to() {
     let outcome = sweep_in(&dir, "").unwrap();
     let labels: Vec<&str> = outcome
         .report
+        .as_ref()
+        .expect("a whole sweep's report")
         .groups
         .iter()
         .map(|g| g.strategy.as_str())

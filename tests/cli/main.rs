@@ -13,5 +13,6 @@ mod plots;
 mod rotor_cli;
 mod sweep_engine;
 mod sweep_grid;
+mod sweep_shards;
 mod validate_chapter9;
 mod validate_chapters;

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// A folder with the (one-blade) IATR, a short engagement base case and a sweep over it.
-fn setup(tag: &str, extra_axes: &str) -> PathBuf {
+pub(crate) fn setup(tag: &str, extra_axes: &str) -> PathBuf {
     let root = env!("CARGO_MANIFEST_DIR");
     let dir = std::env::temp_dir().join(format!("bladesail-engine-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -76,7 +76,7 @@ fn sweep(dir: &Path, out: &str, threads: usize, resume: bool) -> Vec<CaseRow> {
         &Quiet,
     )
     .unwrap();
-    assert!(outcome.report.summary_md.is_file());
+    assert!(outcome.report.unwrap().summary_md.is_file());
     read_cases(&dir.join(out).join("cases.parquet")).unwrap()
 }
 

@@ -24,7 +24,7 @@ const DISENGAGE_METRIC_BOUND: f64 = 0.1;
 
 /// Any adapter (f32 needs no `SHADER_F64`), or `None` with a notice.
 fn context() -> Option<GpuContext> {
-    match GpuContext::new(false, AdapterPreference::HardwareFirst) {
+    match GpuContext::new(false, AdapterPreference::HardwareFirst, None) {
         Ok(ctx) => Some(ctx),
         Err(e) if std::env::var(REQUIRE_GPU_ENV).is_ok_and(|v| v == "1") => {
             panic!("{REQUIRE_GPU_ENV}=1 but no adapter: {e}")

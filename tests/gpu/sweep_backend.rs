@@ -99,7 +99,7 @@ fn sweep_in_f32(dir: &Path) -> (Vec<CaseRow>, serde_json::Value, String) {
 
 #[test]
 fn auto_without_a_hardware_gpu_runs_on_the_cpu_with_a_notice() {
-    if let Ok(ctx) = GpuContext::new(true, AdapterPreference::F64First) {
+    if let Ok(ctx) = GpuContext::new(true, AdapterPreference::F64First, None) {
         eprintln!(
             "hardware adapter {}: auto may take the GPU; not checked here",
             ctx.describe()
@@ -128,7 +128,7 @@ fn gpu_refuses_a_sweep_no_adapter_here_can_run_before_any_work() {
     // A 40-element blade in vacuum and in wind: refused by the self-check for lavapipe's loop
     // budget (one Newton pass over 40 elements loops more than 65 535 times), or for having no
     // adapter at all.
-    let cap = GpuContext::new(false, AdapterPreference::F64First)
+    let cap = GpuContext::new(false, AdapterPreference::F64First, None)
         .ok()
         .map(|ctx| ctx.loop_iteration_limit().unwrap());
     if cap == Some(None) {

@@ -110,6 +110,75 @@ pub enum AdapterPreference {
     HardwareFirst,
 }
 
+/// An adapter named on the command line (`--adapter INDEX|NAME`), for a machine with several
+/// GPUs or a job scheduler that hands each task its own: its place in the list
+/// `bladesail gpu-check` prints (from 0), or a part of its name, case-insensitive.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AdapterChoice {
+    Index(usize),
+    Name(String),
+}
+
+impl AdapterChoice {
+    /// A whole number is an index, anything else a name.
+    pub fn parse(text: &str) -> std::result::Result<AdapterChoice, String> {
+        let text = text.trim();
+        if text.is_empty() {
+            return Err("give an adapter's index (from 0) or a part of its name; \
+                        `bladesail gpu-check` lists them"
+                .into());
+        }
+        Ok(text
+            .parse()
+            .map_or_else(|_| AdapterChoice::Name(text.to_string()), AdapterChoice::Index))
+    }
+
+    /// The chosen one of `adapters` (in wgpu's order, the order `list_adapters` gives).
+    fn pick(&self, adapters: Vec<wgpu::Adapter>) -> Result<wgpu::Adapter> {
+        let names: Vec<String> = adapters
+            .iter()
+            .enumerate()
+            .map(|(i, a)| format!("{i}: {}", a.get_info().name))
+            .collect();
+        let listed = if names.is_empty() {
+            "none".to_string()
+        } else {
+            names.join(", ")
+        };
+        let mut matches: Vec<wgpu::Adapter> = match self {
+            AdapterChoice::Index(i) => adapters.into_iter().skip(*i).take(1).collect(),
+            AdapterChoice::Name(part) => {
+                let part = part.to_lowercase();
+                adapters
+                    .into_iter()
+                    .filter(|a| a.get_info().name.to_lowercase().contains(&part))
+                    .collect()
+            }
+        };
+        match (matches.len(), self) {
+            (1, _) => Ok(matches.remove(0)),
+            (0, AdapterChoice::Index(i)) => Err(Error::Gpu(format!(
+                "--adapter {i}: no adapter of that index (adapters: {listed})"
+            ))),
+            (0, AdapterChoice::Name(part)) => Err(Error::Gpu(format!(
+                "--adapter {part}: no adapter's name contains it (adapters: {listed})"
+            ))),
+            (_, _) => Err(Error::Gpu(format!(
+                "--adapter {self}: several adapters match (adapters: {listed}); give its index"
+            ))),
+        }
+    }
+}
+
+impl std::fmt::Display for AdapterChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AdapterChoice::Index(i) => write!(f, "{i}"),
+            AdapterChoice::Name(name) => write!(f, "{name}"),
+        }
+    }
+}
+
 /// An adapter's rank under `preference` (higher is better).
 fn rank(
     device_type: wgpu::DeviceType,
@@ -202,12 +271,21 @@ impl GpuContext {
     /// order of `preference`. With `require_hardware`, software adapters (lavapipe) are not
     /// considered. The device gets `SHADER_F64`
     /// when the adapter has it and the adapter's own limits (so storage bindings may be as large
-    /// as the adapter allows; lavapipe caps them at 128 MiB).
-    pub fn new(require_hardware: bool, preference: AdapterPreference) -> Result<GpuContext> {
-        pollster::block_on(Self::open(require_hardware, preference))
+    /// as the adapter allows; lavapipe caps them at 128 MiB). A `choice` opens that adapter
+    /// instead, software or not.
+    pub fn new(
+        require_hardware: bool,
+        preference: AdapterPreference,
+        choice: Option<&AdapterChoice>,
+    ) -> Result<GpuContext> {
+        pollster::block_on(Self::open(require_hardware, preference, choice))
     }
 
-    async fn open(require_hardware: bool, preference: AdapterPreference) -> Result<GpuContext> {
+    async fn open(
+        require_hardware: bool,
+        preference: AdapterPreference,
+        choice: Option<&AdapterChoice>,
+    ) -> Result<GpuContext> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         // Only the backends that run WGSL compute with storage buffers: GL would probe a
         // display (and print `XDG_RUNTIME_DIR is invalid` on a headless machine), the noop and
@@ -215,9 +293,10 @@ impl GpuContext {
         let backends = compute_backends(wgpu::Backends::from_env());
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
-        let adapter = instance
-            .enumerate_adapters(backends)
-            .await
+        let adapters = instance.enumerate_adapters(backends).await;
+        let adapter = match choice {
+            Some(choice) => choice.pick(adapters)?,
+            None => adapters
             .into_iter()
             .filter(|a| !require_hardware || a.get_info().device_type != wgpu::DeviceType::Cpu)
             .max_by_key(|a| {
@@ -234,7 +313,8 @@ impl GpuContext {
                         backend_names(backends)
                     )
                 })
-            })?;
+            })?,
+        };
         let info = adapter.get_info();
         let shader_f64 = adapter.features().contains(wgpu::Features::SHADER_F64);
         let limits = adapter.limits();
@@ -271,7 +351,7 @@ impl GpuContext {
             let _ = writeln!(std::io::stderr(), "{line}");
         };
         let required = std::env::var(REQUIRE_GPU_ENV).is_ok_and(|v| v == "1");
-        let failure = match GpuContext::new(false, AdapterPreference::F64First) {
+        let failure = match GpuContext::new(false, AdapterPreference::F64First, None) {
             Ok(ctx) if ctx.shader_f64 => {
                 notice(format!("GPU tests on {}", ctx.describe()));
                 return Some(ctx);

@@ -14,7 +14,8 @@ pub mod rotor;
 pub mod shader;
 
 pub use context::{
-    list_adapters, AdapterPreference, AdapterSummary, GpuContext, Precision, WORKGROUP_SIZE,
+    list_adapters, AdapterChoice, AdapterPreference, AdapterSummary, GpuContext, Precision,
+    WORKGROUP_SIZE,
 };
 #[cfg(feature = "internals")]
 pub use context::{LOOP_PROBE_ITERATIONS, REQUIRE_GPU_ENV};

@@ -161,6 +161,7 @@ fn run_sweep_file(sweep: &Path, results: &Path, options: &ValidateOptions) -> Re
             threads: options.threads,
             backend: BackendChoice::Cpu,
             gpu_precision: GpuPrecision::Auto,
+            ..Default::default()
         },
         &TerminalProgress::new(options.show_progress),
     )
