@@ -2,7 +2,11 @@
 //! batch scripts into `OUT/slurm/`: the array, whose task K runs `bladesail sweep FILE --shard
 //! K/N --resume` (so a requeued or resubmitted task goes on from its last batch), and the merge,
 //! which joins the parts once every task has succeeded. With `submit` both go to `sbatch`, the
-//! merge with an `afterok` dependency on the array.
+//! merge with an `afterok` dependency on the array, and a third script, `requeue.sh K…`, is
+//! written for the ids they got: Slurm's `afterok` on a whole array can never be satisfied once
+//! one of its tasks ended cancelled or failed, even after that task is requeued and succeeds, so
+//! the script requeues the tasks and points the merge job at every task one by one, which Slurm
+//! does evaluate afresh.
 
 use crate::batch::backend::BackendChoice;
 use crate::batch::engine::{SweepOptions, SweepPlan};
@@ -38,6 +42,8 @@ pub struct SlurmJob {
     pub merge_script: PathBuf,
     pub array_job: Option<String>,
     pub merge_job: Option<String>,
+    /// Written once submitted: requeues array tasks and mends the merge job's dependency.
+    pub requeue_script: Option<PathBuf>,
 }
 
 impl std::fmt::Display for SlurmJob {
@@ -49,12 +55,14 @@ impl std::fmt::Display for SlurmJob {
         )?;
         writeln!(f, "array: {}", self.array_script.display())?;
         writeln!(f, "merge: {}", self.merge_script.display())?;
-        match (&self.array_job, &self.merge_job) {
-            (Some(array), Some(merge)) => write!(
+        match (&self.array_job, &self.merge_job, &self.requeue_script) {
+            (Some(array), Some(merge), Some(requeue)) => write!(
                 f,
                 "submitted: array job {array}, merge job {merge} (after every task succeeded)\n\
-                 progress: bladesail status {}",
-                self.out_dir.display()
+                 progress: bladesail status {}\n\
+                 a task cancelled, failed or to be rerun: {} K [K …]",
+                self.out_dir.display(),
+                requeue.display()
             ),
             _ => write!(
                 f,
@@ -228,15 +236,21 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
     crate::output::atomic::write_atomic(&array_script, (array.join("\n") + "\n").as_bytes())?;
     crate::output::atomic::write_atomic(&merge_script, (merge.join("\n") + "\n").as_bytes())?;
 
-    let (array_job, merge_job) = if options.submit {
+    let (array_job, merge_job, requeue_script) = if options.submit {
         let array_job = sbatch(&[], &array_script)?;
         let merge_job = sbatch(
             &[format!("--dependency=afterok:{array_job}")],
             &merge_script,
         )?;
-        (Some(array_job), Some(merge_job))
+        let requeue = slurm_dir.join("requeue.sh");
+        crate::output::atomic::write_atomic(
+            &requeue,
+            requeue_script(&array_job, &merge_job, n).as_bytes(),
+        )?;
+        make_executable(&requeue)?;
+        (Some(array_job), Some(merge_job), Some(requeue))
     } else {
-        (None, None)
+        (None, None, None)
     };
     Ok(SlurmJob {
         sweep: sweep.name.clone(),
@@ -247,7 +261,45 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
         merge_script,
         array_job,
         merge_job,
+        requeue_script,
     })
+}
+
+/// `requeue.sh K…` for array job `array` of `n` tasks and its merge job `merge` (module docs).
+fn requeue_script(array: &str, merge: &str, n: usize) -> String {
+    let every_task: Vec<String> = (0..n).map(|k| format!("{array}_{k}")).collect();
+    format!(
+        r#"#!/bin/bash
+# Requeues tasks of the array job {array} (running, cancelled, failed or done) and points the merge
+# job {merge} at every task: an `afterok` on the whole array stays unsatisfiable once a task ended
+# cancelled or failed, even after that task reruns and succeeds. Written by `bladesail slurm
+# --submit`. Each task resumes its part (--resume). Usage: requeue.sh K [K …]
+set -euo pipefail
+[ $# -ge 1 ] || {{ echo "usage: $0 K [K …] (array task indices, 0 to {last})" >&2; exit 2; }}
+for k in "$@"; do scontrol requeue "{array}_$k"; done
+for k in "$@"; do
+  # Slurm holds a requeued job back for about two minutes; a task that resumes its part needs no
+  # such wait, and the hold can only be lifted once the task is pending again.
+  until scontrol show job "{array}_$k" | grep -q 'JobState=PENDING'; do sleep 0.2; done
+  scontrol update jobid="{array}_$k" StartTime=now
+done
+scontrol update jobid={merge} dependency=afterok:{tasks}
+"#,
+        last = n - 1,
+        tasks = every_task.join(":")
+    )
+}
+
+#[cfg(unix)]
+fn make_executable(path: &Path) -> Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755))
+        .map_err(|e| Error::output(path, e))
+}
+
+#[cfg(not(unix))]
+fn make_executable(_path: &Path) -> Result<()> {
+    Ok(())
 }
 
 /// Submits a script with `sbatch --parsable`; the job id.
@@ -288,4 +340,32 @@ fn sbatch(args: &[String], script: &Path) -> Result<String> {
                 format!("sbatch printed no job id: `{}`", text.trim()),
             )
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_requeue_script_mends_the_merge_job_with_every_task() {
+        let script = requeue_script("41", "42", 3);
+        assert!(script.contains(r#"scontrol requeue "41_$k""#), "{script}");
+        assert!(
+            script.contains(r#"scontrol update jobid="41_$k" StartTime=now"#),
+            "{script}"
+        );
+        assert!(
+            script.contains("scontrol update jobid=42 dependency=afterok:41_0:41_1:41_2\n"),
+            "{script}"
+        );
+        assert!(script.contains("0 to 2"), "{script}");
+    }
+
+    #[test]
+    fn paths_are_single_quoted_for_the_shell() {
+        assert_eq!(quoted(Path::new("/a b/it's")), r"'/a b/it'\''s'");
+        assert!(sbatch_value("out", "/a b").is_err());
+        assert!(sbatch_value("out", "/a%b").is_err());
+        assert_eq!(sbatch_value("partition", "gpu").unwrap(), "gpu");
+    }
 }
