@@ -102,6 +102,8 @@ for ((i = 0; i < 300; i++)); do
   squeue -h -j "${array}_1" -t RUNNING,COMPLETING 2>/dev/null | grep -q . || break
   sleep 0.1
 done
+"$bin" status "$work/killed" --json | tr -d ' \n' | grep -q '"shard":"1/4","state":"stopped"' ||
+  fail "status does not show the killed shard stopped: $("$bin" status "$work/killed")"
 done_before=$(sed -n 's/.*"cases_ok": \([0-9]*\).*/\1/p' "$part")
 # The cancelled task leaves the merge's `afterok` on the array unsatisfiable: the script
 # `bladesail slurm --submit` wrote requeues the task and mends the dependency.

@@ -223,27 +223,25 @@ impl std::fmt::Display for SweepStatus {
             self.sweep, self.done, self.cases, self.failed, self.left
         )?;
         match (self.left, self.eta_s) {
-            (0, _) if self.shards.is_some() && !self.merged => writeln!(
+            (0, _) if self.shards.is_some() && !self.merged => write!(
                 f,
                 "; every shard finished: bladesail merge {}",
                 self.dir.display()
             )?,
-            (0, _) => writeln!(f)?,
-            (_, Some(eta)) => {
-                writeln!(f, "; ETA {} if every part left runs at once", duration(eta))?
-            }
-            (_, None) => writeln!(f, "; no ETA: a part is stopped or none has finished a case")?,
+            (0, _) => {}
+            (_, Some(eta)) => write!(f, "; ETA {} if every part left runs at once", duration(eta))?,
+            (_, None) => write!(f, "; no ETA: a part is stopped or none has finished a case")?,
         }
-        writeln!(
+        write!(
             f,
-            "{:<10} {:<12} {:>6} {:>6} {:>6} {:>8} {:>9} {:>12}",
+            "\n{:<10} {:<12} {:>6} {:>6} {:>6} {:>8} {:>9} {:>12}",
             "shard", "state", "done", "failed", "left", "s/case", "ETA", "updated"
         )?;
         for p in &self.parts {
             let or_dash = |v: Option<String>| v.unwrap_or_else(|| "-".into());
-            writeln!(
+            write!(
                 f,
-                "{:<10} {:<12} {:>6} {:>6} {:>6} {:>8} {:>9} {:>12}",
+                "\n{:<10} {:<12} {:>6} {:>6} {:>6} {:>8} {:>9} {:>12}",
                 p.shard,
                 p.state.to_string(),
                 p.done,
@@ -257,7 +255,7 @@ impl std::fmt::Display for SweepStatus {
         if self.parts.iter().any(|p| p.state == PartState::Stopped) {
             write!(
                 f,
-                "a stopped shard goes on from its last batch with `bladesail sweep FILE --shard \
+                "\na stopped shard goes on from its last batch with `bladesail sweep FILE --shard \
                  K/N --out {} --resume` (or a requeue of its array task)",
                 self.dir.display()
             )?;

@@ -1,7 +1,10 @@
 //! A sweep's results folder, `results/<sweep>/`: the sink that keeps a running sweep's rows.
-//! It is locked from its opening to its drop; after each batch `cases.parquet` (and the kept
+//! It is locked from its opening to its drop; after a batch `cases.parquet` (and the kept
 //! histories) and `manifest.json` are written atomically, so that an interrupted sweep leaves a
-//! folder `--resume` goes on from; at the end the report and the plots. A shard of a split
+//! folder `--resume` goes on from; at the end the report and the plots. Each write rewrites the
+//! whole table, so a batch that ends within [`CHECKPOINT_INTERVAL`] of the last write is kept
+//! for the next one (a batch that adds a history is always written): a shard of 4 950 small
+//! cases spent three quarters of its time rewriting its table after every batch of two. A shard of a split
 //! sweep writes the same files but the report into its part, `shards/shard-K-of-N/`, which
 //! `bladesail merge` joins (`output::merge`).
 
@@ -18,6 +21,11 @@ use crate::output::manifest::{
 use crate::output::report::{write_sweep_report, ReportSummary};
 use crate::records::{CaseHistory, CaseRow, CaseStatus, SweepRunner, SweepSink};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The least time between two writes of a running sweep's table: what a kill may lose beyond
+/// the batch in flight.
+pub const CHECKPOINT_INTERVAL: Duration = Duration::from_secs(5);
 
 pub struct SweepFolder<'a> {
     dir: PathBuf,
@@ -27,7 +35,10 @@ pub struct SweepFolder<'a> {
     /// The shard this folder is the part of, when the sweep is split.
     part: Option<ShardPart>,
     histories_written: bool,
-    cases_written: bool,
+    /// When the cases table was last written; `None` before the first write.
+    checkpointed: Option<Instant>,
+    /// Rows came since the last write.
+    unwritten: bool,
     report: Option<ReportSummary>,
     _lock: OutputLock,
 }
@@ -44,7 +55,8 @@ impl<'a> SweepFolder<'a> {
             manifest: None,
             part: None,
             histories_written: false,
-            cases_written: false,
+            checkpointed: None,
+            unwritten: false,
             report: None,
         })
     }
@@ -163,6 +175,13 @@ impl SweepSink for SweepFolder<'_> {
         histories: Option<&[CaseHistory]>,
         wall_time_s: f64,
     ) -> Result<()> {
+        let recent = self
+            .checkpointed
+            .is_some_and(|at| at.elapsed() < CHECKPOINT_INTERVAL);
+        if recent && histories.is_none() {
+            self.unwritten = true;
+            return Ok(());
+        }
         if let Some(histories) = histories {
             let list: Vec<BladeHistory> = histories
                 .iter()
@@ -181,12 +200,13 @@ impl SweepSink for SweepFolder<'_> {
             self.histories_written = true;
         }
         write_cases(&self.cases_path(), rows)?;
-        self.cases_written = true;
+        self.checkpointed = Some(Instant::now());
+        self.unwritten = false;
         self.write_manifest(rows, wall_time_s)
     }
 
     fn finish(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
-        if !self.cases_written {
+        if self.unwritten || self.checkpointed.is_none() {
             write_cases(&self.cases_path(), rows)?;
         }
         if self.part.is_none() {

@@ -413,3 +413,49 @@ fn f32_lanes_of_different_manoeuvres_run_side_by_side() {
         );
     }
 }
+
+/// `--adapter` opens the adapter it names (by a part of its name, here the one the tests use)
+/// for a shard of a sweep, records it, and refuses a name no adapter has, listing them.
+#[test]
+fn adapter_by_name_runs_a_shard_and_an_unknown_name_is_refused() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let name = ctx.adapter_info().name.clone();
+    let dir = setup("adapter", false);
+    let run = sweep_with(
+        &dir,
+        &["--backend", "gpu", "--adapter", &name, "--shard", "1/2"],
+        "split",
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let part = dir.join("split/shards/shard-1-of-2");
+    let cases = read_cases(&part.join("cases.parquet")).unwrap();
+    assert_eq!(cases.len(), 1, "one of the two cases");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(manifest["backend"], "gpu", "{manifest}");
+    assert!(
+        manifest["adapter"].as_str().unwrap().contains(&name),
+        "{manifest}"
+    );
+
+    let run = sweep_with(
+        &dir,
+        &["--backend", "gpu", "--adapter", "no-such-gpu"],
+        "none",
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        stderr.contains("--adapter no-such-gpu: no adapter's name contains it")
+            && stderr.contains(&format!(": {name}")),
+        "{stderr}"
+    );
+    assert!(!dir.join("none").exists(), "no output before the refusal");
+}
