@@ -49,8 +49,12 @@ if scripts/slurm-cluster.sh start "$work/cluster" >/dev/null 2>&1; then
     --submit --json >"$work/array.json"
   merge_job=$(sed -n 's/.*"merge_job": "\([0-9]*\)".*/\1/p' "$work/array.json")
   # The parts finished (every task's last batch written), then the merge job gone.
-  until [ "$(cat "$work"/array/shards/*/manifest.json 2>/dev/null | grep -c '"finished_utc": "')" \
-    -eq "$cores" ]; do sleep 0.1; done
+  for ((i = 0; ; i++)); do
+    [ "$(cat "$work"/array/shards/*/manifest.json 2>/dev/null | grep -c '"finished_utc": "')" \
+      -eq "$cores" ] && break
+    [ -z "$(squeue -h 2>/dev/null)" ] && { echo "the array ended before every part finished" >&2; exit 1; }
+    sleep 0.1
+  done
   tasks=$(since "$t")
   while [ -n "$(squeue -h -j "$merge_job" 2>/dev/null)" ]; do sleep 0.1; done
   array=$(since "$t")

@@ -34,7 +34,8 @@ scripts/slurm-cluster.sh start "$state" >/dev/null || skip "no one-node Slurm cl
 . "$state/env"
 
 # 16 one-blade IATR engagements and disengagements, about 1.5 s each on one core: each task's
-# shard has 4 cases in two batches, so a kill after the first batch lands mid-run.
+# shard has 4 cases in two batches, so a kill after the first batch lands mid-run. The kept
+# histories fall to shards 1 (the one killed) and 2: equal costs, disengagements ranked first.
 cat >"$work/sweep.toml" <<EOF
 name = "slurm-test"
 base = "$(realpath sweeps/cases/iatr-engage.toml)"
@@ -43,7 +44,7 @@ base = "$(realpath sweeps/cases/iatr-engage.toml)"
 "environment.wod_deg" = [0, 90, 180, 270]
 "manoeuvre.profile" = ["engage", "disengage"]
 [output]
-histories = ["c0001", "c0010"]
+histories = ["c0003", "c0005"]
 EOF
 "$bin" sweep "$work/sweep.toml" --backend cpu --threads 2 --out "$work/single" >/dev/null
 

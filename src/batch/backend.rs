@@ -315,6 +315,17 @@ fn reason(e: Error) -> String {
     }
 }
 
+/// `--adapter` names a GPU: with `--backend cpu` it is a contradiction, refused.
+pub fn check_adapter_choice(choice: BackendChoice, adapter: Option<&AdapterChoice>) -> Result<()> {
+    match (choice, adapter) {
+        (BackendChoice::Cpu, Some(a)) => Err(Error::Gpu(format!(
+            "--adapter {a} names a GPU adapter, which --backend cpu does not use: leave one of \
+             them out"
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// What a sweep's lanes run on.
 pub enum SweepBackend {
     Cpu,
@@ -341,15 +352,14 @@ impl SweepBackend {
             }
             Ok(backend)
         };
+        check_adapter_choice(choice, adapter)?;
         Ok(match choice {
-            BackendChoice::Cpu if adapter.is_some() => {
-                return Err(Error::Gpu(
-                    "--adapter names a GPU adapter, which --backend cpu does not use: leave \
-                     one of them out"
-                        .into(),
-                ))
-            }
             BackendChoice::Cpu => (SweepBackend::Cpu, None),
+            // A named adapter asks for that GPU: no quiet fallback to the CPU.
+            BackendChoice::Gpu | BackendChoice::Auto if adapter.is_some() => match gpu(false) {
+                Ok(g) => (SweepBackend::Gpu(Box::new(g)), None),
+                Err(e) => return Err(Error::Gpu(reason(e))),
+            },
             BackendChoice::Gpu => match gpu(false) {
                 Ok(g) => (SweepBackend::Gpu(Box::new(g)), None),
                 Err(e) => return Err(Error::Gpu(format!("--backend gpu: {}", reason(e)))),

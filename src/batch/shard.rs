@@ -7,9 +7,11 @@
 //! with engagement and disengagement as the fastest axis and N even, the even shards would get
 //! every engagement. So the cases are ranked by their cost (lane-steps, heaviest first), then by
 //! their manoeuvre (engagements and disengagements of one cost each spread over every shard),
-//! then by index, and dealt round robin with the starting shard turned by one each round: every
-//! N consecutive ranks go to N different shards, so shard sizes and costs differ by at most one
-//! case, and a grid axis whose length divides N is spread over the shards too.
+//! then by index, and dealt round robin with the starting shard turned by one each round. Each
+//! round of N ranks gives every shard one case, so shard sizes differ by at most one case and,
+//! the rounds going from heavy to light, lane-step totals by at most the heaviest case's; the
+//! turn spreads a grid axis whose length divides N over the shards instead of giving each shard
+//! one of its values.
 
 use serde::{Deserialize, Serialize};
 
@@ -21,7 +23,8 @@ pub struct Shard {
     pub count: usize,
 }
 
-/// The most shards a sweep may be split into (Slurm's own default `MaxArraySize` is 1 001).
+/// The most shards a sweep may be split into: far above any array a scheduler takes (Slurm's
+/// default `MaxArraySize` is 1 001), low enough that a typo is caught.
 pub const MAX_SHARDS: usize = 100_000;
 
 impl Shard {

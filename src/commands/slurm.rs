@@ -76,9 +76,17 @@ impl std::fmt::Display for SlurmJob {
 }
 
 /// A word for the shell, in single quotes.
-fn quoted(path: &Path) -> String {
-    format!("'{}'", path.display().to_string().replace('\'', r"'\''"))
+fn shell_word(text: &str) -> String {
+    format!("'{}'", text.replace('\'', r"'\''"))
 }
+
+fn quoted(path: &Path) -> String {
+    shell_word(&path.display().to_string())
+}
+
+/// The most tasks whose merge job `requeue.sh` can point at one by one: the dependency is one
+/// argument of ≈ 14 bytes per task, and Linux caps an argument at 128 KiB.
+const MAX_TASKS_LISTED: usize = 5000;
 
 /// A value for an `#SBATCH` line, which Slurm reads without shell quoting.
 fn sbatch_value(key: &str, value: &str) -> Result<String> {
@@ -123,24 +131,25 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
     )?;
     let sweep = plan.sweep();
     let cases = sweep.case_count();
-    if options.tasks == 0 || options.tasks > cases.min(crate::batch::shard::MAX_SHARDS) {
+    let max_tasks = cases.min(crate::batch::shard::MAX_SHARDS);
+    if options.tasks == 0 || options.tasks > max_tasks {
         return Err(input_error(
             "--tasks",
             format!(
-                "{} tasks for {cases} cases: give 1 to {} (one shard per task, each with a case \
-                 at least)",
-                options.tasks,
-                cases.min(crate::batch::shard::MAX_SHARDS)
+                "{} tasks for {cases} cases: give 1 to {max_tasks} (one shard per task, each \
+                 with a case at least)",
+                options.tasks
             ),
         ));
     }
     if options.cpus_per_task == 0 {
         return Err(input_error("--cpus-per-task", "must be at least 1".into()));
     }
-    if options.backend == BackendChoice::Cpu && options.adapter.is_some() {
+    crate::batch::backend::check_adapter_choice(options.backend, options.adapter.as_ref())?;
+    if options.gpus_per_task == Some(0) {
         return Err(input_error(
-            "--adapter",
-            "names a GPU adapter, which --backend cpu does not use".into(),
+            "--gpus-per-task",
+            "must be at least 1 (leave it out for CPU nodes)".into(),
         ));
     }
     let out_dir = absolute(
@@ -174,7 +183,16 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
         }
         common.push(format!("#SBATCH --time={t}"));
     }
-    let name = sbatch_value("sweep name", &format!("bladesail-{}", sweep.name))?;
+    let name: String = format!("bladesail-{}", sweep.name)
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
     let n = options.tasks;
     let mut array = vec![
         "#!/bin/bash".to_string(),
@@ -182,11 +200,12 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
             "# Shard $SLURM_ARRAY_TASK_ID of {n} of the sweep {}, written by `bladesail slurm`.",
             sweep.name
         ),
-        "# --resume makes a requeued or resubmitted task go on from its last finished batch."
-            .into(),
+        "# --resume makes a requeued or resubmitted task keep the cases its part holds.".into(),
         format!("#SBATCH --job-name={name}"),
         format!("#SBATCH --array=0-{}", n - 1),
         "#SBATCH --requeue".into(),
+        // A requeued task's log follows its first run's instead of replacing it.
+        "#SBATCH --open-mode=append".into(),
         "#SBATCH --ntasks=1".into(),
         format!("#SBATCH --cpus-per-task={}", options.cpus_per_task),
     ];
@@ -202,7 +221,7 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
         BackendChoice::Gpu => "gpu",
     };
     let adapter = options.adapter.as_ref().map_or(String::new(), |a| {
-        format!(" --adapter '{}'", a.to_string().replace('\'', r"'\''"))
+        format!(" --adapter {}", shell_word(&a.to_string()))
     });
     array.push(format!(
         "exec {} sweep {} --out {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" --resume --threads \
@@ -241,11 +260,21 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
         let merge_job = sbatch(
             &[format!("--dependency=afterok:{array_job}")],
             &merge_script,
-        )?;
+        )
+        .map_err(|e| {
+            Error::output(
+                &merge_script,
+                format!(
+                    "array job {array_job} is submitted, its merge job is not ({e}): submit \
+                         it with sbatch --dependency=afterok:{array_job} {}",
+                    merge_script.display()
+                ),
+            )
+        })?;
         let requeue = slurm_dir.join("requeue.sh");
         crate::output::atomic::write_atomic(
             &requeue,
-            requeue_script(&array_job, &merge_job, n).as_bytes(),
+            requeue_script(&array_job, &merge_job, n, &merge_script).as_bytes(),
         )?;
         make_executable(&requeue)?;
         (Some(array_job), Some(merge_job), Some(requeue))
@@ -266,8 +295,26 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
 }
 
 /// `requeue.sh K…` for array job `array` of `n` tasks and its merge job `merge` (module docs).
-fn requeue_script(array: &str, merge: &str, n: usize) -> String {
-    let every_task: Vec<String> = (0..n).map(|k| format!("{array}_{k}")).collect();
+fn requeue_script(array: &str, merge: &str, n: usize, merge_script: &Path) -> String {
+    let mend = if n <= MAX_TASKS_LISTED {
+        let every_task: Vec<String> = (0..n).map(|k| format!("{array}_{k}")).collect();
+        let dependency = format!("afterok:{}", every_task.join(":"));
+        format!(
+            r#"# A merge job Slurm has cancelled for its dependency (kill_invalid_depend) is submitted again.
+if scontrol show job {merge} 2>/dev/null | grep -q 'JobState=PENDING'; then
+  scontrol update jobid={merge} dependency={dependency}
+else
+  sbatch --parsable --dependency={dependency} {script}
+fi"#,
+            script = quoted(merge_script)
+        )
+    } else {
+        format!(
+            r#"# {n} tasks are too many to list in one dependency: merge by hand once they are done.
+echo "once every task has finished: bladesail merge (the sweep's --out), or scancel {merge} and sbatch {script}""#,
+            script = quoted(merge_script)
+        )
+    };
     format!(
         r#"#!/bin/bash
 # Requeues tasks of the array job {array} (running, cancelled, failed or done) and points the merge
@@ -280,13 +327,16 @@ for k in "$@"; do scontrol requeue "{array}_$k"; done
 for k in "$@"; do
   # Slurm holds a requeued job back for about two minutes; a task that resumes its part needs no
   # such wait, and the hold can only be lifted once the task is pending again.
-  until scontrol show job "{array}_$k" | grep -q 'JobState=PENDING'; do sleep 0.2; done
-  scontrol update jobid="{array}_$k" StartTime=now
+  for ((i = 0; i < 600; i++)); do
+    scontrol show job "{array}_$k" | grep -q 'JobState=PENDING' && break
+    sleep 0.2
+  done
+  scontrol update jobid="{array}_$k" StartTime=now ||
+    echo "task $k: not pending after 2 minutes; it starts when Slurm's hold ends" >&2
 done
-scontrol update jobid={merge} dependency=afterok:{tasks}
+{mend}
 "#,
         last = n - 1,
-        tasks = every_task.join(":")
     )
 }
 
@@ -348,7 +398,7 @@ mod tests {
 
     #[test]
     fn the_requeue_script_mends_the_merge_job_with_every_task() {
-        let script = requeue_script("41", "42", 3);
+        let script = requeue_script("41", "42", 3, Path::new("/m/merge.sh"));
         assert!(script.contains(r#"scontrol requeue "41_$k""#), "{script}");
         assert!(
             script.contains(r#"scontrol update jobid="41_$k" StartTime=now"#),
@@ -358,6 +408,13 @@ mod tests {
             script.contains("scontrol update jobid=42 dependency=afterok:41_0:41_1:41_2\n"),
             "{script}"
         );
+        assert!(
+            script.contains("sbatch --parsable --dependency=afterok:41_0:41_1:41_2 '/m/merge.sh'"),
+            "{script}"
+        );
+        let many = requeue_script("41", "42", MAX_TASKS_LISTED + 1, Path::new("/m/merge.sh"));
+        assert!(!many.contains("dependency=afterok"), "{many}");
+        assert!(many.contains("merge by hand"), "{many}");
         assert!(script.contains("0 to 2"), "{script}");
     }
 

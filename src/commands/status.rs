@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::output::lock::is_locked;
 use crate::output::manifest::{read_manifest, Manifest, MANIFEST_FILE};
-use crate::output::merge::read_parts;
+use crate::output::merge::{one_split, read_parts};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -127,20 +127,13 @@ pub fn run(dir: &Path) -> Result<SweepStatus> {
             parts: vec![part],
         });
     }
-    let count = parts.iter().map(|p| p.shard.count).max().unwrap_or(1);
-    if let Some(other) = parts.iter().find(|p| p.shard.count != count) {
-        return Err(Error::output(
-            dir,
-            format!(
-                "holds parts of two splits (into {} and {count}): delete {}",
-                other.shard.count,
-                other.dir.display()
-            ),
-        ));
+    let (count, total) = one_split(dir, &parts)?;
+    let mut by_index: Vec<Option<&crate::output::merge::Part>> = vec![None; count];
+    for part in &parts {
+        by_index[part.shard.index] = Some(part);
     }
-    let total = parts[0].shard.sweep_cases;
     let mut statuses: Vec<PartStatus> = (0..count)
-        .map(|k| match parts.iter().find(|p| p.shard.index == k) {
+        .map(|k| match by_index[k] {
             Some(p) => part_status(format!("{k}/{count}"), &p.dir, &p.manifest),
             None => PartStatus {
                 shard: format!("{k}/{count}"),

@@ -2,9 +2,9 @@
 //! It is locked from its opening to its drop; after a batch `cases.parquet` (and the kept
 //! histories) and `manifest.json` are written atomically, so that an interrupted sweep leaves a
 //! folder `--resume` goes on from; at the end the report and the plots. Each write rewrites the
-//! whole table, so a batch that ends within [`CHECKPOINT_INTERVAL`] of the last write is kept
-//! for the next one (a batch that adds a history is always written): a shard of 4 950 small
-//! cases spent three quarters of its time rewriting its table after every batch of two. A shard of a split
+//! whole table, whose cost grows with the rows, so a batch that ends within
+//! [`CHECKPOINT_INTERVAL`] of the last write is kept for the next one (a batch that adds a
+//! history is always written). A shard of a split
 //! sweep writes the same files but the report into its part, `shards/shard-K-of-N/`, which
 //! `bladesail merge` joins (`output::merge`).
 
@@ -81,10 +81,6 @@ impl<'a> SweepFolder<'a> {
         Ok(folder)
     }
 
-    /// The folder the files go to.
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
     pub fn cases_path(&self) -> PathBuf {
         self.dir.join(CASES_FILE)
     }
@@ -153,6 +149,16 @@ impl SweepSink for SweepFolder<'_> {
     }
 
     fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> Result<()> {
+        // A fresh run's manifest must not vouch for an earlier run's tables: killed before its
+        // first write, they would be resumed as this sweep's.
+        if !self.resume {
+            for file in [CASES_FILE, HISTORIES_FILE] {
+                let path = self.dir.join(file);
+                if path.exists() {
+                    std::fs::remove_file(&path).map_err(|e| Error::output(&path, e))?;
+                }
+            }
+        }
         let mut manifest = Manifest::start(
             self.sweep,
             &runner.backend,

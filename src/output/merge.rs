@@ -10,7 +10,7 @@ use crate::batch::shard::Shard;
 use crate::error::{Error, Result};
 use crate::input::sweep::case_id;
 use crate::output::cases::{read_cases, write_cases};
-use crate::output::lock::{lock_output_dir, OutputLock};
+use crate::output::lock::{is_locked, lock_output_dir, OutputLock};
 use crate::output::manifest::{
     read_manifest, utc_now, write_manifest, Manifest, ShardPart, CASES_FILE, HISTORIES_FILE,
     MANIFEST_FILE, SHARDS_DIR,
@@ -86,6 +86,8 @@ pub struct MergeSummary {
     pub cases_path: PathBuf,
     pub histories_path: Option<PathBuf>,
     pub report: ReportSummary,
+    /// What the reader should know: parts run on different backends or precisions.
+    pub notes: Vec<String>,
 }
 
 impl std::fmt::Display for MergeSummary {
@@ -99,8 +101,42 @@ impl std::fmt::Display for MergeSummary {
         if let Some(h) = &self.histories_path {
             writeln!(f, "histories: {}", h.display())?;
         }
+        for note in &self.notes {
+            writeln!(f, "note: {note}")?;
+        }
         write!(f, "{}", self.report)
     }
+}
+
+/// How a part ran: `cpu`, `gpu f64`, `gpu f32`.
+fn runner(manifest: &Manifest) -> String {
+    match &manifest.precision {
+        Some(p) => format!("{} {p}", manifest.backend),
+        None => manifest.backend.clone(),
+    }
+}
+
+/// A note when the parts did not all run on one backend in one precision: their rows then
+/// differ from any one process's by the backends' tolerances (docs/gpu.md).
+fn mixed_runners(parts: &[Part]) -> Option<String> {
+    let mut by_runner: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for part in parts {
+        by_runner
+            .entry(runner(&part.manifest))
+            .or_default()
+            .push(format!("{}/{}", part.shard.index, part.shard.count));
+    }
+    (by_runner.len() > 1).then(|| {
+        let groups: Vec<String> = by_runner
+            .iter()
+            .map(|(runner, shards)| format!("{runner} (shard {})", shards.join(", ")))
+            .collect();
+        format!(
+            "the parts ran on {}: their rows agree with one process's to the backends' \
+             tolerances, not byte for byte",
+            groups.join(" and ")
+        )
+    })
 }
 
 /// The ids of `cases`, the first ten and a count of the rest.
@@ -112,8 +148,9 @@ fn id_list(cases: &[usize], width: usize) -> String {
     ids.join(", ")
 }
 
-/// The parts of one split, all of the same sweep, or the reason they are not.
-fn one_split(sweep_dir: &Path, parts: &[Part]) -> Result<(usize, usize)> {
+/// The parts of one split, all of the same sweep and bladesail version (the split is the
+/// version's), or the reason they are not.
+pub fn one_split(sweep_dir: &Path, parts: &[Part]) -> Result<(usize, usize)> {
     let Some(first) = parts.first() else {
         return Err(Error::output(
             sweep_dir,
@@ -159,11 +196,46 @@ fn one_split(sweep_dir: &Path, parts: &[Part]) -> Result<(usize, usize)> {
             ),
         ));
     }
+    if let Some(other) = parts
+        .iter()
+        .find(|p| p.manifest.bladesail_version != first.manifest.bladesail_version)
+    {
+        return Err(Error::output(
+            sweep_dir,
+            format!(
+                "shards {}/{} and {}/{} ran on bladesail {} and {}, whose splits may differ: \
+                 rerun the older shards without --resume",
+                first.shard.index,
+                first.shard.count,
+                other.shard.index,
+                other.shard.count,
+                first.manifest.bladesail_version,
+                other.manifest.bladesail_version
+            ),
+        ));
+    }
     Ok((first.shard.count, first.shard.sweep_cases))
+}
+
+/// Locks a part for reading; a part a run holds is still running.
+fn lock_part(part: &Part) -> Result<OutputLock> {
+    if is_locked(&part.dir) {
+        return Err(Error::output(
+            &part.dir,
+            format!(
+                "shard {}/{} is still running: merge once it has finished",
+                part.shard.index, part.shard.count
+            ),
+        ));
+    }
+    lock_output_dir(&part.dir)
 }
 
 /// Joins the parts under `sweep_dir/shards/` into `sweep_dir` (module docs).
 pub fn merge_shards(sweep_dir: &Path) -> Result<MergeSummary> {
+    if !sweep_dir.is_dir() {
+        return Err(Error::output(sweep_dir, "no such folder"));
+    }
     let _lock = lock_output_dir(sweep_dir)?;
     let parts = read_parts(sweep_dir)?;
     let (count, total) = one_split(sweep_dir, &parts)?;
@@ -176,21 +248,6 @@ pub fn merge_shards(sweep_dir: &Path) -> Result<MergeSummary> {
             sweep_dir.display()
         )
     };
-    let _part_locks: Vec<OutputLock> = parts
-        .iter()
-        .map(|p| {
-            lock_output_dir(&p.dir).map_err(|_| {
-                Error::output(
-                    &p.dir,
-                    format!(
-                        "shard {}/{count} is still running: merge once it has finished",
-                        p.shard.index
-                    ),
-                )
-            })
-        })
-        .collect::<Result<_>>()?;
-
     let mut problems: Vec<String> = Vec::new();
     let mut owner: Vec<Option<usize>> = vec![None; total];
     for part in &parts {
@@ -206,25 +263,35 @@ pub fn merge_shards(sweep_dir: &Path) -> Result<MergeSummary> {
             }
         }
     }
-    let absent: Vec<usize> = (0..count)
-        .filter(|k| parts.iter().all(|p| p.shard.index != *k))
-        .collect();
+    let mut present = vec![false; count];
+    for part in &parts {
+        present[part.shard.index] = true;
+    }
+    let absent: Vec<usize> = (0..count).filter(|&k| !present[k]).collect();
+    let unowned: Vec<usize> = (0..total).filter(|&c| owner[c].is_none()).collect();
     if !absent.is_empty() {
-        let unowned: Vec<usize> = (0..total).filter(|&c| owner[c].is_none()).collect();
+        // Which absent shard a case belongs to only that shard's own run computes.
         let shards: Vec<String> = absent.iter().map(|k| format!("{k}/{count}")).collect();
+        let runs: Vec<String> = absent.iter().take(10).map(|&k| rerun(k)).collect();
         problems.push(format!(
-            "no part of shard{} {} (not started, or stopped before its first case): cases {} \
-             not run; run `{}`",
+            "no part of shard{} {} (its task has not run): cases {} not run; run `{}`",
             if absent.len() > 1 { "s" } else { "" },
             shards.join(", "),
             id_list(&unowned, width),
-            rerun(absent[0])
+            runs.join("`, `")
+        ));
+    } else if !unowned.is_empty() {
+        problems.push(format!(
+            "cases {} are in no shard's list, though every shard has a part: were the parts \
+             edited?",
+            id_list(&unowned, width)
         ));
     }
 
-    let mut rows: BTreeMap<usize, (usize, CaseRow)> = BTreeMap::new();
+    let mut rows: BTreeMap<usize, CaseRow> = BTreeMap::new();
     for part in &parts {
         let k = part.shard.index;
+        let _lock = lock_part(part)?;
         let cases_path = part.dir.join(CASES_FILE);
         let part_rows = if cases_path.exists() {
             read_cases(&cases_path)?
@@ -237,13 +304,16 @@ pub fn merge_shards(sweep_dir: &Path) -> Result<MergeSummary> {
                     "shard {k}/{count} holds case {}, which is not one of its cases",
                     row.id
                 ));
-            } else if let Some((other, _)) = rows.get(&row.index) {
-                problems.push(format!(
-                    "case {} is in shard {other}/{count} and in shard {k}/{count}",
-                    row.id
-                ));
             } else {
-                rows.insert(row.index, (k, row));
+                match rows.entry(row.index) {
+                    std::collections::btree_map::Entry::Occupied(_) => problems.push(format!(
+                        "case {} is in shard {k}/{count}'s table twice",
+                        row.id
+                    )),
+                    std::collections::btree_map::Entry::Vacant(slot) => {
+                        slot.insert(row);
+                    }
+                }
             }
         }
         let missing: Vec<usize> = part
@@ -274,7 +344,7 @@ pub fn merge_shards(sweep_dir: &Path) -> Result<MergeSummary> {
         ));
     }
 
-    let rows: Vec<CaseRow> = rows.into_values().map(|(_, row)| row).collect();
+    let rows: Vec<CaseRow> = rows.into_values().collect();
     let cases_path = sweep_dir.join(CASES_FILE);
     write_cases(&cases_path, &rows)?;
     let histories_path = merge_histories(sweep_dir, &parts)?;
@@ -296,6 +366,7 @@ pub fn merge_shards(sweep_dir: &Path) -> Result<MergeSummary> {
         cases_path,
         histories_path,
         report,
+        notes: mixed_runners(&parts).into_iter().collect(),
     })
 }
 
@@ -350,10 +421,15 @@ fn merged_manifest(parts: &[Part], total: usize, failed: usize) -> Manifest {
             .then_some(value)
             .flatten()
     };
+    let mixed = manifests.iter().any(|m| runner(m) != runner(first));
     Manifest {
         backend: agreed(|m| Some(m.backend.clone())).unwrap_or_else(|| "mixed".into()),
         adapter: agreed(|m| m.adapter.clone()),
-        precision: agreed(|m| m.precision.clone()),
+        precision: if mixed {
+            Some("mixed".into())
+        } else {
+            first.precision.clone()
+        },
         threads: manifests.iter().map(|m| m.threads).sum(),
         cases_total: total,
         cases_resumed: 0,

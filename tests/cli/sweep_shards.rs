@@ -3,6 +3,8 @@
 //! The array on a real Slurm cluster is `scripts/test-slurm.sh`'s.
 
 use super::sweep_engine::setup;
+use bladesail::output::cases::read_cases;
+use bladesail::CaseStatus;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -78,6 +80,18 @@ const AXES: &str = r#""manoeuvre.profile" = ["engage", "disengage"]"#;
 #[test]
 fn three_shards_merge_to_the_single_process_folder_byte_for_byte() {
     let dir = setup("shards-merge", AXES);
+    // History cases in all three shards (equal costs, disengagements ranked first: c0001 falls
+    // to shard 0, c0004 to shard 1, c0010 to shard 2), so the merge joins histories of several.
+    let sweep = dir.join("sweep.toml");
+    let text = std::fs::read_to_string(&sweep).unwrap();
+    std::fs::write(
+        &sweep,
+        text.replace(
+            r#"histories = ["c0001"]"#,
+            r#"histories = ["c0001", "c0004", "c0010"]"#,
+        ),
+    )
+    .unwrap();
     ok(bladesail(
         &["sweep", "--backend", "cpu", "--threads", "2", "--out"],
         &[&dir.join("single"), &dir.join("sweep.toml")],
@@ -104,6 +118,10 @@ fn three_shards_merge_to_the_single_process_folder_byte_for_byte() {
         (0..12).collect::<Vec<u64>>(),
         "each case in one shard"
     );
+    for k in 0..3 {
+        let part = dir.join(format!("split/shards/shard-{k}-of-3/histories.parquet"));
+        assert!(part.is_file(), "shard {k} kept a history");
+    }
     assert!(
         !dir.join("split/cases.parquet").exists(),
         "a shard writes only its part"
@@ -124,6 +142,12 @@ fn three_shards_merge_to_the_single_process_folder_byte_for_byte() {
 
     let merged = ok(bladesail(&["merge"], &[&dir.join("split")]));
     assert!(merged.contains("3 shards merged, 12 cases"), "{merged}");
+    let failed = read_cases(&dir.join("split/cases.parquet"))
+        .unwrap()
+        .iter()
+        .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
+        .count();
+    assert!(failed > 0, "failed cases are merged like the others");
     let files = result_files(&dir.join("single"));
     assert_eq!(files, result_files(&dir.join("split")));
     assert!(
@@ -145,9 +169,10 @@ fn three_shards_merge_to_the_single_process_folder_byte_for_byte() {
         (Some(true), Some(3))
     );
 
-    // A shard run again with --resume finds its cases done and runs none.
+    // A shard run again with --resume keeps its cases but its history case, which runs again
+    // for its history (docs/sweeps.md, "Resume").
     let again = ok(shard(&dir, "split", 1, 3, true));
-    assert!(again.contains("4 cases (4 resumed"), "{again}");
+    assert!(again.contains("4 cases (3 resumed"), "{again}");
 }
 
 #[test]
