@@ -89,32 +89,8 @@ enum Command {
     /// docs/cluster.md.
     Slurm {
         file: PathBuf,
-        /// Array tasks, one shard each.
-        #[arg(long)]
-        tasks: usize,
-        /// Output folder (default: results/<sweep name>/); the scripts go to its slurm/.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        #[arg(long)]
-        partition: Option<String>,
-        /// Each task's time limit (HH:MM:SS, D-HH:MM:SS or minutes).
-        #[arg(long)]
-        time: Option<String>,
-        /// CPUs per task; each shard runs that many threads.
-        #[arg(long, default_value_t = 1)]
-        cpus_per_task: usize,
-        /// GPUs per task (Slurm's --gpus-per-task); pair with --backend gpu or auto.
-        #[arg(long)]
-        gpus_per_task: Option<usize>,
-        /// The shards' --backend.
-        #[arg(long, value_enum, default_value_t)]
-        backend: bladesail::BackendChoice,
-        /// The shards' --adapter.
-        #[arg(long, value_parser = bladesail::AdapterChoice::parse)]
-        adapter: Option<bladesail::AdapterChoice>,
-        /// Submit both scripts with sbatch (else only write them).
-        #[arg(long)]
-        submit: bool,
+        #[command(flatten)]
+        options: commands::slurm::SlurmOptions,
         #[arg(long)]
         json: bool,
     },
@@ -282,31 +258,9 @@ fn main() -> ExitCode {
         Command::Status { dir, json } => commands::status::run(&dir).and_then(|r| emit(r, json)),
         Command::Slurm {
             file,
-            tasks,
-            out,
-            partition,
-            time,
-            cpus_per_task,
-            gpus_per_task,
-            backend,
-            adapter,
-            submit,
+            options,
             json,
-        } => commands::slurm::run(
-            &file,
-            &commands::slurm::SlurmOptions {
-                tasks,
-                out,
-                partition,
-                time,
-                cpus_per_task,
-                gpus_per_task,
-                backend,
-                adapter,
-                submit,
-            },
-        )
-        .and_then(|r| emit(r, json)),
+        } => commands::slurm::run(&file, &options).and_then(|r| emit(r, json)),
         Command::Validate {
             chapters,
             quick,

@@ -25,7 +25,6 @@ use crate::records::{
 };
 use rayon::prelude::*;
 use serde::Serialize;
-use std::collections::BTreeMap;
 use std::path::Path;
 use toml::Value;
 
@@ -347,18 +346,21 @@ impl SweepPlan {
     pub fn run(&self, sink: &mut dyn SweepSink, progress: &dyn SweepProgress) -> Result<SweepRun> {
         let sweep = &self.sweep;
         let sizes = &self.sizes;
-        let selected: std::collections::BTreeSet<usize> = self.selected.iter().copied().collect();
-        let mut rows: BTreeMap<usize, CaseRow> = sink
+        let is_selected = |i: usize| self.selected.binary_search(&i).is_ok();
+        // In case order, handed to the sink as they are: the batches' rows come in index order,
+        // so each lands at (or near) the end.
+        let mut rows: Vec<CaseRow> = sink
             .finished_rows()?
             .into_iter()
-            .filter(|r| selected.contains(&r.index))
-            .map(|r| (r.index, r))
+            .filter(|r| is_selected(r.index))
             .collect();
+        rows.sort_by_key(|r| r.index);
+        rows.dedup_by_key(|r| r.index);
         // Histories are not in the cases table: a resumed sweep runs its history cases again
         // (deterministic, so their rows come out the same) rather than lose their histories.
         let keep: std::collections::HashSet<&str> =
             sweep.output.histories.iter().map(String::as_str).collect();
-        rows.retain(|_, r| !keep.contains(r.id.as_str()));
+        rows.retain(|r| !keep.contains(r.id.as_str()));
         let resumed = rows.len();
         if let Some(notice) = &self.backend_notice {
             progress.notice(notice);
@@ -370,10 +372,9 @@ impl SweepPlan {
             progress.notice(&notice);
         }
         let runner = self.runner();
-        let table = |rows: &BTreeMap<usize, CaseRow>| rows.values().cloned().collect::<Vec<_>>();
-        sink.start(&runner, &table(&rows))?;
+        sink.start(&runner, &rows)?;
         let mut failed = rows
-            .values()
+            .iter()
             .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
             .count();
 
@@ -381,7 +382,7 @@ impl SweepPlan {
             .selected
             .iter()
             .copied()
-            .filter(|i| !rows.contains_key(i))
+            .filter(|&i| rows.binary_search_by_key(&i, |r| r.index).is_err())
             .collect();
         let lanes_total: usize = todo.iter().map(|&i| sizes[i].blades).sum();
         let steps_total: u64 = todo
@@ -446,19 +447,20 @@ impl SweepPlan {
                     });
                     histories_changed = true;
                 }
-                rows.insert(i, row);
+                let at = rows.partition_point(|r| r.index < i);
+                rows.insert(at, row);
                 done += 1;
             }
             progress.cases(done, self.selected.len(), failed);
             sink.batch(
-                &table(&rows),
+                &rows,
                 histories_changed.then_some(histories.as_slice()),
                 self.started.elapsed().as_secs_f64(),
             )?;
         }
         progress.finish();
         let wall_time_s = self.started.elapsed().as_secs_f64();
-        sink.finish(&table(&rows), wall_time_s)?;
+        sink.finish(&rows, wall_time_s)?;
         Ok(SweepRun {
             name: sweep.name.clone(),
             shard: self.shard,

@@ -15,19 +15,34 @@ use crate::error::{Error, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// Where and how the array runs.
-#[derive(Clone, Debug, Default)]
+/// Where and how the array runs (the `bladesail slurm` options).
+#[derive(Clone, Debug, clap::Args)]
 pub struct SlurmOptions {
-    /// N, the array's size: one shard per task.
+    /// Array tasks, one shard each.
+    #[arg(long)]
     pub tasks: usize,
+    /// Output folder (default: results/<sweep name>/); the scripts go to its slurm/.
+    #[arg(long)]
     pub out: Option<PathBuf>,
+    #[arg(long)]
     pub partition: Option<String>,
-    /// Each task's time limit, as Slurm takes it (`HH:MM:SS`, `D-HH:MM:SS`, minutes).
+    /// Each task's time limit (HH:MM:SS, D-HH:MM:SS or minutes).
+    #[arg(long)]
     pub time: Option<String>,
+    /// CPUs per task; each shard runs that many threads.
+    #[arg(long, default_value_t = 1)]
     pub cpus_per_task: usize,
+    /// GPUs per task (Slurm's --gpus-per-task); pair with --backend gpu or auto.
+    #[arg(long)]
     pub gpus_per_task: Option<usize>,
+    /// The shards' --backend.
+    #[arg(long, value_enum, default_value_t)]
     pub backend: BackendChoice,
+    /// The shards' --adapter.
+    #[arg(long, value_parser = AdapterChoice::parse)]
     pub adapter: Option<AdapterChoice>,
+    /// Submit both scripts with sbatch (else only write them).
+    #[arg(long)]
     pub submit: bool,
 }
 

@@ -15,7 +15,7 @@ use crate::output::cases::{read_cases, write_cases};
 use crate::output::history::{write_histories, BladeHistory};
 use crate::output::lock::{lock_output_dir, OutputLock};
 use crate::output::manifest::{
-    finished_cases, read_manifest, utc_now, write_manifest, Manifest, ShardPart, CASES_FILE,
+    finished_cases, utc_now, write_manifest, Manifest, ShardPart, CASES_FILE,
     HISTORIES_FILE, MANIFEST_FILE, SHARDS_DIR,
 };
 use crate::output::report::{write_sweep_report, ReportSummary};
@@ -128,24 +128,7 @@ impl SweepSink for SweepFolder<'_> {
         if !self.resume {
             return Ok(Vec::new());
         }
-        let rows = finished_cases(&self.dir, self.sweep)?;
-        let manifest_path = self.dir.join(MANIFEST_FILE);
-        if let (Some(part), true) = (&self.part, manifest_path.exists()) {
-            let there = read_manifest(&manifest_path)?.shard;
-            if there.as_ref().map(|p| &p.cases) != Some(&part.cases) {
-                return Err(Error::output(
-                    &manifest_path,
-                    format!(
-                        "holds other cases than shard {}/{} of this sweep has now: delete {} \
-                         or run without --resume",
-                        part.index,
-                        part.count,
-                        self.dir.display()
-                    ),
-                ));
-            }
-        }
-        Ok(rows)
+        finished_cases(&self.dir, self.sweep, self.part.as_ref())
     }
 
     fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> Result<()> {

@@ -114,10 +114,15 @@ pub fn read_manifest(path: &Path) -> Result<Manifest> {
 }
 
 /// The cases an earlier run of the same sweep left in `out_dir` (ok and failed alike), for
-/// `--resume` to skip. Nothing there gives no rows; a manifest of another sweep (different
-/// hash: the sweep, its base case or a rotor file changed) is an error, since mixing their rows would give a
-/// table that no sweep file describes.
-pub fn finished_cases(out_dir: &Path, sweep: &Sweep) -> Result<Vec<CaseRow>> {
+/// `--resume` to skip; `part` is the shard the folder must be the part of, if any. Nothing
+/// there gives no rows; a manifest of another sweep (different hash: the sweep, its base case
+/// or a rotor file changed) or of another shard's cases is an error, since mixing their rows
+/// would give a table that no sweep file describes.
+pub fn finished_cases(
+    out_dir: &Path,
+    sweep: &Sweep,
+    part: Option<&ShardPart>,
+) -> Result<Vec<CaseRow>> {
     let manifest_path = out_dir.join(MANIFEST_FILE);
     if !manifest_path.exists() {
         return Ok(Vec::new());
@@ -135,6 +140,20 @@ pub fn finished_cases(out_dir: &Path, sweep: &Sweep) -> Result<Vec<CaseRow>> {
                 out_dir.display()
             ),
         ));
+    }
+    if let Some(part) = part {
+        if manifest.shard.as_ref().map(|p| &p.cases) != Some(&part.cases) {
+            return Err(Error::output(
+                &manifest_path,
+                format!(
+                    "holds other cases than shard {}/{} of this sweep has now: delete {} or run \
+                     without --resume",
+                    part.index,
+                    part.count,
+                    out_dir.display()
+                ),
+            ));
+        }
     }
     let cases_path = out_dir.join(CASES_FILE);
     if !cases_path.exists() {

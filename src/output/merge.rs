@@ -26,6 +26,7 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug)]
 pub struct Part {
     pub dir: PathBuf,
+    /// The part's manifest, its `shard` taken out into [`Part::shard`].
     pub manifest: Manifest,
     pub shard: ShardPart,
 }
@@ -46,8 +47,8 @@ pub fn read_parts(sweep_dir: &Path) -> Result<Vec<Part>> {
         if !dir.is_dir() || !manifest_path.exists() {
             continue;
         }
-        let manifest = read_manifest(&manifest_path)?;
-        let Some(shard) = manifest.shard.clone() else {
+        let mut manifest = read_manifest(&manifest_path)?;
+        let Some(shard) = manifest.shard.take() else {
             return Err(Error::output(
                 &manifest_path,
                 "is not a shard's manifest (no `shard`): only `bladesail sweep --shard` writes \

@@ -273,7 +273,7 @@ fn resume_returns_finished_rows_of_the_same_sweep_only() {
     let out = dir.join("results");
     let sweep = sweep_in(&dir, SWEEP);
     assert!(
-        finished_cases(&out, &sweep).unwrap().is_empty(),
+        finished_cases(&out, &sweep, None).unwrap().is_empty(),
         "nothing there yet"
     );
 
@@ -283,18 +283,18 @@ fn resume_returns_finished_rows_of_the_same_sweep_only() {
     )
     .unwrap();
     assert!(
-        finished_cases(&out, &sweep).unwrap().is_empty(),
+        finished_cases(&out, &sweep, None).unwrap().is_empty(),
         "killed before the first batch"
     );
 
     let done: Vec<CaseRow> = rows_of(&sweep).into_iter().take(10).collect();
     write_cases(&out.join(CASES_FILE), &done).unwrap();
-    assert_eq!(finished_cases(&out, &sweep).unwrap(), done);
+    assert_eq!(finished_cases(&out, &sweep, None).unwrap(), done);
 
     // The sweep file changed: its results must not be mixed with the old ones.
     let changed = sweep_in(&dir, &SWEEP.replace("[35, 45]", "[35, 45, 55]"));
     assert_ne!(changed.hash, sweep.hash);
-    let Err(e) = finished_cases(&out, &changed) else {
+    let Err(e) = finished_cases(&out, &changed, None) else {
         panic!("resumed the results of another sweep")
     };
     let shown = e.to_string();
