@@ -239,7 +239,7 @@ fn main() -> ExitCode {
             adapter,
             shard,
             json,
-        } => commands::sweep::run(
+        } => commands::sweep::run_sweep_file(
             &file,
             out.as_deref(),
             resume,

@@ -261,8 +261,19 @@ impl SweepPlan {
         let sizes: Vec<std::sync::OnceLock<CaseSize>> = (0..sweep.case_count())
             .map(|_| Default::default())
             .collect();
+        if options.shard.is_some() && sweep.has_study() {
+            return Err(Error::output(
+                path,
+                "a sweep with [optimize] or [monte_carlo] runs in one process: --shard splits \
+                 plain grids only",
+            ));
+        }
         sweep.validate(|spec| {
-            let case = build_case(&sweep, spec)?;
+            let probes = sweep.probes(spec);
+            for probe in &probes[1..] {
+                build_case(&sweep, probe)?;
+            }
+            let case = build_case(&sweep, &probes[0])?;
             let _ = sizes[spec.index].set(CaseSize {
                 blades: case.rotor.blades,
                 steps: case.steps(),
@@ -292,7 +303,7 @@ impl SweepPlan {
         };
         let first_case = match selected.first() {
             None => None,
-            Some(&i) => Some(build_case(&sweep, &sweep.case(i))?),
+            Some(&i) => Some(build_case(&sweep, &sweep.probes(&sweep.case(i))[0])?),
         };
         let threads = options.threads.unwrap_or_else(rayon::current_num_threads);
         if threads == 0 {
@@ -321,6 +332,16 @@ impl SweepPlan {
         })
     }
 
+    /// Seconds since the sweep was prepared (loading and checking its cases included).
+    pub fn elapsed_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// Each case's lane-steps (blades × steps), in case order.
+    pub fn lane_steps(&self) -> Vec<u64> {
+        self.sizes.iter().map(|s| (s.blades * s.steps) as u64).collect()
+    }
+
     /// The sweep as loaded.
     pub fn sweep(&self) -> &Sweep {
         &self.sweep
@@ -339,6 +360,67 @@ impl SweepPlan {
             precision: self.backend.precision().map(String::from),
             threads: self.threads,
         }
+    }
+
+    /// Cases per batch: at least two lanes per thread on the CPU, up to [`GPU_BATCH_CASES`] in
+    /// lockstep on the GPU. The sink gets the rows after each.
+    pub fn batch_cases(&self) -> usize {
+        match self.backend {
+            SweepBackend::Cpu => (2 * self.threads).max(1),
+            SweepBackend::Gpu(_) => GPU_BATCH_CASES,
+        }
+    }
+
+    /// Runs `specs` (cases of this sweep, or a study's runs of them) as one batch: their blades
+    /// as lanes on the pool or in lockstep on the GPU. Returns each case's row and its blades'
+    /// runs, in `specs` order; a case whose lane failed has a failed row and no runs.
+    pub fn run_batch(
+        &self,
+        specs: &[CaseSpec],
+        progress: &dyn SweepProgress,
+    ) -> Result<Vec<(CaseRow, Vec<BladeRun>)>> {
+        let sweep = &self.sweep;
+        let cases: Vec<Case> = self.pool.install(|| {
+            specs
+                .par_iter()
+                .map(|spec| build_case(sweep, spec))
+                .collect::<Result<_>>()
+        })?;
+        let lanes: Vec<(usize, usize)> = cases
+            .iter()
+            .enumerate()
+            .flat_map(|(i, case)| (0..case.rotor.blades).map(move |b| (i, b)))
+            .collect();
+        let results: Vec<Result<BladeRun>> = match &self.backend {
+            SweepBackend::Cpu => self.pool.install(|| {
+                lanes
+                    .par_iter()
+                    .map(|&(i, b)| cases[i].run_blade(b, &|| progress.advance(1)))
+                    .collect()
+            }),
+            SweepBackend::Gpu(gpu) => {
+                let jobs: Vec<LaneJob> = lanes
+                    .iter()
+                    .map(|&(i, blade)| LaneJob {
+                        case: &cases[i],
+                        blade,
+                    })
+                    .collect();
+                let results = gpu.run(&jobs);
+                progress.advance(lanes.iter().map(|&(i, _)| cases[i].steps() as u64).sum());
+                results
+            }
+        };
+        let mut results = results.into_iter();
+        Ok(specs
+            .iter()
+            .zip(&cases)
+            .map(|(spec, case)| {
+                let blades: Vec<Result<BladeRun>> =
+                    results.by_ref().take(case.rotor.blades).collect();
+                case_row(spec, case, blades)
+            })
+            .collect())
     }
 
     /// Runs the cases `sink` has not finished, batch by batch, handing it every row after each
@@ -392,51 +474,11 @@ impl SweepPlan {
         progress.start(steps_total);
         let mut histories: Vec<CaseHistory> = Vec::new();
         let mut done = resumed;
-        // Batches of cases with at least two lanes per thread (on the GPU: up to
-        // GPU_BATCH_CASES cases in lockstep); the sink gets the rows after each.
-        let batch = match self.backend {
-            SweepBackend::Cpu => (2 * self.threads).max(1),
-            SweepBackend::Gpu(_) => GPU_BATCH_CASES,
-        };
-        for chunk in todo.chunks(batch) {
+        for chunk in todo.chunks(self.batch_cases()) {
             let specs: Vec<CaseSpec> = chunk.iter().map(|&i| sweep.case(i)).collect();
-            let cases: Vec<Case> = self.pool.install(|| {
-                specs
-                    .par_iter()
-                    .map(|spec| build_case(sweep, spec))
-                    .collect::<Result<_>>()
-            })?;
-            let lanes: Vec<(usize, usize)> = cases
-                .iter()
-                .enumerate()
-                .flat_map(|(i, case)| (0..case.rotor.blades).map(move |b| (i, b)))
-                .collect();
-            let results: Vec<Result<BladeRun>> = match &self.backend {
-                SweepBackend::Cpu => self.pool.install(|| {
-                    lanes
-                        .par_iter()
-                        .map(|&(i, b)| cases[i].run_blade(b, &|| progress.advance(1)))
-                        .collect()
-                }),
-                SweepBackend::Gpu(gpu) => {
-                    let jobs: Vec<LaneJob> = lanes
-                        .iter()
-                        .map(|&(i, blade)| LaneJob {
-                            case: &cases[i],
-                            blade,
-                        })
-                        .collect();
-                    let results = gpu.run(&jobs);
-                    progress.advance(lanes.iter().map(|&(i, _)| cases[i].steps() as u64).sum());
-                    results
-                }
-            };
-            let mut results = results.into_iter();
             let mut histories_changed = false;
-            for ((&i, spec), case) in chunk.iter().zip(&specs).zip(&cases) {
-                let blades: Vec<Result<BladeRun>> =
-                    results.by_ref().take(case.rotor.blades).collect();
-                let (row, runs) = case_row(spec, case, blades);
+            for (row, runs) in self.run_batch(&specs, progress)? {
+                let i = row.index;
                 if matches!(row.status, CaseStatus::Failed(_)) {
                     failed += 1;
                 }

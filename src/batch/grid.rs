@@ -2,7 +2,9 @@
 //! axis varying fastest (docs/sweeps.md).
 
 use crate::error::{Error, Result};
+use crate::input::study::DrawKind;
 use crate::input::sweep::{case_id, Sweep};
+use sha2::{Digest, Sha256};
 use rayon::prelude::*;
 use toml::{Table, Value};
 
@@ -57,6 +59,70 @@ impl Sweep {
         }
     }
 
+    /// A run of a study at grid point `grid` (a case of [`Sweep::case`]): the decision
+    /// variables set to `values` (in `[optimize]`'s order; none without one) and, with
+    /// `[monte_carlo]`, the random inputs of sample `sample`. `row` is its unique index in the
+    /// study's evaluations table and `evaluation` the search's count; the id is
+    /// `c0003-e007-s0012` (the parts a study has). The axis values gain `evaluation`, `sample`,
+    /// the variables and the draws, so that each row says what ran.
+    pub fn candidate(
+        &self,
+        grid: &CaseSpec,
+        row: usize,
+        evaluation: usize,
+        values: &[f64],
+        sample: usize,
+    ) -> CaseSpec {
+        let mut spec = grid.clone();
+        spec.index = row;
+        if let Some(optimize) = &self.optimize {
+            spec.id.push_str(&format!("-e{evaluation:03}"));
+            spec.axis_values
+                .push(("evaluation".into(), Value::Integer(evaluation as i64)));
+            for (variable, &value) in optimize.variables.iter().zip(values) {
+                set_key(&mut spec.table, &variable.key, Value::Float(value));
+                spec.axis_values
+                    .push((variable.key.clone(), Value::Float(value)));
+            }
+        }
+        if let Some(mc) = &self.monte_carlo {
+            spec.id.push_str(&format!("-s{sample:04}"));
+            spec.axis_values
+                .push(("sample".into(), Value::Integer(sample as i64)));
+            for draw in &mc.draws {
+                let u = uniform_draw(mc.seed, &grid.id, &draw.key, sample);
+                let value = match draw.kind {
+                    DrawKind::Seed => Value::Integer((u * 4_294_967_296.0) as i64),
+                    DrawKind::Uniform { lower, upper } => Value::Float(lower + u * (upper - lower)),
+                };
+                set_key(&mut spec.table, &draw.key, value.clone());
+                spec.axis_values.push((draw.key.clone(), value));
+            }
+        }
+        spec
+    }
+
+    /// Whether the sweep runs a study (`[optimize]`, `[monte_carlo]`) over its grid.
+    pub fn has_study(&self) -> bool {
+        self.optimize.is_some() || self.monte_carlo.is_some()
+    }
+
+    /// The runs that check a grid point before any work: the point itself, or for a study its
+    /// first sample with the variables at their lower and at their upper bounds.
+    pub fn probes(&self, grid: &CaseSpec) -> Vec<CaseSpec> {
+        match &self.optimize {
+            None if self.monte_carlo.is_none() => vec![grid.clone()],
+            None => vec![self.candidate(grid, grid.index, 0, &[], 0)],
+            Some(opt) => [
+                opt.variables.iter().map(|v| v.lower).collect::<Vec<_>>(),
+                opt.variables.iter().map(|v| v.upper).collect(),
+            ]
+            .iter()
+            .map(|values| self.candidate(grid, grid.index, 0, values, 0))
+            .collect(),
+        }
+    }
+
     /// Runs `check` (typically: deserialize and validate the case) on every case before any
     /// work starts. The first failing case, in index order, comes back as an input error of the
     /// sweep file that names the case id and its axis values and keeps `check`'s message; when
@@ -92,6 +158,15 @@ impl Sweep {
             message: format!("case {} ({}): {inner}", case.id, values.join(", ")),
         }
     }
+}
+
+/// A number in [0, 1) fixed by the study's seed, the grid point's id, the input's key and the
+/// sample: the first 53 bits of their SHA-256. A sample's inputs do not depend on how many
+/// samples run, so a longer study extends a shorter one, and every grid point has its own.
+pub fn uniform_draw(seed: u64, grid_id: &str, key: &str, sample: usize) -> f64 {
+    let digest = Sha256::digest(format!("{seed}/{grid_id}/{key}/{sample}").as_bytes());
+    let bits = u64::from_be_bytes(digest[..8].try_into().expect("8 bytes"));
+    (bits >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// Whether the error key `key` (a case-table path) is `swept` or lies inside it.

@@ -8,3 +8,4 @@ pub mod gpu_check;
 pub mod grid;
 pub mod metrics;
 pub mod shard;
+pub mod study;

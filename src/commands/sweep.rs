@@ -3,10 +3,12 @@
 //! regenerated from the cases table alone.
 
 use crate::batch::engine::{SweepOptions, SweepPlan, SweepProgress, SweepRun};
+use crate::batch::study::{run_study, StudyRun};
 use crate::error::Result;
 use crate::output::folder::{report_folder, SweepFolder};
 use crate::output::merge::{merge_shards, MergeSummary};
 use crate::output::report::ReportSummary;
+use crate::output::study::StudyFolder;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -52,6 +54,86 @@ pub fn run(
     progress: &dyn SweepProgress,
 ) -> Result<SweepOutcome> {
     let plan = SweepPlan::prepare(file, options)?;
+    if plan.sweep().has_study() {
+        return Err(crate::error::Error::output(
+            file,
+            "is a study ([optimize] or [monte_carlo]): run it with `bladesail sweep`",
+        ));
+    }
+    run_plan(&plan, out, resume, progress)
+}
+
+/// What `bladesail sweep` ran: a grid, or a study over one.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub enum Ran {
+    Grid(SweepOutcome),
+    Study(StudyOutcome),
+}
+
+impl std::fmt::Display for Ran {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Ran::Grid(o) => write!(f, "{o}"),
+            Ran::Study(o) => write!(f, "{o}"),
+        }
+    }
+}
+
+/// A study's run and the files it wrote.
+#[derive(Debug, Serialize)]
+pub struct StudyOutcome {
+    #[serde(flatten)]
+    pub run: StudyRun,
+    pub out_dir: PathBuf,
+    pub cases_path: PathBuf,
+    pub files: Vec<PathBuf>,
+}
+
+impl std::fmt::Display for StudyOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "{}", self.run)?;
+        writeln!(f, "runs:   {}", self.cases_path.display())?;
+        for file in &self.files {
+            writeln!(f, "        {}", file.display())?;
+        }
+        Ok(())
+    }
+}
+
+/// `bladesail sweep FILE`: a grid sweep as [`run`], or a study (`[optimize]`,
+/// `[monte_carlo]`) into the same folder.
+pub fn run_sweep_file(
+    file: &Path,
+    out: Option<&Path>,
+    resume: bool,
+    options: &SweepOptions,
+    progress: &dyn SweepProgress,
+) -> Result<Ran> {
+    let plan = SweepPlan::prepare(file, options)?;
+    if !plan.sweep().has_study() {
+        return run_plan(&plan, out, resume, progress).map(Ran::Grid);
+    }
+    let out_dir = out.map_or_else(
+        || Path::new("results").join(&plan.sweep().name),
+        Path::to_path_buf,
+    );
+    let mut folder = StudyFolder::open(&out_dir, plan.sweep(), resume)?;
+    let (run, _) = run_study(&plan, &mut folder, progress)?;
+    Ok(Ran::Study(StudyOutcome {
+        run,
+        cases_path: folder.cases_path(),
+        files: folder.written().to_vec(),
+        out_dir,
+    }))
+}
+
+fn run_plan(
+    plan: &SweepPlan,
+    out: Option<&Path>,
+    resume: bool,
+    progress: &dyn SweepProgress,
+) -> Result<SweepOutcome> {
     let out_dir = out.map_or_else(
         || Path::new("results").join(&plan.sweep().name),
         Path::to_path_buf,

@@ -4,6 +4,7 @@ pub mod airfoil;
 pub mod section;
 pub mod ship_motion;
 pub mod source;
+pub mod study;
 pub mod sweep;
 
 pub use source::{Check, SourceMap};

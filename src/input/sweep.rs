@@ -6,6 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::input::source::{Check, SourceMap};
+use crate::input::study::{self, MonteCarlo, MonteCarloFile, Optimize, OptimizeFile};
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -35,6 +36,10 @@ pub struct Sweep {
     /// In file order; the last axis varies fastest.
     pub axes: Vec<Axis>,
     pub output: SweepOutput,
+    /// A search per grid point (`[optimize]`).
+    pub optimize: Option<Optimize>,
+    /// Samples per grid point (`[monte_carlo]`).
+    pub monte_carlo: Option<MonteCarlo>,
 }
 
 /// One axis of the product: a single key, or a `[[zip]]` group whose keys vary together.
@@ -80,6 +85,8 @@ struct SweepFile {
     zip: Vec<Table>,
     #[serde(default)]
     output: SweepOutput,
+    optimize: Option<OptimizeFile>,
+    monte_carlo: Option<MonteCarloFile>,
 }
 
 impl Sweep {
@@ -170,6 +177,51 @@ impl Sweep {
             }
         }
 
+        // A study's keys (its variables, its random inputs) are set on every grid point's case:
+        // settable on the base and on no axis, and each on one study key only.
+        let study_keys = std::cell::RefCell::new(Vec::<String>::new());
+        let settable = |key: &str, at: &str| -> Result<()> {
+            let segments: Vec<&str> = key.split('.').collect();
+            if segments.iter().any(|s| s.is_empty()) || !allowed_sections.contains(&segments[0]) {
+                return Err(map.error(
+                    at,
+                    format!(
+                        "`{key}` is not a key of a case section: a dotted path starting with one of {}",
+                        allowed_sections.join(", ")
+                    ),
+                ));
+            }
+            if let Some(axis) = axes.iter().flat_map(|a| &a.keys).find(|k| overlaps(key, k)) {
+                return Err(map.error(
+                    at,
+                    format!("`{axis}` is swept on an axis: a study key may not be swept too"),
+                ));
+            }
+            if let Some(other) = study_keys.borrow().iter().find(|k| overlaps(key, k)) {
+                return Err(map.error(at, format!("`{other}` is already a study key")));
+            }
+            check_settable(&map, at, &segments, &base)?;
+            study_keys.borrow_mut().push(key.to_string());
+            Ok(())
+        };
+        let monte_carlo = raw
+            .monte_carlo
+            .as_ref()
+            .map(|mc| study::monte_carlo(&map, mc, &settable))
+            .transpose()?;
+        let optimize = raw
+            .optimize
+            .as_ref()
+            .map(|opt| study::optimize(&map, opt, monte_carlo.is_some(), &settable))
+            .transpose()?;
+        if (optimize.is_some() || monte_carlo.is_some()) && !raw.output.histories.is_empty() {
+            return Err(map.error(
+                "output.histories",
+                "a sweep with [optimize] or [monte_carlo] keeps no histories: run the case you \
+                 want to see as a sweep of its own",
+            ));
+        }
+
         if let Some(name) = &raw.name {
             map.plain_name("name", name)?;
         }
@@ -208,6 +260,8 @@ impl Sweep {
             base_dir,
             axes,
             output: raw.output,
+            optimize,
+            monte_carlo,
         })
     }
 

@@ -143,7 +143,7 @@ pub fn write_cases(path: &Path, rows: &[CaseRow]) -> Result<()> {
 
 /// The column of one axis key: numbers as Float64 (integers promoted), strings as Utf8, booleans
 /// as Boolean, tables as Utf8 JSON text.
-fn axis_column(path: &Path, key: &str, values: &[&Value]) -> Result<(Field, ArrayRef)> {
+pub(crate) fn axis_column(path: &Path, key: &str, values: &[&Value]) -> Result<(Field, ArrayRef)> {
     let kind = values.first().map_or("float", |v| v.type_str());
     let mismatch = |v: &Value| {
         Error::output(

@@ -11,3 +11,4 @@ pub mod parquet;
 pub mod plots;
 pub mod report;
 pub mod spectrum;
+pub mod study;

@@ -53,7 +53,7 @@ fn is_report_dimension(key: &str) -> bool {
 }
 
 /// A short text for an axis value in a plot group's name.
-fn value_label(v: &Value) -> String {
+pub(crate) fn value_label(v: &Value) -> String {
     match v {
         // A path (a rotor file, a record) by its file's stem.
         Value::String(s) if s.contains('/') => Path::new(s)
@@ -551,7 +551,7 @@ const MAX_NAME_PART: usize = 60;
 /// `name` with every character a file name might not take replaced by `-`; a name longer than
 /// [`MAX_NAME_PART`] is cut and ends in the FNV-1a hash of the whole, so that names that differ
 /// only past the cut stay apart.
-fn file_safe(name: &str) -> String {
+pub(crate) fn file_safe(name: &str) -> String {
     let safe: String = name
         .chars()
         .map(|c| {

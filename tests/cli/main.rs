@@ -14,5 +14,6 @@ mod rotor_cli;
 mod sweep_engine;
 mod sweep_grid;
 mod sweep_shards;
+mod sweep_studies;
 mod validate_chapter9;
 mod validate_chapters;
