@@ -117,10 +117,10 @@ pub trait StudySink {
     /// The rows of runs an earlier run of the same study finished.
     fn finished_rows(&mut self) -> Result<Vec<CaseRow>>;
     fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> Result<()>;
-    /// After each batch: every run's row so far, in row order.
+    /// After each batch: every run's row so far, in the order they ran (the table sorts them).
     fn batch(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()>;
     /// Every run's row and every grid point's result.
-    fn finish(&mut self, rows: &[CaseRow], results: &[GridResult], wall_time_s: f64) -> Result<()>;
+    fn finish(&mut self, rows: &[CaseRow], results: &[GridResult], run: &StudyRun) -> Result<()>;
 }
 
 /// How a study ran.
@@ -273,6 +273,14 @@ struct Ask {
     reply: mpsc::Sender<Vec<f64>>,
 }
 
+/// The reply to an [`Ask`] being put together: the values known already and, for the others,
+/// their place among the batch's candidates.
+struct Answer {
+    reply: mpsc::Sender<Vec<f64>>,
+    slots: Vec<Option<usize>>,
+    known: Vec<f64>,
+}
+
 enum Message {
     Ask(Ask),
     Done {
@@ -390,7 +398,10 @@ fn run_search(problem: &Candidates, optimize: &Optimize) -> (bool, String) {
                 }
             };
             let budget = (optimize.max_evaluations - reference.len()) as u64;
-            if budget == 0 || b - a <= optimize.tolerance {
+            if budget == 0 {
+                return (false, "evaluation budget spent".into());
+            }
+            if b - a <= optimize.tolerance {
                 return (true, "the reference points bracket the optimum within the tolerance".into());
             }
             let scalar = ScalarProblem(problem);
@@ -487,6 +498,7 @@ pub fn run_study(
         finished: &mut finished,
         stride,
         samples,
+        position: HashMap::new(),
         grids: HashMap::new(),
         resumed: 0,
         failed: 0,
@@ -521,21 +533,18 @@ pub fn run_study(
         .enumerate()
         .map(|(g, log)| grid_result(sweep, g, log, &by_index))
         .collect();
-    let wall_time_s = plan.elapsed_s();
-    sink.finish(&rows, &results, wall_time_s)?;
-    Ok((
-        StudyRun {
-            name: sweep.name.clone(),
-            grid_points,
-            runs: rows.len(),
-            runs_resumed: resumed,
-            runs_failed: failed,
-            batches,
-            runner,
-            wall_time_s,
-        },
-        results,
-    ))
+    let run = StudyRun {
+        name: sweep.name.clone(),
+        grid_points,
+        runs: rows.len(),
+        runs_resumed: resumed,
+        runs_failed: failed,
+        batches,
+        runner,
+        wall_time_s: plan.elapsed_s(),
+    };
+    sink.finish(&rows, &results, &run)?;
+    Ok((run, results))
 }
 
 fn grid_result(
@@ -621,6 +630,8 @@ struct Coordinator<'a> {
     finished: &'a mut HashMap<usize, CaseRow>,
     stride: usize,
     samples: usize,
+    /// Where each run's row is in `rows`, by its index.
+    position: HashMap<usize, usize>,
     /// Grid points' cases, built once.
     grids: HashMap<usize, CaseSpec>,
     resumed: usize,
@@ -681,10 +692,9 @@ impl Coordinator<'_> {
             self.batches += 1;
             self.sink.batch(self.rows, self.plan.elapsed_s())?;
         }
-        let index: HashMap<usize, usize> = self.rows.iter().enumerate().map(|(i, r)| (r.index, i)).collect();
         let mut values = Vec::with_capacity(candidates.len());
         for ((g, point), list) in candidates.iter().zip(row_lists) {
-            let rows: Vec<&CaseRow> = list.iter().map(|i| &self.rows[index[i]]).collect();
+            let rows: Vec<&CaseRow> = list.iter().map(|i| &self.rows[self.position[i]]).collect();
             let (objective, violation) = match &self.sweep.optimize {
                 Some(opt) => (objective_value(&opt.objective, &rows), violation(&opt.constraints, &rows)),
                 None => (f64::NAN, 0.0),
@@ -706,17 +716,20 @@ impl Coordinator<'_> {
             log.rows.push(list);
             values.push(search_value(objective, violation));
         }
-        let done = self.rows.len();
-        self.progress.cases(done, done, self.failed);
+        // Of the most runs the study may take: searches that converge early take fewer.
+        let budget = self.sweep.case_count() * self.stride;
+        self.progress.cases(self.rows.len(), budget, self.failed);
         Ok(values)
     }
 
+    /// Rows are kept in the order they came (the table is written sorted); `position` finds
+    /// them, so that neither costs more as the study grows.
     fn push_row(&mut self, row: CaseRow) {
         if matches!(row.status, CaseStatus::Failed(_)) {
             self.failed += 1;
         }
-        let at = self.rows.partition_point(|r| r.index < row.index);
-        self.rows.insert(at, row);
+        self.position.insert(row.index, self.rows.len());
+        self.rows.push(row);
     }
 
     /// Runs the searches of `wave`'s grid points in lockstep until all have stopped.
@@ -724,6 +737,9 @@ impl Coordinator<'_> {
         let bounds: Vec<(f64, f64)> = optimize.variables.iter().map(|v| (v.lower, v.upper)).collect();
         let (asks, inbox) = mpsc::channel::<Message>();
         std::thread::scope(|scope| -> Result<()> {
+            // Dropped when the coordinator returns, even on an error, so that a search that asks
+            // afterwards is told the study stopped instead of waiting for an answer.
+            let inbox = inbox;
             for &g in wave {
                 let problem = Candidates {
                     search: g,
@@ -768,7 +784,7 @@ impl Coordinator<'_> {
                 // A revisited point is answered from the log; a point past the budget ends
                 // its search (its reply is dropped).
                 let mut candidates: Vec<(usize, Vec<f64>)> = Vec::new();
-                let mut answers: Vec<(mpsc::Sender<Vec<f64>>, Vec<Option<usize>>, Vec<f64>)> = Vec::new();
+                let mut answers: Vec<Answer> = Vec::new();
                 for ask in pending {
                     let log = &logs[ask.search];
                     let mut slots = Vec::new();
@@ -796,19 +812,23 @@ impl Coordinator<'_> {
                             candidates.push((ask.search, point.clone()));
                         }
                     }
-                    answers.push((ask.reply, slots, known));
+                    answers.push(Answer {
+                        reply: ask.reply,
+                        slots,
+                        known,
+                    });
                 }
                 let values = self.evaluate(&candidates, logs)?;
                 for ((g, point), v) in candidates.iter().zip(&values) {
                     logs[*g].seen.insert(point.iter().map(|x| x.to_bits()).collect(), *v);
                 }
-                for (reply, slots, mut known) in answers {
-                    for (k, slot) in known.iter_mut().zip(&slots) {
+                for mut answer in answers {
+                    for (k, slot) in answer.known.iter_mut().zip(&answer.slots) {
                         if let Some(i) = slot {
                             *k = values[*i];
                         }
                     }
-                    let _ = reply.send(known);
+                    let _ = answer.reply.send(answer.known);
                 }
             }
             Ok(())

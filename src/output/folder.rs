@@ -15,11 +15,11 @@ use crate::output::cases::{read_cases, write_cases};
 use crate::output::history::{write_histories, BladeHistory};
 use crate::output::lock::{lock_output_dir, OutputLock};
 use crate::output::manifest::{
-    finished_cases, utc_now, write_manifest, Manifest, ShardPart, CASES_FILE,
+    finished_cases, record_rows, remove_tables, utc_now, Manifest, ShardPart, CASES_FILE,
     HISTORIES_FILE, MANIFEST_FILE, SHARDS_DIR,
 };
 use crate::output::report::{write_sweep_report, ReportSummary};
-use crate::records::{CaseHistory, CaseRow, CaseStatus, SweepRunner, SweepSink};
+use crate::records::{CaseHistory, CaseRow, SweepRunner, SweepSink};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -105,21 +105,14 @@ impl<'a> SweepFolder<'a> {
     }
 
     fn write_manifest(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
-        let failed = rows
-            .iter()
-            .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
-            .count();
         let path = self.dir.join(MANIFEST_FILE);
-        let Some(manifest) = self.manifest.as_mut() else {
-            return Err(Error::output(
+        match self.manifest.as_mut() {
+            Some(manifest) => record_rows(&path, manifest, rows, wall_time_s),
+            None => Err(Error::output(
                 &path,
                 "the sweep's rows came before its start (SweepSink::start)",
-            ));
-        };
-        manifest.cases_ok = rows.len() - failed;
-        manifest.cases_failed = failed;
-        manifest.wall_time_s = wall_time_s;
-        write_manifest(&path, manifest)
+            )),
+        }
     }
 }
 
@@ -132,23 +125,10 @@ impl SweepSink for SweepFolder<'_> {
     }
 
     fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> Result<()> {
-        // A fresh run's manifest must not vouch for an earlier run's tables: killed before its
-        // first write, they would be resumed as this sweep's.
         if !self.resume {
-            for file in [CASES_FILE, HISTORIES_FILE] {
-                let path = self.dir.join(file);
-                if path.exists() {
-                    std::fs::remove_file(&path).map_err(|e| Error::output(&path, e))?;
-                }
-            }
+            remove_tables(&self.dir, &[CASES_FILE, HISTORIES_FILE])?;
         }
-        let mut manifest = Manifest::start(
-            self.sweep,
-            &runner.backend,
-            runner.adapter.clone(),
-            runner.precision.as_deref(),
-            runner.threads,
-        );
+        let mut manifest = Manifest::start(self.sweep, runner);
         manifest.cases_resumed = rows.len();
         if let Some(part) = &self.part {
             manifest.cases_total = part.cases.len();
@@ -215,6 +195,20 @@ pub fn shard_dir(sweep_dir: &Path, shard: Shard) -> PathBuf {
 
 /// Regenerates the plots and the summary of a sweep folder from its cases table.
 pub fn report_folder(dir: &Path) -> Result<ReportSummary> {
+    let manifest_path = dir.join(MANIFEST_FILE);
+    if manifest_path.exists() {
+        if let Some(study) = crate::output::manifest::read_manifest(&manifest_path)?.study {
+            return Err(Error::output(
+                dir,
+                format!(
+                    "holds a study ({study}): its tables, plots and summary come from its sweep \
+                     file, so run `bladesail sweep FILE --resume --out {}`, which takes every run \
+                     from cases.parquet and writes them again",
+                    dir.display()
+                ),
+            ));
+        }
+    }
     let rows = read_cases(&dir.join(CASES_FILE))?;
     let title = dir
         .file_name()

@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::input::sweep::Sweep;
 use crate::output::cases::read_cases;
-use crate::records::CaseRow;
+use crate::records::{CaseRow, CaseStatus, SweepRunner};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -55,6 +55,9 @@ pub struct Manifest {
     /// In a folder `bladesail merge` wrote: how many shards it joined.
     #[serde(default)]
     pub shards_merged: Option<usize>,
+    /// In a study's folder: `optimize`, `monte-carlo` or both, joined by `+` (docs/studies.md).
+    #[serde(default)]
+    pub study: Option<String>,
 }
 
 /// The shard a part of a sweep's output folder holds.
@@ -73,22 +76,16 @@ pub struct ShardPart {
 
 impl Manifest {
     /// The manifest of a sweep starting now, with no case done.
-    pub fn start(
-        sweep: &Sweep,
-        backend: &str,
-        adapter: Option<String>,
-        precision: Option<&str>,
-        threads: usize,
-    ) -> Self {
+    pub fn start(sweep: &Sweep, runner: &SweepRunner) -> Self {
         Manifest {
             sweep_file: sweep.file.clone(),
             sweep_name: sweep.name.clone(),
             sweep_hash: sweep.hash.clone(),
             bladesail_version: env!("CARGO_PKG_VERSION").to_string(),
-            backend: backend.to_string(),
-            adapter,
-            precision: precision.map(String::from),
-            threads,
+            backend: runner.backend.clone(),
+            adapter: runner.adapter.clone(),
+            precision: runner.precision.clone(),
+            threads: runner.threads,
             cases_total: sweep.case_count(),
             cases_resumed: 0,
             cases_ok: 0,
@@ -98,8 +95,36 @@ impl Manifest {
             finished_utc: None,
             shard: None,
             shards_merged: None,
+            study: match (&sweep.optimize, &sweep.monte_carlo) {
+                (None, None) => None,
+                (Some(_), None) => Some("optimize".into()),
+                (None, Some(_)) => Some("monte-carlo".into()),
+                (Some(_), Some(_)) => Some("optimize+monte-carlo".into()),
+            },
         }
     }
+}
+
+/// Counts `rows` (every finished case, ok or failed) and the time into `manifest` and writes it
+/// to `path`.
+pub fn record_rows(path: &Path, manifest: &mut Manifest, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
+    let failed = rows.iter().filter(|r| r.status != CaseStatus::Ok).count();
+    manifest.cases_ok = rows.len() - failed;
+    manifest.cases_failed = failed;
+    manifest.wall_time_s = wall_time_s;
+    write_manifest(path, manifest)
+}
+
+/// Deletes `files` of `dir` where they exist: a fresh run's manifest must not vouch for an
+/// earlier run's tables, which, killed before its first write, it would resume as its own.
+pub fn remove_tables(dir: &Path, files: &[&str]) -> Result<()> {
+    for file in files {
+        let path = dir.join(file);
+        if path.exists() {
+            std::fs::remove_file(&path).map_err(|e| Error::output(&path, e))?;
+        }
+    }
+    Ok(())
 }
 
 /// Writes the manifest as pretty JSON through a temporary file renamed into place.

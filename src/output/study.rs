@@ -5,20 +5,21 @@
 //! `[monte_carlo]`; SHOL polars of the optimum, of its gain over the reference points and of
 //! the strike probability with the risk contour; and `summary.md`.
 
-use crate::batch::study::{GridResult, Search, StudySink};
+use crate::batch::study::{GridResult, Search, StudyRun, StudySink};
 use crate::error::{Error, Result};
 use crate::input::sweep::Sweep;
 use crate::output::cases::{axis_column, write_cases};
 use crate::output::lock::{lock_output_dir, OutputLock};
 use crate::output::manifest::{
-    finished_cases, utc_now, write_manifest, Manifest, CASES_FILE, HISTORIES_FILE, MANIFEST_FILE,
+    finished_cases, record_rows, remove_tables, utc_now, Manifest, CASES_FILE, HISTORIES_FILE,
+    MANIFEST_FILE,
 };
 use crate::output::folder::CHECKPOINT_INTERVAL;
 use crate::output::parquet::write_batch;
 use crate::output::plots::{shol_polar, PolarPoint, Threshold};
 use crate::output::report::{file_safe, value_label};
 use crate::records::{
-    number, CaseRow, CaseStatus, SweepRunner, STRATEGY_COLUMN, THRESHOLD_COLUMN, WIND_COLUMN, WOD_COLUMN,
+    number, CaseRow, SweepRunner, STRATEGY_COLUMN, THRESHOLD_COLUMN, WIND_COLUMN, WOD_COLUMN,
 };
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{Field, Schema};
@@ -69,15 +70,11 @@ impl<'a> StudyFolder<'a> {
     }
 
     fn write_manifest(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
-        let failed = rows.iter().filter(|r| r.status != CaseStatus::Ok).count();
         let path = self.dir.join(MANIFEST_FILE);
-        let Some(manifest) = self.manifest.as_mut() else {
-            return Err(Error::output(&path, "the study's rows came before its start"));
-        };
-        manifest.cases_ok = rows.len() - failed;
-        manifest.cases_failed = failed;
-        manifest.wall_time_s = wall_time_s;
-        write_manifest(&path, manifest)
+        match self.manifest.as_mut() {
+            Some(manifest) => record_rows(&path, manifest, rows, wall_time_s),
+            None => Err(Error::output(&path, "the study's rows came before its start")),
+        }
     }
 }
 
@@ -91,20 +88,12 @@ impl StudySink for StudyFolder<'_> {
 
     fn start(&mut self, runner: &SweepRunner, rows: &[CaseRow]) -> Result<()> {
         if !self.resume {
-            for file in [CASES_FILE, HISTORIES_FILE, OPTIMUM_FILE, SEARCHES_FILE, PROBABILITY_FILE] {
-                let path = self.dir.join(file);
-                if path.exists() {
-                    std::fs::remove_file(&path).map_err(|e| Error::output(&path, e))?;
-                }
-            }
+            remove_tables(
+                &self.dir,
+                &[CASES_FILE, HISTORIES_FILE, OPTIMUM_FILE, SEARCHES_FILE, PROBABILITY_FILE],
+            )?;
         }
-        let mut manifest = Manifest::start(
-            self.sweep,
-            &runner.backend,
-            runner.adapter.clone(),
-            runner.precision.as_deref(),
-            runner.threads,
-        );
+        let mut manifest = Manifest::start(self.sweep, runner);
         // The most runs the study may take: every search's whole budget.
         manifest.cases_total = self.sweep.case_count()
             * self.sweep.optimize.as_ref().map_or(1, |o| o.max_evaluations)
@@ -124,18 +113,16 @@ impl StudySink for StudyFolder<'_> {
         self.write_manifest(rows, wall_time_s)
     }
 
-    fn finish(&mut self, rows: &[CaseRow], results: &[GridResult], wall_time_s: f64) -> Result<()> {
+    fn finish(&mut self, rows: &[CaseRow], results: &[GridResult], run: &StudyRun) -> Result<()> {
         if self.unwritten || self.checkpointed.is_none() {
             write_cases(&self.cases_path(), rows)?;
         }
-        if let Some(manifest) = self.manifest.as_mut() {
-            manifest.cases_resumed = 0;
-        }
         self.written = write_study_report(&self.dir, self.sweep, results)?;
         if let Some(manifest) = self.manifest.as_mut() {
+            manifest.cases_resumed = run.runs_resumed;
             manifest.finished_utc = Some(utc_now());
         }
-        self.write_manifest(rows, wall_time_s)
+        self.write_manifest(rows, run.wall_time_s)
     }
 }
 
@@ -335,7 +322,7 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
                 let stem = dir.join(format!("optimum_{}_{}", file_safe(label), file_safe(&var.key)));
                 written.extend(shol_polar(
                     &stem,
-                    &format!("{}: best {} ({label})", sweep.name, var.key),
+                    &format!("best {} ({label})", short_key(&var.key)),
                     &points(list, &|r| best(r).map_or(f64::NAN, |e| e.variables[v])),
                     &var.key,
                     None,
@@ -344,7 +331,7 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
             let stem = dir.join(format!("objective_{}", file_safe(label)));
             written.extend(shol_polar(
                 &stem,
-                &format!("{}: {} at the optimum ({label})", sweep.name, opt.objective),
+                &format!("{} at the optimum ({label})", opt.objective),
                 &points(list, &objective),
                 &opt.objective.to_string(),
                 None,
@@ -353,7 +340,7 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
                 let stem = dir.join(format!("gain_{}", file_safe(label)));
                 written.extend(shol_polar(
                     &stem,
-                    &format!("{}: gain over the best reference point ({label})", sweep.name),
+                    &format!("gain over the reference points ({label})"),
                     &points(list, &gain),
                     &format!("reference − optimum of {}", opt.objective),
                     None,
@@ -373,9 +360,9 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
                     r.grid_id,
                     polar_value(r, WIND_COLUMN),
                     polar_value(r, WOD_COLUMN),
-                    best(r).map_or("—".into(), |e| format!("{:?}", e.variables)),
+                    best(r).map_or("—".into(), |e| point(&e.variables)),
                     objective(r),
-                    reference(r).map_or("—".into(), |e| format!("{:?} → {:.3}", e.variables, e.objective)),
+                    reference(r).map_or("—".into(), |e| format!("{} → {:.3}", point(&e.variables), e.objective)),
                     gain(r),
                     s.evaluations.len(),
                     if s.converged { "yes".to_string() } else { s.stop_reason.clone() },
@@ -398,12 +385,9 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
             let stem = dir.join(format!("strike-probability_{}", file_safe(label)));
             written.extend(shol_polar(
                 &stem,
-                &format!(
-                    "{}: tunnel-strike probability, {} samples, risk {} outlined ({label})",
-                    sweep.name, mc.samples, mc.risk
-                ),
+                &format!("strike probability, {} samples ({label})", mc.samples),
                 &points(list, &probability),
-                "strike probability",
+                &format!("strike probability (above {} outlined)", mc.risk),
                 Some(Threshold { level: mc.risk, unsafe_below: false }),
             )?);
         }
@@ -441,6 +425,17 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
     crate::output::atomic::write_atomic(&path, summary.as_bytes())?;
     written.push(path);
     Ok(written)
+}
+
+/// The last part of a dotted key, for a plot's title.
+fn short_key(key: &str) -> &str {
+    key.rsplit('.').next().unwrap_or(key)
+}
+
+/// A point's variables to four significant decimals.
+fn point(values: &[f64]) -> String {
+    let parts: Vec<String> = values.iter().map(|v| format!("{v:.4}")).collect();
+    parts.join(", ")
 }
 
 fn statistics_columns(results: &[GridResult]) -> Vec<(String, Vec<Value>)> {

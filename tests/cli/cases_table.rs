@@ -6,7 +6,7 @@ use bladesail::output::cases::{read_cases, write_cases};
 use bladesail::output::manifest::{
     finished_cases, read_manifest, write_manifest, Manifest, CASES_FILE, MANIFEST_FILE,
 };
-use bladesail::records::{CaseMetrics, CaseStatus};
+use bladesail::records::{CaseMetrics, CaseStatus, SweepRunner};
 use bladesail::CaseRow;
 use bladesail::Error;
 use parquet::basic::Type as PhysicalType;
@@ -251,7 +251,15 @@ fn empty_tables_and_inconsistent_rows() {
 fn manifest_round_trips() {
     let dir = folder("manifest");
     let sweep = sweep_in(&dir, SWEEP);
-    let mut manifest = Manifest::start(&sweep, "gpu", Some("NVIDIA H100".into()), Some("f64"), 16);
+    let mut manifest = Manifest::start(
+        &sweep,
+        &SweepRunner {
+            backend: "gpu".into(),
+            adapter: Some("NVIDIA H100".into()),
+            precision: Some("f64".into()),
+            threads: 16,
+        },
+    );
     assert_eq!(manifest.cases_total, 24);
     assert_eq!(manifest.bladesail_version, env!("CARGO_PKG_VERSION"));
     assert_eq!(manifest.started_utc.len(), "2025-01-31T12:00:00Z".len());
@@ -279,7 +287,15 @@ fn resume_returns_finished_rows_of_the_same_sweep_only() {
 
     write_manifest(
         &out.join(MANIFEST_FILE),
-        &Manifest::start(&sweep, "cpu", None, None, 2),
+        &Manifest::start(
+            &sweep,
+            &SweepRunner {
+                backend: "cpu".into(),
+                adapter: None,
+                precision: None,
+                threads: 2,
+            },
+        ),
     )
     .unwrap();
     assert!(

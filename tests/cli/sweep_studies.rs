@@ -350,6 +350,12 @@ samples = 8
     assert_eq!(again["runs_resumed"].as_u64(), Some(runs as u64), "{again}");
     assert!(files.iter().zip(&before).all(|(f, b)| read(f) == *b));
 
+    let report = bladesail(&["report", path(&out)]);
+    assert_eq!(report.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&report.stderr).contains("holds a study (optimize+monte-carlo)")
+    );
+
     // Cut the table short, as a kill between checkpoints leaves it.
     bladesail::output::cases::write_cases(&out.join("cases.parquet"), &rows[..runs / 2]).unwrap();
     let resumed = run(true);

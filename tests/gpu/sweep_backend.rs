@@ -459,3 +459,51 @@ fn adapter_by_name_runs_a_shard_and_an_unknown_name_is_refused() {
     );
     assert!(!dir.join("none").exists(), "no output before the refusal");
 }
+
+/// A study runs its batches on the GPU as a grid does: a Monte Carlo over the initial azimuth
+/// and the turbulence seed of a blade in wind gives every sample the CPU's metrics, within 1e-6
+/// relative, and the same strike count per grid point (docs/studies.md).
+#[test]
+fn a_monte_carlo_study_gives_the_cpu_samples_on_the_gpu() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = blade_sweep(
+        "study",
+        true,
+        22,
+        "\"manoeuvre.profile\" = [\"engage\", \"disengage\"]",
+    );
+    let sweep = std::fs::read_to_string(dir.join("sweep.toml")).unwrap()
+        + "[monte_carlo]\nsamples = 3\n[monte_carlo.draw]\n\
+           \"manoeuvre.initial_azimuth_deg\" = [0.0, 360.0]\n\
+           \"environment.turbulence.seed\" = \"seed\"\n\
+           \"output.strike_threshold_pct_r\" = [0.5, 3.0]\n";
+    std::fs::write(dir.join("sweep.toml"), sweep).unwrap();
+    let cpu = sweep_table(&dir, "cpu").0;
+    let (gpu, manifest) = sweep_table(&dir, "gpu");
+    assert_eq!(manifest["study"], "monte-carlo");
+    assert_eq!(cpu.len(), 6);
+    for (c, g) in cpu.iter().zip(&gpu) {
+        assert_eq!(
+            (&c.id, &c.axis_values, &c.status),
+            (&g.id, &g.axis_values, &g.status)
+        );
+        for ((what, cv), (_, gv)) in c.metrics.values().into_iter().zip(g.metrics.values()) {
+            assert!(
+                relative(gv, cv, 1e-9) <= 1e-6,
+                "{} {what}: GPU {gv} vs CPU {cv}",
+                c.id
+            );
+        }
+        assert_eq!(c.metrics.tunnel_strike, g.metrics.tunnel_strike, "{}", c.id);
+    }
+    let strikes = |backend: &str| {
+        bladesail::output::parquet::read_f64_column(
+            &dir.join(backend).join("probability.parquet"),
+            "strikes",
+        )
+        .unwrap()
+    };
+    assert_eq!(strikes("cpu"), strikes("gpu"));
+}
