@@ -90,7 +90,8 @@ pub fn build_case(sweep: &Sweep, spec: &CaseSpec) -> Result<Case> {
     Ok(case)
 }
 
-fn table_value<'a>(table: &'a toml::Table, key: &str) -> Option<&'a Value> {
+/// The value at a dotted key of a case table, if it is there.
+pub fn table_value<'a>(table: &'a toml::Table, key: &str) -> Option<&'a Value> {
     let mut parts = key.split('.');
     let mut value = table.get(parts.next()?)?;
     for p in parts {
@@ -427,6 +428,12 @@ impl SweepPlan {
     /// batch and telling `progress` how it goes.
     pub fn run(&self, sink: &mut dyn SweepSink, progress: &dyn SweepProgress) -> Result<SweepRun> {
         let sweep = &self.sweep;
+        if sweep.has_study() {
+            return Err(Error::output(
+                &sweep.file,
+                "is a study ([optimize] or [monte_carlo]): run it with batch::study::run_study",
+            ));
+        }
         let sizes = &self.sizes;
         let is_selected = |i: usize| self.selected.binary_search(&i).is_ok();
         // In case order, handed to the sink as they are: the batches' rows come in index order,

@@ -73,6 +73,19 @@ impl Sweep {
         values: &[f64],
         sample: usize,
     ) -> CaseSpec {
+        self.candidate_drawn(grid, row, evaluation, values, sample, None)
+    }
+
+    /// [`Sweep::candidate`], with every draw at `fixed` ∈ [0, 1) instead of its sample's.
+    fn candidate_drawn(
+        &self,
+        grid: &CaseSpec,
+        row: usize,
+        evaluation: usize,
+        values: &[f64],
+        sample: usize,
+        fixed: Option<f64>,
+    ) -> CaseSpec {
         let mut spec = grid.clone();
         spec.index = row;
         if let Some(optimize) = &self.optimize {
@@ -90,7 +103,7 @@ impl Sweep {
             spec.axis_values
                 .push(("sample".into(), Value::Integer(sample as i64)));
             for draw in &mc.draws {
-                let u = uniform_draw(mc.seed, &grid.id, &draw.key, sample);
+                let u = fixed.unwrap_or_else(|| uniform_draw(mc.seed, &grid.id, &draw.key, sample));
                 let value = match draw.kind {
                     DrawKind::Seed => Value::Integer((u * 4_294_967_296.0) as i64),
                     DrawKind::Uniform { lower, upper } => Value::Float(lower + u * (upper - lower)),
@@ -107,20 +120,24 @@ impl Sweep {
         self.optimize.is_some() || self.monte_carlo.is_some()
     }
 
-    /// The runs that check a grid point before any work: the point itself, or for a study its
-    /// first sample with the variables at their lower and at their upper bounds.
+    /// The runs that check a grid point before any work: the point itself, or for a study the
+    /// variables at their lower bounds with every draw at its lowest value, and at their upper
+    /// bounds with every draw at its highest, so that no sample can hold a value no case takes.
     pub fn probes(&self, grid: &CaseSpec) -> Vec<CaseSpec> {
-        match &self.optimize {
-            None if self.monte_carlo.is_none() => vec![grid.clone()],
-            None => vec![self.candidate(grid, grid.index, 0, &[], 0)],
-            Some(opt) => [
-                opt.variables.iter().map(|v| v.lower).collect::<Vec<_>>(),
-                opt.variables.iter().map(|v| v.upper).collect(),
-            ]
-            .iter()
-            .map(|values| self.candidate(grid, grid.index, 0, values, 0))
-            .collect(),
+        if !self.has_study() {
+            return vec![grid.clone()];
         }
+        let (lower, upper): (Vec<f64>, Vec<f64>) = self
+            .optimize
+            .iter()
+            .flat_map(|o| &o.variables)
+            .map(|v| (v.lower, v.upper))
+            .unzip();
+        let highest = 1.0 - f64::EPSILON / 2.0;
+        vec![
+            self.candidate_drawn(grid, grid.index, 0, &lower, 0, Some(0.0)),
+            self.candidate_drawn(grid, grid.index, 0, &upper, 0, Some(highest)),
+        ]
     }
 
     /// Runs `check` (typically: deserialize and validate the case) on every case before any

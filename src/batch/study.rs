@@ -15,7 +15,10 @@ use super::grid::CaseSpec;
 use crate::error::{Error, Result};
 use crate::input::study::{Constraint, Method, MonteCarlo, Objective, Optimize, Statistic};
 use crate::input::sweep::Sweep;
-use crate::records::{CaseMetrics, CaseRow, CaseStatus, SweepRunner, STRATEGY_COLUMN};
+use crate::records::{
+    CaseMetrics, CaseRow, CaseStatus, SweepRunner, STRATEGY_COLUMN, THRESHOLD_COLUMN, WIND_COLUMN,
+    WOD_COLUMN,
+};
 use argmin::core::{CostFunction, Executor, State, TerminationReason};
 use argmin::solver::brent::BrentOpt;
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
@@ -47,9 +50,18 @@ pub struct SampleStatistics {
     /// Wilson score interval at the study's confidence.
     pub probability_lower: f64,
     pub probability_upper: f64,
-    /// Per metric of [`SAMPLED_METRICS`]: mean, P95 and worst (the 95th percentile and the
-    /// extreme in the metric's bad direction: lowest for downward deflections).
-    pub metrics: Vec<(&'static str, [f64; 3])>,
+    /// Per metric of [`SAMPLED_METRICS`].
+    pub metrics: Vec<(&'static str, MetricSummary)>,
+}
+
+/// A metric over a grid point's samples. The tail and the worst are taken in the metric's bad
+/// direction: for the (negative) downward deflection the 5th percentile and the minimum.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MetricSummary {
+    pub mean: f64,
+    /// The value 5 % of the samples are worse than.
+    pub p95_tail: f64,
+    pub worst: f64,
 }
 
 /// The metrics summarised over samples, and whether low values are the bad ones.
@@ -68,6 +80,8 @@ pub struct Evaluation {
     pub variables: Vec<f64>,
     /// The objective (NaN when a run failed).
     pub objective: f64,
+    /// How far past their limits the constraints are, summed (0 when feasible).
+    pub violation: f64,
     pub feasible: bool,
     /// One of `[optimize] reference`.
     pub reference: bool,
@@ -199,15 +213,16 @@ pub fn sample_statistics(rows: &[&CaseRow], mc: &MonteCarlo) -> SampleStatistics
             let mut values: Vec<f64> = ok.iter().map(|m| expr.value(m)).collect();
             values.sort_by(f64::total_cmp);
             if values.is_empty() {
-                return (name, [f64::NAN; 3]);
+                let nan = f64::NAN;
+                return (name, MetricSummary { mean: nan, p95_tail: nan, worst: nan });
             }
             let mean = values.iter().sum::<f64>() / values.len() as f64;
-            let (p95, worst) = if low_is_bad {
+            let (p95_tail, worst) = if low_is_bad {
                 (quantile(&values, 0.05), values[0])
             } else {
                 (quantile(&values, 0.95), values[values.len() - 1])
             };
-            (name, [mean, p95, worst])
+            (name, MetricSummary { mean, p95_tail, worst })
         })
         .collect();
     SampleStatistics {
@@ -225,10 +240,12 @@ pub fn sample_statistics(rows: &[&CaseRow], mc: &MonteCarlo) -> SampleStatistics
     }
 }
 
-/// An objective's value over one candidate's rows (one row, or its samples); NaN when a run
-/// failed, since a search cannot weigh a point it does not know.
+/// An objective's value over one candidate's rows (one row, or its samples). Failed samples are
+/// left out, as [`sample_statistics`] leaves them out; NaN when every run failed, since a search
+/// cannot weigh a point it does not know.
 pub fn objective_value(objective: &Objective, rows: &[&CaseRow]) -> f64 {
-    if rows.is_empty() || rows.iter().any(|r| r.status != CaseStatus::Ok) {
+    let rows: Vec<&CaseRow> = rows.iter().copied().filter(|r| r.status == CaseStatus::Ok).collect();
+    if rows.is_empty() {
         return f64::NAN;
     }
     match objective {
@@ -248,12 +265,13 @@ pub fn objective_value(objective: &Objective, rows: &[&CaseRow]) -> f64 {
     }
 }
 
-/// What the search minimises: the objective, plus a penalty where a constraint fails.
+/// What the search minimises: the objective, plus a penalty where a constraint fails that
+/// grows with the objective's own size, so that it outweighs any feasible value of that scale.
 fn search_value(objective: f64, violation: f64) -> f64 {
     if !objective.is_finite() || !violation.is_finite() {
         FAILED_VALUE
     } else if violation > 0.0 {
-        objective + INFEASIBLE_PENALTY * (1.0 + violation)
+        objective + INFEASIBLE_PENALTY * (1.0 + objective.abs()) * (1.0 + violation)
     } else {
         objective
     }
@@ -273,14 +291,6 @@ struct Ask {
     reply: mpsc::Sender<Vec<f64>>,
 }
 
-/// The reply to an [`Ask`] being put together: the values known already and, for the others,
-/// their place among the batch's candidates.
-struct Answer {
-    reply: mpsc::Sender<Vec<f64>>,
-    slots: Vec<Option<usize>>,
-    known: Vec<f64>,
-}
-
 enum Message {
     Ask(Ask),
     Done {
@@ -290,27 +300,54 @@ enum Message {
     },
 }
 
-/// The cost function a search's solver sees: each call asks the coordinator and waits.
+/// The cost function a search's solver sees: each call asks the coordinator and waits. A
+/// point asked again (the simplex revisits its vertices) is answered from `known` without asking.
 struct Candidates {
     search: usize,
     asks: mpsc::Sender<Message>,
     bounds: Vec<(f64, f64)>,
+    known: std::cell::RefCell<HashMap<Vec<u64>, f64>>,
 }
+
+/// The reason a search stops when its next points would pass `max_evaluations`.
+const BUDGET_SPENT: &str = "evaluation budget spent";
 
 impl Candidates {
     fn values(&self, points: Vec<Vec<f64>>) -> std::result::Result<Vec<f64>, argmin::core::Error> {
-        let (reply, answer) = mpsc::channel();
-        self.asks
-            .send(Message::Ask(Ask {
-                search: self.search,
-                points,
-                reply,
-            }))
-            .map_err(|_| argmin::core::Error::msg("the study stopped"))?;
-        // The coordinator drops the reply when the budget is spent or the study stops.
-        answer
-            .recv()
-            .map_err(|_| argmin::core::Error::msg("evaluation budget spent"))
+        let key = |p: &[f64]| p.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        let fresh: Vec<Vec<f64>> = {
+            let known = self.known.borrow();
+            let mut fresh: Vec<Vec<f64>> = Vec::new();
+            for p in &points {
+                if !known.contains_key(&key(p)) && !fresh.contains(p) {
+                    fresh.push(p.clone());
+                }
+            }
+            fresh
+        };
+        if !fresh.is_empty() {
+            let (reply, answer) = mpsc::channel();
+            self.asks
+                .send(Message::Ask(Ask {
+                    search: self.search,
+                    points: fresh.clone(),
+                    reply,
+                }))
+                .map_err(|_| argmin::core::Error::msg("the study stopped"))?;
+            // An empty answer: the budget is spent; no answer: the study stopped.
+            let values = answer
+                .recv()
+                .map_err(|_| argmin::core::Error::msg("the study stopped"))?;
+            if values.len() != fresh.len() {
+                return Err(argmin::core::Error::msg(BUDGET_SPENT));
+            }
+            let mut known = self.known.borrow_mut();
+            for (p, v) in fresh.iter().zip(values) {
+                known.insert(key(p), v);
+            }
+        }
+        let known = self.known.borrow();
+        Ok(points.iter().map(|p| known[&key(p)]).collect())
     }
 
     /// A point outside the bounds is evaluated at the nearest point inside and penalised by
@@ -329,20 +366,25 @@ impl Candidates {
             .sum();
         let value = self.values(vec![inside])?[0];
         Ok(if outside > 0.0 {
-            value + INFEASIBLE_PENALTY * (1.0 + outside)
+            value + INFEASIBLE_PENALTY * (1.0 + value.abs()) * (1.0 + outside)
         } else {
             value
         })
     }
 }
 
-struct ScalarProblem<'a>(&'a Candidates);
+/// One variable, searched in the coordinate u with x = origin + u·width.
+struct ScalarProblem<'a> {
+    candidates: &'a Candidates,
+    origin: f64,
+    width: f64,
+}
 
 impl CostFunction for ScalarProblem<'_> {
     type Param = f64;
     type Output = f64;
-    fn cost(&self, x: &f64) -> std::result::Result<f64, argmin::core::Error> {
-        self.0.bounded_value(&[*x])
+    fn cost(&self, u: &f64) -> std::result::Result<f64, argmin::core::Error> {
+        self.candidates.bounded_value(&[self.origin + u * self.width])
     }
 }
 
@@ -356,84 +398,90 @@ impl CostFunction for VectorProblem<'_> {
     }
 }
 
-/// One grid point's search, on its thread: the reference points in one request, then the
-/// method from the best of them. Returns whether it converged and why it stopped.
+/// One grid point's search, on its thread: the reference points in one request (or, without
+/// any, the bounds' centre), then the method. Returns whether it converged and why it stopped.
 fn run_search(problem: &Candidates, optimize: &Optimize) -> (bool, String) {
-    let reference = if optimize.reference.is_empty() {
-        Vec::new()
+    let centre: Vec<f64> = problem.bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect();
+    let first = if optimize.reference.is_empty() {
+        vec![centre.clone()]
     } else {
-        match problem.values(optimize.reference.clone()) {
-            Ok(v) => v,
-            Err(e) => return (false, e.to_string()),
-        }
+        optimize.reference.clone()
     };
-    let best_ref = reference
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))
-        .map(|(i, _)| i);
+    let values = match problem.values(first.clone()) {
+        Ok(v) => v,
+        Err(e) => return (false, e.to_string()),
+    };
+    // The best reference point (the first listed of equals); with every one failed nothing
+    // tells where to look, and the search takes the whole bounds.
+    let all_failed = values.iter().all(|v| *v >= FAILED_VALUE);
+    let best = (!optimize.reference.is_empty() && !all_failed)
+        .then(|| {
+            (0..values.len())
+                .min_by(|&a, &b| values[a].total_cmp(&values[b]))
+                .map(|i| first[i].clone())
+        })
+        .flatten();
+    let budget = optimize.max_evaluations.saturating_sub(first.len()) as u64;
+    if budget == 0 {
+        return (false, BUDGET_SPENT.into());
+    }
     let (lo, hi) = problem.bounds[0];
     let outcome: std::result::Result<Option<TerminationReason>, argmin::core::Error> = match optimize.method
     {
         Method::Brent | Method::GoldenSection => {
             // The bracket around the best reference point: up to its neighbours among the
             // reference points (the bounds beyond the outermost).
-            let (a, b, start) = match best_ref {
-                None => (lo, hi, 0.5 * (lo + hi)),
-                Some(i) => {
-                    let x = optimize.reference[i][0];
-                    let below = optimize
-                        .reference
-                        .iter()
-                        .map(|p| p[0])
-                        .filter(|&v| v < x)
-                        .fold(lo, f64::max);
-                    let above = optimize
-                        .reference
-                        .iter()
-                        .map(|p| p[0])
-                        .filter(|&v| v > x)
-                        .fold(hi, f64::min);
-                    (below, above, x)
+            let (a, b) = match &best {
+                None => (lo, hi),
+                Some(x) => {
+                    let x = x[0];
+                    let points = optimize.reference.iter().map(|p| p[0]);
+                    (
+                        points.clone().filter(|&v| v < x).fold(lo, f64::max),
+                        points.filter(|&v| v > x).fold(hi, f64::min),
+                    )
                 }
             };
-            let budget = (optimize.max_evaluations - reference.len()) as u64;
-            if budget == 0 {
-                return (false, "evaluation budget spent".into());
-            }
             if b - a <= optimize.tolerance {
                 return (true, "the reference points bracket the optimum within the tolerance".into());
             }
-            let scalar = ScalarProblem(problem);
             if optimize.method == Method::Brent {
-                // Brent stops when the bracket is within 4t of the point.
+                // Brent starts at its own golden-section point of the bracket and stops when
+                // the bracket is within 4t of its best point.
                 let solver = BrentOpt::new(a, b).set_tolerance(f64::EPSILON.sqrt() * 1e-3, optimize.tolerance / 4.0);
-                Executor::new(scalar, solver)
+                Executor::new(ScalarProblem { candidates: problem, origin: 0.0, width: 1.0 }, solver)
                     .configure(|s| s.max_iters(budget))
                     .run()
                     .map(|r| r.state().get_termination_reason().cloned())
             } else {
-                let relative = optimize.tolerance / (a.abs() + b.abs()).max(f64::MIN_POSITIVE);
-                match GoldenSectionSearch::new(a, b).and_then(|g| g.with_tolerance(relative)) {
+                // argmin's golden section stops on a width relative to |x|, which never comes
+                // near an optimum at 0: it searches u ∈ [1, 2] (x = a + (u − 1)·(b − a)), where
+                // |x₁| + |x₂| ≈ 3, so that the width in x is `tolerance`.
+                let width = b - a;
+                let relative = optimize.tolerance / (3.0 * width);
+                let start = best.as_ref().map_or(1.5, |x| 1.0 + (x[0] - a) / width);
+                match GoldenSectionSearch::new(1.0, 2.0).and_then(|g| g.with_tolerance(relative)) {
                     Err(e) => Err(e),
-                    Ok(solver) => Executor::new(scalar, solver)
-                        .configure(|s| s.param(start.clamp(a, b)).max_iters(budget))
+                    Ok(solver) => Executor::new(ScalarProblem { candidates: problem, origin: a - width, width }, solver)
+                        .configure(|s| s.param(start.clamp(1.0, 2.0)).max_iters(budget))
                         .run()
                         .map(|r| r.state().get_termination_reason().cloned()),
                 }
             }
         }
         Method::NelderMead => {
-            let start: Vec<f64> = match best_ref {
-                Some(i) => optimize.reference[i].clone(),
-                None => problem.bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect(),
-            };
+            let start = best.unwrap_or(centre);
             let mut simplex = vec![start.clone()];
             for (d, (lo, hi)) in problem.bounds.iter().enumerate() {
                 let mut vertex = start.clone();
                 let step = SIMPLEX_STEP * (hi - lo);
                 vertex[d] = if vertex[d] + step <= *hi { vertex[d] + step } else { vertex[d] - step };
                 simplex.push(vertex);
+            }
+            // argmin's Nelder–Mead cannot stop while it evaluates its first simplex: the
+            // simplex is asked for here, in one request, so that its start never has to.
+            if let Err(e) = problem.values(simplex.clone()) {
+                return (false, e.to_string());
             }
             match NelderMead::new(simplex).with_sd_tolerance(optimize.tolerance) {
                 Err(e) => Err(e),
@@ -460,8 +508,6 @@ struct SearchLog {
     evaluations: Vec<Evaluation>,
     /// Row indices of each evaluation's runs.
     rows: Vec<Vec<usize>>,
-    /// A point asked again (the simplex revisits) is answered without running it again.
-    seen: HashMap<Vec<u64>, f64>,
     converged: bool,
     stop_reason: String,
 }
@@ -487,7 +533,7 @@ pub fn run_study(
     let mut rows: Vec<CaseRow> = Vec::new();
     sink.start(&runner, &rows)?;
     let lane_steps = plan.lane_steps();
-    progress.start(lane_steps.iter().sum::<u64>() * stride as u64);
+    progress.start(lane_steps.iter().sum::<u64>().saturating_mul(stride as u64));
 
     let mut study = Coordinator {
         plan,
@@ -562,24 +608,17 @@ fn grid_result(
     };
     let axis_values = rows_of(0)
         .first()
-        .map(|r| {
-            // The grid point's own columns: its axes and the report's, not the run's.
-            let study_keys: Vec<&str> = study_columns(sweep);
-            // The strategy label names the searched variables' values, not the grid point.
-            let searched = sweep.optimize.is_some();
-            r.axis_values
-                .iter()
-                .filter(|(k, _)| !study_keys.contains(&k.as_str()))
-                .filter(|(k, _)| !(searched && k == STRATEGY_COLUMN))
-                .cloned()
-                .collect()
-        })
-        .unwrap_or_else(|| grid.axis_values.clone());
+        .map_or_else(|| grid.axis_values.clone(), |r| grid_columns(sweep, &grid, r));
     let search = sweep.optimize.as_ref().map(|_| {
+        // Feasible points by their objective, then the others by how far they miss the
+        // constraints, then the failed ones.
         let better = |a: &Evaluation, b: &Evaluation| {
-            let key = |e: &Evaluation| (!e.feasible, !e.objective.is_finite(), e.objective);
+            let key = |e: &Evaluation| {
+                let rank = if e.feasible { 0 } else if e.objective.is_finite() { 1 } else { 2 };
+                (rank, if e.feasible { e.objective } else { e.violation })
+            };
             let (ka, kb) = (key(a), key(b));
-            (ka.0, ka.1).cmp(&(kb.0, kb.1)).then(ka.2.total_cmp(&kb.2))
+            ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
         };
         let best = (0..log.evaluations.len())
             .min_by(|&a, &b| better(&log.evaluations[a], &log.evaluations[b]));
@@ -605,6 +644,35 @@ fn grid_result(
         search,
         statistics,
     }
+}
+
+/// A grid point's columns from its first run's row: its axes and the report's columns, less
+/// what the study sets per run. A report column computed from a study key is the grid point's
+/// own value where it has one (wind, WOD: the polar's place), NaN where it has none (a drawn
+/// strike threshold), and left out for the strategy label, which names the searched values.
+fn grid_columns(sweep: &Sweep, grid: &CaseSpec, run: &CaseRow) -> Vec<(String, toml::Value)> {
+    let study_keys: Vec<&str> = study_columns(sweep);
+    let studied = |source: &str| study_keys.iter().any(|k| k.starts_with(source));
+    run.axis_values
+        .iter()
+        .filter(|(k, _)| !study_keys.contains(&k.as_str()))
+        .filter(|(k, _)| !(k == STRATEGY_COLUMN && (studied("actuat"))))
+        .map(|(k, v)| {
+            let source = match k.as_str() {
+                WIND_COLUMN => "environment.wind_kn",
+                WOD_COLUMN => "environment.wod_deg",
+                THRESHOLD_COLUMN => "output.strike_threshold_pct_r",
+                _ => return (k.clone(), v.clone()),
+            };
+            if !studied(source) {
+                return (k.clone(), v.clone());
+            }
+            let own = crate::batch::engine::table_value(&grid.table, source)
+                .and_then(crate::records::number)
+                .unwrap_or(f64::NAN);
+            (k.clone(), toml::Value::Float(own))
+        })
+        .collect()
 }
 
 /// The columns a study adds to a run's row ([`Sweep::candidate`]).
@@ -710,6 +778,7 @@ impl Coordinator<'_> {
                 evaluation,
                 variables: point.clone(),
                 objective,
+                violation,
                 feasible: objective.is_finite() && violation == 0.0,
                 reference,
             });
@@ -745,6 +814,7 @@ impl Coordinator<'_> {
                     search: g,
                     asks: asks.clone(),
                     bounds: bounds.clone(),
+                    known: Default::default(),
                 };
                 std::thread::Builder::new()
                     .name(format!("search-{g}"))
@@ -781,54 +851,22 @@ impl Coordinator<'_> {
                 if pending.is_empty() {
                     break;
                 }
-                // A revisited point is answered from the log; a point past the budget ends
-                // its search (its reply is dropped).
+                // Every point asked is new (the searches answer revisits themselves); a request
+                // that would pass the budget is answered with nothing, which ends its search.
                 let mut candidates: Vec<(usize, Vec<f64>)> = Vec::new();
-                let mut answers: Vec<Answer> = Vec::new();
+                let mut answers: Vec<(mpsc::Sender<Vec<f64>>, std::ops::Range<usize>)> = Vec::new();
                 for ask in pending {
-                    let log = &logs[ask.search];
-                    let mut slots = Vec::new();
-                    let mut known = Vec::new();
-                    let mut fresh = 0;
-                    for point in &ask.points {
-                        let key: Vec<u64> = point.iter().map(|x| x.to_bits()).collect();
-                        match log.seen.get(&key) {
-                            Some(&v) => {
-                                slots.push(None);
-                                known.push(v);
-                            }
-                            None => {
-                                slots.push(Some(candidates.len() + fresh));
-                                known.push(f64::NAN);
-                                fresh += 1;
-                            }
-                        }
-                    }
-                    if log.evaluations.len() + fresh > optimize.max_evaluations {
+                    if logs[ask.search].evaluations.len() + ask.points.len() > optimize.max_evaluations {
+                        let _ = ask.reply.send(Vec::new());
                         continue;
                     }
-                    for (point, slot) in ask.points.iter().zip(&slots) {
-                        if slot.is_some() {
-                            candidates.push((ask.search, point.clone()));
-                        }
-                    }
-                    answers.push(Answer {
-                        reply: ask.reply,
-                        slots,
-                        known,
-                    });
+                    let at = candidates.len();
+                    candidates.extend(ask.points.into_iter().map(|p| (ask.search, p)));
+                    answers.push((ask.reply, at..candidates.len()));
                 }
                 let values = self.evaluate(&candidates, logs)?;
-                for ((g, point), v) in candidates.iter().zip(&values) {
-                    logs[*g].seen.insert(point.iter().map(|x| x.to_bits()).collect(), *v);
-                }
-                for mut answer in answers {
-                    for (k, slot) in answer.known.iter_mut().zip(&answer.slots) {
-                        if let Some(i) = slot {
-                            *k = values[*i];
-                        }
-                    }
-                    let _ = answer.reply.send(answer.known);
+                for (reply, range) in answers {
+                    let _ = reply.send(values[range].to_vec());
                 }
             }
             Ok(())

@@ -145,6 +145,13 @@ pub fn run(file: &Path, options: &SlurmOptions) -> Result<SlurmJob> {
         },
     )?;
     let sweep = plan.sweep();
+    if sweep.has_study() {
+        return Err(crate::error::Error::output(
+            file,
+            "is a study ([optimize] or [monte_carlo]), which runs in one process: a job array \
+             splits plain grids only (split the grid into sweep files, one job each)",
+        ));
+    }
     let cases = sweep.case_count();
     let max_tasks = cases.min(crate::batch::shard::MAX_SHARDS);
     if options.tasks == 0 || options.tasks > max_tasks {

@@ -53,14 +53,7 @@ pub fn run(
     options: &SweepOptions,
     progress: &dyn SweepProgress,
 ) -> Result<SweepOutcome> {
-    let plan = SweepPlan::prepare(file, options)?;
-    if plan.sweep().has_study() {
-        return Err(crate::error::Error::output(
-            file,
-            "is a study ([optimize] or [monte_carlo]): run it with `bladesail sweep`",
-        ));
-    }
-    run_plan(&plan, out, resume, progress)
+    run_plan(&SweepPlan::prepare(file, options)?, out, resume, progress)
 }
 
 /// What `bladesail sweep` ran: a grid, or a study over one.

@@ -13,6 +13,9 @@ use toml::Value;
 pub const MAX_EVALUATIONS: usize = 10_000;
 /// The most samples per grid point (and per candidate).
 pub const MAX_SAMPLES: usize = 100_000;
+/// The most runs one study may take (grid points × evaluations × samples): a hundred times a
+/// sweep's most cases, since a run's row is as small as a case's.
+pub const MAX_RUNS: usize = 100_000_000;
 
 /// The `[optimize]` table as written.
 #[derive(Clone, Debug, Deserialize)]
@@ -79,7 +82,8 @@ pub struct Optimize {
     /// spread of the simplex's objective values (Nelder–Mead).
     pub tolerance: f64,
     /// Points evaluated first, in variable order: the thesis's rule (e.g. the multipliers of
-    /// Tables 9.6–9.9). The search starts from the best of them and the optimum table reports it.
+    /// Tables 9.6–9.9). The search brackets (Nelder–Mead: starts from) the best of them, and the
+    /// optimum table reports it.
     pub reference: Vec<Vec<f64>>,
 }
 
@@ -340,9 +344,6 @@ pub fn optimize(
     for (i, v) in raw.variable.iter().enumerate() {
         let at = format!("optimize.variable[{i}]");
         settable(&v.key, &format!("{at}.key"))?;
-        if variables.iter().any(|w| w.key == v.key) {
-            return Err(map.error(&format!("{at}.key"), format!("`{}` is already a variable", v.key)));
-        }
         let [lower, upper] = v.bounds;
         if !(lower.is_finite() && upper.is_finite() && lower < upper) {
             return Err(map.error(
@@ -439,6 +440,20 @@ pub fn optimize(
             format!(
                 "must be at least the {} reference points, which are evaluated first (got {})",
                 reference.len(),
+                raw.max_evaluations
+            ),
+        ));
+    }
+    // Nelder–Mead evaluates its whole first simplex before it can stop: the best reference
+    // point (or the bounds' centre) and one more point per variable.
+    let first = reference.len().max(1);
+    if method == Method::NelderMead && raw.max_evaluations < first + variables.len() {
+        return Err(map.error(
+            "optimize.max_evaluations",
+            format!(
+                "nelder-mead needs at least {}: {first} first, then {} for its first simplex (got {})",
+                first + variables.len(),
+                variables.len(),
                 raw.max_evaluations
             ),
         ));

@@ -214,6 +214,19 @@ impl Sweep {
             .as_ref()
             .map(|opt| study::optimize(&map, opt, monte_carlo.is_some(), &settable))
             .transpose()?;
+        let runs = count
+            .saturating_mul(optimize.as_ref().map_or(1, |o| o.max_evaluations))
+            .saturating_mul(monte_carlo.as_ref().map_or(1, |m| m.samples));
+        if runs > study::MAX_RUNS {
+            return Err(map.error(
+                if optimize.is_some() { "optimize.max_evaluations" } else { "monte_carlo.samples" },
+                format!(
+                    "the study may take {runs} runs ({count} grid points × evaluations × samples): \
+                     at most {} are allowed",
+                    study::MAX_RUNS
+                ),
+            ));
+        }
         if (optimize.is_some() || monte_carlo.is_some()) && !raw.output.histories.is_empty() {
             return Err(map.error(
                 "output.histories",

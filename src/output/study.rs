@@ -156,8 +156,14 @@ fn grid_columns(results: &[GridResult]) -> Vec<(String, Vec<Value>)> {
         ("case_id".to_string(), results.iter().map(|r| Value::String(r.grid_id.clone())).collect()),
     ];
     if let Some(first) = results.first() {
-        for (k, (key, _)) in first.axis_values.iter().enumerate() {
-            columns.push((key.clone(), results.iter().map(|r| r.axis_values[k].1.clone()).collect()));
+        for (key, _) in &first.axis_values {
+            let value = |r: &GridResult| {
+                r.axis_values
+                    .iter()
+                    .find(|(k, _)| k == key)
+                    .map_or(Value::Float(f64::NAN), |(_, v)| v.clone())
+            };
+            columns.push((key.clone(), results.iter().map(value).collect()));
         }
     }
     columns
@@ -228,7 +234,11 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
         let reference = GridResult::best_reference;
         let objective = |r: &GridResult| best(r).map_or(f64::NAN, |e| e.objective);
         let reference_objective = |r: &GridResult| reference(r).map_or(f64::NAN, |e| e.objective);
-        let gain = |r: &GridResult| reference_objective(r) - objective(r);
+        // Only between feasible points: a constraint-breaking reference is no rule to beat.
+        let gain = |r: &GridResult| match (best(r), reference(r)) {
+            (Some(o), Some(t)) if o.feasible && t.feasible => t.objective - o.objective,
+            _ => f64::NAN,
+        };
         let mut columns = grid_columns(results);
         for (v, var) in opt.variables.iter().enumerate() {
             columns.push((
@@ -284,6 +294,7 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
             columns.push((var.key.clone(), evaluations.iter().map(|(_, e)| float(e.variables[v])).collect()));
         }
         columns.push(("objective".into(), evaluations.iter().map(|(_, e)| float(e.objective)).collect()));
+        columns.push(("violation".into(), evaluations.iter().map(|(_, e)| float(e.violation)).collect()));
         columns.push(("feasible".into(), evaluations.iter().map(|(_, e)| Value::Boolean(e.feasible)).collect()));
         columns.push(("reference".into(), evaluations.iter().map(|(_, e)| Value::Boolean(e.reference)).collect()));
         let path = dir.join(SEARCHES_FILE);
@@ -415,7 +426,10 @@ pub fn write_study_report(dir: &Path, sweep: &Sweep, results: &[GridResult]) -> 
                         s.strike_probability,
                         s.probability_lower,
                         s.probability_upper,
-                        s.metrics[0].1[1],
+                        s.metrics
+                            .iter()
+                            .find(|(name, _)| *name == "tip_down_pct_r")
+                            .map_or(f64::NAN, |(_, m)| m.p95_tail),
                     );
                 }
             }
@@ -432,7 +446,7 @@ fn short_key(key: &str) -> &str {
     key.rsplit('.').next().unwrap_or(key)
 }
 
-/// A point's variables to four significant decimals.
+/// A point's variables to four decimals.
 fn point(values: &[f64]) -> String {
     let parts: Vec<String> = values.iter().map(|v| format!("{v:.4}")).collect();
     parts.join(", ")
@@ -451,9 +465,12 @@ fn statistics_columns(results: &[GridResult]) -> Vec<(String, Vec<Value>)> {
     ];
     if let Some(first) = stats.first() {
         for (m, (name, _)) in first.metrics.iter().enumerate() {
-            for (k, what) in ["mean", "p95", "worst"].iter().enumerate() {
-                columns.push((format!("{name}_{what}"), stats.iter().map(|s| float(s.metrics[m].1[k])).collect()));
-            }
+            columns.push((format!("{name}_mean"), stats.iter().map(|s| float(s.metrics[m].1.mean)).collect()));
+            columns.push((
+                format!("{name}_p95_tail"),
+                stats.iter().map(|s| float(s.metrics[m].1.p95_tail)).collect(),
+            ));
+            columns.push((format!("{name}_worst"), stats.iter().map(|s| float(s.metrics[m].1.worst)).collect()));
         }
     }
     columns

@@ -374,7 +374,11 @@ fn study_inputs_are_checked_with_their_keys() {
     let dir = folder("bad");
     std::fs::write(dir.join("base.toml"), AT_REST).unwrap();
     let variable = "[[optimize.variable]]\nkey = \"hub.collective_deg\"\nbounds = [-4.0, 4.0]\n";
-    let cases: [(&str, String, &str); 7] = [
+    let cases: [(&str, String, &str); 9] = [
+        ("simplex", "[optimize]\nminimize = \"tip_up_pct_r\"\nmethod = \"nelder-mead\"\nmax_evaluations = 2\n[[optimize.variable]]\nkey = \"hub.collective_deg\"\nbounds = [-4.0, 4.0]\n[[optimize.variable]]\nkey = \"numerics.dt_s\"\nbounds = [1.0e-3, 2.0e-3]\n".into(), "nelder-mead needs at least 3"),
+        // A draw whose range holds values no case takes is refused before any run, not at the
+        // sample that draws one.
+        ("extremes", "[monte_carlo]\nsamples = 4\n[monte_carlo.draw]\n\"output.strike_threshold_pct_r\" = [-0.5, 8.0]\n".into(), "strike_threshold_pct_r"),
         ("bounds", "[optimize]\nminimize = \"tip_up_pct_r\"\n[[optimize.variable]]\nkey = \"hub.collective_deg\"\nbounds = [4.0, -4.0]\n".into(), "lower < upper"),
         ("metric", format!("[optimize]\nminimize = \"abs(tip_sideways)\"\n{variable}"), "allowed are tip_down_pct_r"),
         ("sampled", format!("[optimize]\nminimize = \"strike_probability\"\n{variable}"), "needs a [monte_carlo] table"),
@@ -420,4 +424,15 @@ fn study_inputs_are_checked_with_their_keys() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--shard splits plain grids only"));
+    let out = bladesail(&[
+        "slurm",
+        "--tasks",
+        "2",
+        "--out",
+        path(&dir.join("s")),
+        path(&dir.join("shard.toml")),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("splits plain grids only"));
+    assert!(!dir.join("s").exists());
 }

@@ -23,7 +23,9 @@ use crate::error::{Error, Result};
 use crate::input::case::CASE_SECTIONS;
 use crate::input::sweep::Sweep;
 use crate::output::atomic::write_atomic;
-use crate::output::manifest::{read_manifest, CASES_FILE, HISTORIES_FILE, MANIFEST_FILE};
+use crate::output::manifest::{
+    read_manifest, remove_tables, CASES_FILE, HISTORIES_FILE, MANIFEST_FILE,
+};
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -146,12 +148,7 @@ fn run_sweep_file(sweep: &Path, results: &Path, options: &ValidateOptions) -> Re
     if !same_grid {
         // Gone before the run starts, so that a run killed early cannot leave another grid's
         // rows under this grid's manifest.
-        for file in [MANIFEST_FILE, CASES_FILE, HISTORIES_FILE] {
-            let path = results.join(file);
-            if path.exists() {
-                std::fs::remove_file(&path).map_err(|e| Error::output(&path, e))?;
-            }
-        }
+        remove_tables(results, &[MANIFEST_FILE, CASES_FILE, HISTORIES_FILE])?;
     }
     crate::commands::sweep::run(
         sweep,
