@@ -83,10 +83,10 @@ impl<const B: usize> BlockTridiagonal<B> {
             }
             self.pivots[k] = lu_factor(&mut self.diagonal[k])?;
             if k + 1 < n {
-                for j in self.upper_columns.clone() {
-                    let mut col: SVector<f64, B> = self.upper[k].column(j).into_owned();
-                    lu_solve(&self.diagonal[k], &self.pivots[k], &mut col);
-                    self.upper[k].set_column(j, &col);
+                let columns = self.upper_columns.clone();
+                let block = &mut self.upper[k].as_mut_slice()[columns.start * B..columns.end * B];
+                for col in block.chunks_exact_mut(B) {
+                    lu_solve_slice(self.diagonal[k].as_slice(), &self.pivots[k], col);
                 }
             }
         }
@@ -171,8 +171,12 @@ pub fn lu_solve<const B: usize>(
     pivots: &[usize; B],
     b: &mut SVector<f64, B>,
 ) {
-    let m = lu.as_slice();
-    let x = b.as_mut_slice();
+    lu_solve_slice(lu.as_slice(), pivots, b.as_mut_slice());
+}
+
+/// [`lu_solve`] on a column-major factor `m` and a column `x` in place.
+fn lu_solve_slice<const B: usize>(m: &[f64], pivots: &[usize; B], x: &mut [f64]) {
+    let (m, x) = (&m[..B * B], &mut x[..B]);
     for (j, &p) in pivots.iter().enumerate() {
         x.swap(j, p);
     }
