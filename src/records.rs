@@ -152,6 +152,16 @@ pub struct SweepRunner {
     pub threads: usize,
 }
 
+/// `the GPU in f64 (NAME)` or `N threads`, as a run's summary line says what ran it.
+impl std::fmt::Display for SweepRunner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (&self.adapter, &self.precision) {
+            (Some(a), Some(p)) => write!(f, "the GPU in {p} ({a})"),
+            _ => write!(f, "{} threads", self.threads),
+        }
+    }
+}
+
 /// Where a running sweep's rows go. The engine writes no file: it asks the sink for the rows
 /// an earlier run finished and hands it every row after each batch, so that what is kept
 /// (a results folder, `crate::SweepFolder`; memory) is the caller's choice.

@@ -73,10 +73,7 @@ impl std::fmt::Display for SweepRun {
             self.cases_resumed,
             self.cases_failed,
             self.lanes_run,
-            match (&self.runner.adapter, &self.runner.precision) {
-                (Some(a), Some(p)) => format!("the GPU in {p} ({a})"),
-                _ => format!("{} threads", self.runner.threads),
-            },
+            self.runner,
             self.wall_time_s
         )
     }

@@ -164,10 +164,7 @@ impl std::fmt::Display for StudyRun {
             self.runs_resumed,
             self.runs_failed,
             self.batches,
-            match (&self.runner.adapter, &self.runner.precision) {
-                (Some(a), Some(p)) => format!("the GPU in {p} ({a})"),
-                _ => format!("{} threads", self.runner.threads),
-            },
+            self.runner,
             self.wall_time_s
         )
     }

@@ -107,10 +107,7 @@ pub fn run_sweep_file(
     if !plan.sweep().has_study() {
         return run_plan(&plan, out, resume, progress).map(Ran::Grid);
     }
-    let out_dir = out.map_or_else(
-        || Path::new("results").join(&plan.sweep().name),
-        Path::to_path_buf,
-    );
+    let out_dir = out_dir(plan.sweep(), out);
     let mut folder = StudyFolder::open(&out_dir, plan.sweep(), resume)?;
     let (run, _) = run_study(&plan, &mut folder, progress)?;
     Ok(Ran::Study(StudyOutcome {
@@ -121,16 +118,18 @@ pub fn run_sweep_file(
     }))
 }
 
+/// `out`, or by default `results/<sweep name>/`.
+fn out_dir(sweep: &crate::input::sweep::Sweep, out: Option<&Path>) -> PathBuf {
+    out.map_or_else(|| Path::new("results").join(&sweep.name), Path::to_path_buf)
+}
+
 fn run_plan(
     plan: &SweepPlan,
     out: Option<&Path>,
     resume: bool,
     progress: &dyn SweepProgress,
 ) -> Result<SweepOutcome> {
-    let out_dir = out.map_or_else(
-        || Path::new("results").join(&plan.sweep().name),
-        Path::to_path_buf,
-    );
+    let out_dir = out_dir(plan.sweep(), out);
     let mut folder = match plan.shard() {
         None => SweepFolder::open(&out_dir, plan.sweep(), resume)?,
         Some((shard, cases)) => {

@@ -27,6 +27,35 @@ use std::time::{Duration, Instant};
 /// the batch in flight.
 pub const CHECKPOINT_INTERVAL: Duration = Duration::from_secs(5);
 
+/// When a running table was last written and whether rows came since: a batch's rows are
+/// written at most every [`CHECKPOINT_INTERVAL`], and the last ones at the finish.
+#[derive(Debug, Default)]
+pub struct Checkpoint {
+    /// `None` before the first write.
+    at: Option<Instant>,
+    unwritten: bool,
+}
+
+impl Checkpoint {
+    /// Whether this batch's rows are written now (always with `force`); if not, they are owed.
+    pub fn due(&mut self, force: bool) -> bool {
+        let recent = self.at.is_some_and(|at| at.elapsed() < CHECKPOINT_INTERVAL);
+        self.unwritten |= recent && !force;
+        force || !recent
+    }
+
+    /// The table was just written.
+    pub fn written(&mut self) {
+        self.at = Some(Instant::now());
+        self.unwritten = false;
+    }
+
+    /// Whether the finish must write the table: rows are owed, or it was never written.
+    pub fn owed(&self) -> bool {
+        self.unwritten || self.at.is_none()
+    }
+}
+
 pub struct SweepFolder<'a> {
     dir: PathBuf,
     sweep: &'a Sweep,
@@ -35,10 +64,7 @@ pub struct SweepFolder<'a> {
     /// The shard this folder is the part of, when the sweep is split.
     part: Option<ShardPart>,
     histories_written: bool,
-    /// When the cases table was last written; `None` before the first write.
-    checkpointed: Option<Instant>,
-    /// Rows came since the last write.
-    unwritten: bool,
+    checkpoint: Checkpoint,
     report: Option<ReportSummary>,
     _lock: OutputLock,
 }
@@ -55,8 +81,7 @@ impl<'a> SweepFolder<'a> {
             manifest: None,
             part: None,
             histories_written: false,
-            checkpointed: None,
-            unwritten: false,
+            checkpoint: Checkpoint::default(),
             report: None,
         })
     }
@@ -144,11 +169,7 @@ impl SweepSink for SweepFolder<'_> {
         histories: Option<&[CaseHistory]>,
         wall_time_s: f64,
     ) -> Result<()> {
-        let recent = self
-            .checkpointed
-            .is_some_and(|at| at.elapsed() < CHECKPOINT_INTERVAL);
-        if recent && histories.is_none() {
-            self.unwritten = true;
+        if !self.checkpoint.due(histories.is_some()) {
             return Ok(());
         }
         if let Some(histories) = histories {
@@ -169,13 +190,12 @@ impl SweepSink for SweepFolder<'_> {
             self.histories_written = true;
         }
         write_cases(&self.cases_path(), rows)?;
-        self.checkpointed = Some(Instant::now());
-        self.unwritten = false;
+        self.checkpoint.written();
         self.write_manifest(rows, wall_time_s)
     }
 
     fn finish(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
-        if self.unwritten || self.checkpointed.is_none() {
+        if self.checkpoint.owed() {
             write_cases(&self.cases_path(), rows)?;
         }
         if self.part.is_none() {

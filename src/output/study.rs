@@ -14,7 +14,7 @@ use crate::output::manifest::{
     finished_cases, record_rows, remove_tables, utc_now, Manifest, CASES_FILE, HISTORIES_FILE,
     MANIFEST_FILE,
 };
-use crate::output::folder::CHECKPOINT_INTERVAL;
+use crate::output::folder::Checkpoint;
 use crate::output::parquet::write_batch;
 use crate::output::plots::{shol_polar, PolarPoint, Threshold};
 use crate::output::report::{file_safe, value_label};
@@ -26,7 +26,6 @@ use arrow_schema::{Field, Schema};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Instant;
 use toml::Value;
 
 pub const OPTIMUM_FILE: &str = "optimum.parquet";
@@ -39,8 +38,7 @@ pub struct StudyFolder<'a> {
     sweep: &'a Sweep,
     resume: bool,
     manifest: Option<Manifest>,
-    checkpointed: Option<Instant>,
-    unwritten: bool,
+    checkpoint: Checkpoint,
     /// The tables and plots written at the end.
     written: Vec<PathBuf>,
     _lock: OutputLock,
@@ -54,8 +52,7 @@ impl<'a> StudyFolder<'a> {
             sweep,
             resume,
             manifest: None,
-            checkpointed: None,
-            unwritten: false,
+            checkpoint: Checkpoint::default(),
             written: Vec::new(),
         })
     }
@@ -103,18 +100,16 @@ impl StudySink for StudyFolder<'_> {
     }
 
     fn batch(&mut self, rows: &[CaseRow], wall_time_s: f64) -> Result<()> {
-        if self.checkpointed.is_some_and(|at| at.elapsed() < CHECKPOINT_INTERVAL) {
-            self.unwritten = true;
+        if !self.checkpoint.due(false) {
             return Ok(());
         }
         write_cases(&self.cases_path(), rows)?;
-        self.checkpointed = Some(Instant::now());
-        self.unwritten = false;
+        self.checkpoint.written();
         self.write_manifest(rows, wall_time_s)
     }
 
     fn finish(&mut self, rows: &[CaseRow], results: &[GridResult], run: &StudyRun) -> Result<()> {
-        if self.unwritten || self.checkpointed.is_none() {
+        if self.checkpoint.owed() {
             write_cases(&self.cases_path(), rows)?;
         }
         self.written = write_study_report(&self.dir, self.sweep, results)?;
