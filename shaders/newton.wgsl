@@ -66,10 +66,19 @@ struct NewtonProgress {
     assembled: bool,
 }
 
+// solve_in's start: from the factors the last converged step left in the bands, if any.
 fn newton_start() -> NewtonProgress {
     let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
-    return NewtonProgress(NewtonOutcome(false, 0u, BIG, BIG), false, BIG, 1u,
+    let factored = work_get(work_factors()) != 0.0;
+    return NewtonProgress(NewtonOutcome(false, 0u, BIG, BIG), factored, BIG, 1u,
         select(0u, 2u, max_iterations < 1u), false, false);
+}
+
+// solve_in's end: the factors stay for the next step only after a converged solve that may
+// reuse them.
+fn newton_end(p: NewtonProgress) {
+    let keep = p.factored && p.outcome.converged && lane_const(LANE_REUSE_JACOBIAN) != 0.0;
+    work_set(work_factors(), flag(keep));
 }
 
 // One pass of newton::solve on the lane's work memory: one assembly and what follows it up to
@@ -111,6 +120,7 @@ fn newton_pass(level: ptr<function, RotorLevel>, p: ptr<function, NewtonProgress
     }
     (*p).phase = 0u;
     if (*p).stale {
+        (*p).factored = false;
         scale_jacobian();
         if !block_factor(work_lower(), work_diagonal(), work_upper(), work_pivots(), nb) {
             (*p).outcome.increment = BIG;

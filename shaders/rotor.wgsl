@@ -577,6 +577,7 @@ fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
             stage = STAGE_NEWTON;
         } else if stage == STAGE_NEWTON {
             if newton_pass(&level, &progress) {
+                newton_end(progress);
                 output_outcome(j, progress.outcome);
                 stage = select(STAGE_IDLE, STAGE_END, progress.outcome.converged);
             }

@@ -4,7 +4,7 @@ use super::beam_system::{
     node_values, element_steps, BeamSystem, LoadScales, RootValues, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
-use super::newton::{self, NewtonOptions, Scales};
+use super::newton::{self, NewtonOptions, NewtonWorkspace, Scales};
 use crate::error::Result;
 use crate::model::beam::BeamModel;
 use crate::physics::beam::{
@@ -293,6 +293,8 @@ pub struct Transient<'p> {
     /// A time-dependent tip load in place of the problem's constant one.
     tip_schedule: Option<Box<dyn Fn(f64) -> TipLoad + 'p>>,
     scales: Scales<NODE_DOF>,
+    /// The step's buffers and the factored Jacobian the next step starts from.
+    newton: NewtonWorkspace<NODE_DOF>,
 }
 
 impl<'p> Transient<'p> {
@@ -310,6 +312,7 @@ impl<'p> Transient<'p> {
             max_halvings: 6,
             tip_schedule: None,
             scales: problem.scales(),
+            newton: NewtonWorkspace::default(),
         }
     }
 
@@ -347,7 +350,13 @@ impl<'p> Transient<'p> {
             weights,
             &y,
         );
-        let outcome = newton::solve(&mut system, &mut y, &[self.scales], &p.newton);
+        let outcome = newton::solve_in(
+            &mut self.newton,
+            &mut system,
+            &mut y,
+            &[self.scales],
+            &p.newton,
+        );
         self.statistics.newton_iterations += outcome.iterations;
         if !outcome.converged {
             return Err(outcome.failure(t, format!("transient step Δt = {dt:.3e} s")));

@@ -119,7 +119,8 @@ pub struct NewtonOptions {
     /// large as the largest internal load).
     pub residual_tolerance: f64,
     pub max_iterations: usize,
-    /// Keep the factored Jacobian while the iterations contract fast enough (modified Newton);
+    /// Keep the factored Jacobian while the iterations contract fast enough (modified Newton),
+    /// also from one time step to the next where the solves share a [`NewtonWorkspace`];
     /// `false`: a new Jacobian at every iteration (full Newton, as the thesis).
     pub reuse_jacobian: bool,
 }
@@ -188,6 +189,31 @@ fn scaled_norm<const B: usize>(
         )
 }
 
+/// What Newton keeps between the solves of one system: its buffers, and the factored Jacobian
+/// of the last solve, which the next solve starts from when the options reuse Jacobians (the
+/// time steps of one lane: the Jacobian changes little over a step, and a stale one is refreshed
+/// by the same contraction test as within a solve). A workspace serves one system layout and one
+/// set of scales.
+pub struct NewtonWorkspace<const B: usize> {
+    residual: Vec<SVector<f64, B>>,
+    delta: Vec<SVector<f64, B>>,
+    jacobian: Option<BlockTridiagonal<B>>,
+    border: Option<FactoredBorder<B>>,
+    factored: bool,
+}
+
+impl<const B: usize> Default for NewtonWorkspace<B> {
+    fn default() -> Self {
+        NewtonWorkspace {
+            residual: Vec::new(),
+            delta: Vec::new(),
+            jacobian: None,
+            border: None,
+            factored: false,
+        }
+    }
+}
+
 /// Iterates `y ← y − J⁻¹ r` from the given `y`. The linear solve runs on the scaled system
 /// `(R J C)(C⁻¹ δ) = −R r` with `R = 1/equation`, `C = unknown`. `scales` are per block; a
 /// slice shorter than the system repeats its last entry (one entry: the same for all blocks).
@@ -197,9 +223,48 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
     scales: &[Scales<B>],
     options: &NewtonOptions,
 ) -> NewtonOutcome {
+    solve_in(&mut NewtonWorkspace::default(), system, y, scales, options)
+}
+
+/// [`solve`] in `workspace`, starting from its factored Jacobian if it holds one and the
+/// options reuse Jacobians. A solve that does not converge leaves no factors behind, so a
+/// retry (a halved step) starts from a fresh Jacobian.
+pub fn solve_in<const B: usize, S: BlockSystem<B>>(
+    workspace: &mut NewtonWorkspace<B>,
+    system: &mut S,
+    y: &mut [SVector<f64, B>],
+    scales: &[Scales<B>],
+    options: &NewtonOptions,
+) -> NewtonOutcome {
+    let outcome = iterate(workspace, system, y, scales, options);
+    workspace.factored &= outcome.converged && options.reuse_jacobian;
+    outcome
+}
+
+fn iterate<const B: usize, S: BlockSystem<B>>(
+    workspace: &mut NewtonWorkspace<B>,
+    system: &mut S,
+    y: &mut [SVector<f64, B>],
+    scales: &[Scales<B>],
+    options: &NewtonOptions,
+) -> NewtonOutcome {
     let n = y.len();
-    let mut residual = vec![SVector::<f64, B>::zeros(); n];
-    let mut jacobian = system.jacobian(n);
+    let NewtonWorkspace {
+        residual,
+        delta,
+        jacobian,
+        border,
+        factored,
+    } = workspace;
+    residual.resize(n, SVector::zeros());
+    delta.resize(n, SVector::zeros());
+    let jacobian = match jacobian {
+        Some(j) if j.blocks() == n => j,
+        _ => {
+            *factored = false;
+            jacobian.insert(system.jacobian(n))
+        }
+    };
     let rows: Vec<SVector<f64, B>> = scales.iter().map(|s| s.equation.map(|e| 1.0 / e)).collect();
     let columns: Vec<SVector<f64, B>> = scales.iter().map(|s| s.unknown).collect();
     let row = |k: usize| rows[k.min(rows.len() - 1)];
@@ -209,19 +274,18 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         residual: f64::INFINITY,
         increment: f64::INFINITY,
     };
-    let mut factored = false;
-    let mut border: Option<FactoredBorder<B>> = None;
     let mut previous_increment = f64::INFINITY;
     for it in 1..=options.max_iterations {
-        // A fresh Jacobian at the start, at every iteration for full Newton, and whenever the
-        // last increment shrank by less than REFRESH_RATIO. It is assembled with the residual,
-        // unless the last increment already met the tolerance (then likely converged).
-        let stale = !factored
+        // A fresh Jacobian when none is factored, at every iteration for full Newton, and
+        // whenever the last increment shrank by less than REFRESH_RATIO. It is assembled with
+        // the residual, unless the last increment already met the tolerance (then likely
+        // converged).
+        let stale = !*factored
             || !options.reuse_jacobian
             || outcome.increment > REFRESH_RATIO * previous_increment;
         let mut assembled = stale && outcome.increment > options.tolerance;
-        system.assemble(y, &mut residual, assembled.then_some(&mut jacobian));
-        outcome.residual = scaled_norm(&residual, scales, |s| &s.equation);
+        system.assemble(y, residual, assembled.then_some(&mut *jacobian));
+        outcome.residual = scaled_norm(residual, scales, |s| &s.equation);
         if !outcome.residual.is_finite() {
             return outcome;
         }
@@ -232,17 +296,18 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         outcome.iterations = it;
         if stale {
             if !assembled {
-                system.assemble(y, &mut residual, Some(&mut jacobian));
+                system.assemble(y, residual, Some(&mut *jacobian));
                 assembled = true;
             }
+            *factored = false;
             let unfactored_border = system.border(y);
             jacobian.scale(&rows, &columns);
             if jacobian.factor().is_none() {
                 outcome.increment = f64::INFINITY;
                 return outcome;
             }
-            border = match unfactored_border {
-                Some(b) => match FactoredBorder::new(b, &jacobian, row, |k| {
+            *border = match unfactored_border {
+                Some(b) => match FactoredBorder::new(b, jacobian, row, |k| {
                     columns[k.min(columns.len() - 1)]
                 }) {
                     Some(f) => Some(f),
@@ -253,16 +318,14 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
                 },
                 None => None,
             };
-            factored = true;
+            *factored = true;
         }
-        let mut delta: Vec<SVector<f64, B>> = residual
-            .iter()
-            .enumerate()
-            .map(|(k, r)| -r.component_mul(&row(k)))
-            .collect();
-        jacobian.solve_factored(&mut delta);
-        if let Some(b) = &border {
-            b.correct(&mut delta);
+        for (k, (d, r)) in delta.iter_mut().zip(residual.iter()).enumerate() {
+            *d = -r.component_mul(&row(k));
+        }
+        jacobian.solve_factored(delta);
+        if let Some(b) = border {
+            b.correct(delta);
         }
         previous_increment = if assembled {
             f64::INFINITY
@@ -284,8 +347,8 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
         }
     }
     // One last residual at the final iterate decides convergence.
-    system.assemble(y, &mut residual, None);
-    outcome.residual = scaled_norm(&residual, scales, |s| &s.equation);
+    system.assemble(y, residual, None);
+    outcome.residual = scaled_norm(residual, scales, |s| &s.equation);
     outcome.converged = options.met(&outcome);
     outcome
 }

@@ -7,7 +7,7 @@ use super::beam_system::{
     node_values, element_steps, BeamSystem, LoadScales, LoadSlope, TipLoad,
 };
 use super::gen_alpha::{Averaging, ElementStep, GenAlpha};
-use super::newton::{self, NewtonOptions, Scales};
+use super::newton::{self, NewtonOptions, NewtonWorkspace, Scales};
 use super::rotor_system::{
     evaluate_hub, root_values, HubEvaluation, HubHistory, HubInputs, RotorSystem, FLAP_ANGLE,
     FLAP_RATE, LAG_ANGLE, LAG_RATE,
@@ -730,6 +730,8 @@ pub struct RotorTransient<'l, 'a> {
     pub statistics: StepStatistics,
     /// Bisections allowed inside one requested step.
     pub max_halvings: usize,
+    /// The step's buffers and the factored Jacobian the next step starts from.
+    newton: NewtonWorkspace<NODE_DOF>,
 }
 
 impl<'l, 'a> RotorTransient<'l, 'a> {
@@ -740,6 +742,7 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
             state: initial,
             statistics: StepStatistics::default(),
             max_halvings: 6,
+            newton: NewtonWorkspace::default(),
         }
     }
 
@@ -779,7 +782,7 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
                 &y,
             );
             system.beam.load_slopes = Some(&slopes);
-            newton::solve(&mut system, &mut y, &lane.scales, &lane.case.newton)
+            newton::solve_in(&mut self.newton, &mut system, &mut y, &lane.scales, &lane.case.newton)
         };
         self.statistics.newton_iterations += outcome.iterations;
         if !outcome.converged {

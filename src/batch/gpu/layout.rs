@@ -397,6 +397,9 @@ lane_regions! {
         diagonal => work_diagonal: (NODE_DOF * NODE_DOF, 0, 0),
         upper => work_upper: (NODE_DOF * NODE_DOF, 0, 0),
         pivots => work_pivots: (NODE_DOF, 0, 0),
+        /// 1 when the bands hold the factors a converged step left for the next one (newton.rs
+        /// `NewtonWorkspace`), else 0.
+        factors => work_factors: (0, 0, 1),
         /// N + 1 [`WorkShape`].
         shape => work_shape: (WorkShape::COMPONENTS, 0, 0),
         /// N [`WorkAero`].

@@ -53,7 +53,7 @@ pub const FILES: [(&str, &str); 17] = [
 /// function)`, a method as `Type::name`. Helpers a shader needs for want of Rust's types (buffer
 /// access, array parts, packing) are not twins and are not listed.
 #[cfg(test)]
-pub const TWINS: [(&str, &str, &str, &str); 71] = [
+pub const TWINS: [(&str, &str, &str, &str); 73] = [
     ("linalg", "skew", "physics/linalg.rs", "skew"),
     ("linalg", "blocks", "physics/linalg.rs", "blocks"),
     ("beam", "part", "physics/beam.rs", "part"),
@@ -401,7 +401,9 @@ pub const TWINS: [(&str, &str, &str, &str); 71] = [
         "solver/rotor_system.rs",
         "RotorSystem::assemble",
     ),
-    ("newton", "newton_pass", "solver/newton.rs", "solve"),
+    ("newton", "newton_start", "solver/newton.rs", "solve_in"),
+    ("newton", "newton_pass", "solver/newton.rs", "iterate"),
+    ("newton", "newton_end", "solver/newton.rs", "solve_in"),
     (
         "rotor",
         "load_level",
