@@ -27,7 +27,7 @@ use crate::physics::linalg::{cayley, skew, Mat6, Vec3, Vec6};
 use crate::physics::ship_motion::ShipMotion;
 use crate::physics::speed_schedule::SpeedSchedule;
 use crate::records::BladeSample;
-use crate::solver::recovery::{recover_shape, DisplacementRule};
+use crate::solver::recovery::{recover_shape, DeformedShape, DisplacementRule};
 
 /// Everything prescribed about a case that all its blades share.
 #[derive(Clone, Debug)]
@@ -77,6 +77,9 @@ pub struct RotorState {
     pub hub: HubStep,
     /// Per-element unsteady aerodynamic states (advanced once per accepted step).
     pub aero: Vec<AeroState>,
+    /// The deformed blade, recovered once per level: its sample and the next step's
+    /// aerodynamics both take it.
+    pub shape: DeformedShape,
 }
 
 impl RotorState {
@@ -274,14 +277,7 @@ impl BladeLane<'_> {
             };
         };
         let blade = &self.rotor.blade;
-        let mids: Vec<NodeValues> = prev.elements.iter().map(|e| e.midpoint).collect();
-        let shape = recover_shape(
-            blade,
-            &mids,
-            &prev.loads,
-            blade.root_section_frame(),
-            self.case.displacement_rule,
-        );
+        let shape = &prev.shape;
         let k = &prev.hub.eval.kinematics;
         let ship = self.case.ship.at(prev.time_s);
         let to_ship = k.root_in_ship();
@@ -294,7 +290,7 @@ impl BladeLane<'_> {
                 continue;
             }
             let element = &blade.elements[e];
-            let mid = &mids[e];
+            let mid = &prev.elements[e].midpoint;
             let strain = section_strains(element, mid, &prev.loads[e]);
             let big_k = element.curvature + strain.fixed_rows::<3>(3);
             // B at the midpoint: half a Cayley step from the left node (Eq. C.3).
@@ -426,6 +422,15 @@ impl BladeLane<'_> {
         );
         let angle_rate = [(FLAP_ANGLE, 0), (LAG_ANGLE, 1)]
             .map(|(at, j)| weights.rate_gain * unknowns[0][at] + history.angle_rate_offset[j]);
+        let blade = &self.rotor.blade;
+        let mids: Vec<NodeValues> = elements.iter().map(|e| e.midpoint).collect();
+        let shape = recover_shape(
+            blade,
+            &mids,
+            &loads,
+            blade.root_section_frame(),
+            self.case.displacement_rule,
+        );
         RotorState {
             time_s: inputs.time_s,
             unknowns,
@@ -434,6 +439,7 @@ impl BladeLane<'_> {
             loads,
             hub: HubStep { angle_rate, eval },
             aero,
+            shape,
         }
     }
 
@@ -676,14 +682,7 @@ impl BladeLane<'_> {
     /// The plotted quantities of a state.
     pub fn sample(&self, state: &RotorState) -> BladeSample {
         let blade = &self.rotor.blade;
-        let mids: Vec<NodeValues> = state.elements.iter().map(|e| e.midpoint).collect();
-        let shape = recover_shape(
-            blade,
-            &mids,
-            &state.loads,
-            blade.root_section_frame(),
-            self.case.displacement_rule,
-        );
+        let shape = &state.shape;
         let k = &state.hub.eval.kinematics;
         let to_ship = k.root_in_ship();
         let tip_undeformed = *blade.node_position_m.last().expect("a beam has nodes");
