@@ -262,6 +262,19 @@ fn element_midpoint(
     }
 }
 
+// ElementLoad's ==, written out: llvmpipe counts every loop pass against its loop budget.
+fn same_vec6(a: Vec6, b: Vec6) -> bool {
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2] && a[3] == b[3] && a[4] == b[4]
+        && a[5] == b[5];
+}
+
+fn same_load(a: ptr<function, ElementLoad>, b: ptr<function, ElementLoad>) -> bool {
+    return all((*a).force_per_length == (*b).force_per_length)
+        && all((*a).moment_per_length == (*b).moment_per_length)
+        && same_vec6((*a).actuation, (*b).actuation)
+        && same_vec6((*a).actuation_rate, (*b).actuation_rate);
+}
+
 // The element residual of the time scheme (StepWeights), from its two nodes as stored.
 fn element_residual(
     e: ptr<function, ElementConstants>,
@@ -287,8 +300,12 @@ fn element_residual(
         rate[i] = (*weights).rate_gain * midpoint[i] + (*history).rate_offset[i];
     }
 
-    var spatial: NodeValues;
-    element_spatial_residual(e, &mid_eval, &diff_eval, load_eval, &spatial);
+    var transport: NodeValues;
+    element_spatial_residual(e, &midpoint, &difference, load, &transport);
+    var spatial = transport;
+    if !(s == 0.0 && same_load(load, load_eval)) {
+        element_spatial_residual(e, &mid_eval, &diff_eval, load_eval, &spatial);
+    }
     let rate_weight = (*e).length_m * (*weights).rate;
     for (var r = 0u; r < NODE_DOF; r++) {
         var a_rate: real = 0.0;
@@ -297,8 +314,6 @@ fn element_residual(
         }
         (*out)[r] = rate_weight * a_rate + (*weights).spatial * spatial[r] + (*history).residual_offset[r];
     }
-    var transport: NodeValues;
-    element_spatial_residual(e, &midpoint, &difference, load, &transport);
     set_part(out, ROW_GRAVITY, part(&transport, ROW_GRAVITY));
 }
 

@@ -364,10 +364,17 @@ pub fn element_residual(
     let diff_eval = (1.0 - s) * difference + s * history.difference_prev;
     let rate = weights.rate_gain * midpoint + history.rate_offset;
 
-    let mut r = e.length_m * weights.rate * (rate_matrix * rate)
-        + weights.spatial * element_spatial_residual(e, &mid_eval, &diff_eval, load_eval)
-        + history.residual_offset;
+    // The gravity transport rows hold at the new level; the Z-averaged scheme (s = 0, the new
+    // loads) evaluates the spatial operator there too, so one evaluation serves both.
     let transport = element_spatial_residual(e, &midpoint, &difference, load);
+    let spatial = if s == 0.0 && load_eval == load {
+        transport
+    } else {
+        element_spatial_residual(e, &mid_eval, &diff_eval, load_eval)
+    };
+    let mut r = e.length_m * weights.rate * (rate_matrix * rate)
+        + weights.spatial * spatial
+        + history.residual_offset;
     r.fixed_rows_mut::<3>(ROW_GRAVITY)
         .copy_from(&transport.fixed_rows::<3>(ROW_GRAVITY));
     r
