@@ -8,10 +8,11 @@
 // a band at `band + 225·k`, the 15 pivots of block k at `pivots + 15·k` (as f64).
 
 
-// In-place LU with partial pivoting (P·A = L·U, unit L); false for a singular or non-finite
-// matrix. The inner loops run over all 15 rows with a guard instead of from j: constant trip
-// counts let the driver unroll them, and llvmpipe counts every loop pass of an invocation
-// against one budget of 65 535 (docs/gpu.md). The operations and their order are the Rust's.
+// In-place LU with partial pivoting (P·A = L·U, unit L, 1/U_jj on the diagonal); false for a
+// singular or non-finite matrix. The inner loops run over all 15 rows with a guard instead of
+// from j: constant trip counts let the driver unroll them, and llvmpipe counts every loop pass
+// of an invocation against one budget of 65 535 (docs/gpu.md). The operations and their order
+// are the Rust's.
 fn lu_factor(a: u32, pivots: u32) -> bool {
     for (var j = 0u; j < BLOCK; j++) {
         var p = j;
@@ -35,6 +36,7 @@ fn lu_factor(a: u32, pivots: u32) -> bool {
             }
         }
         let inv = 1.0 / work_get(a + j * BLOCK + j);
+        work_set(a + j * BLOCK + j, inv);
         for (var i = 0u; i < BLOCK; i++) {
             if i > j {
                 work_set(a + j * BLOCK + i, work_get(a + j * BLOCK + i) * inv);
@@ -74,7 +76,7 @@ fn lu_solve(lu: u32, pivots: u32, b: ptr<function, NodeValues>) {
     }
     for (var jj = 0u; jj < BLOCK; jj++) {
         let j = BLOCK - 1u - jj;
-        (*b)[j] /= work_get(lu + j * BLOCK + j);
+        (*b)[j] *= work_get(lu + j * BLOCK + j);
         let xj = (*b)[j];
         for (var i = 0u; i < BLOCK; i++) {
             if i < j {

@@ -121,8 +121,10 @@ impl<const B: usize> BlockTridiagonal<B> {
     }
 }
 
-/// In-place LU factorization with partial pivoting (`P·A = L·U`, unit L below the diagonal);
-/// returns the row swaps, or `None` for a singular (or non-finite) matrix.
+/// In-place LU factorization with partial pivoting (`P·A = L·U`, unit L below the diagonal,
+/// U above it, and on it the reciprocals `1/U_jj`: the solves multiply by them, so that no
+/// division sits on their dependency chain); returns the row swaps, or `None` for a singular
+/// (or non-finite) matrix.
 pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B]> {
     let mut pivots = [0usize; B];
     let m = a.as_mut_slice(); // column-major: entry (i, j) at j·B + i
@@ -148,6 +150,7 @@ pub fn lu_factor<const B: usize>(a: &mut SMatrix<f64, B, B>) -> Option<[usize; B
             }
         }
         let inv = 1.0 / m[j * B + j];
+        m[j * B + j] = inv;
         for v in &mut m[j * B + j + 1..(j + 1) * B] {
             *v *= inv;
         }
@@ -189,7 +192,7 @@ fn lu_solve_slice<const B: usize>(m: &[f64], pivots: &[usize; B], x: &mut [f64])
         }
     }
     for j in (0..B).rev() {
-        x[j] /= m[j * B + j];
+        x[j] *= m[j * B + j];
         let xj = x[j];
         for (xi, u) in x[..j].iter_mut().zip(&m[j * B..j * B + j]) {
             *xi -= u * xj;

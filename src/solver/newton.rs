@@ -172,21 +172,34 @@ fn block_scales<const B: usize>(scales: &[Scales<B>], k: usize) -> &Scales<B> {
     &scales[k.min(scales.len() - 1)]
 }
 
+/// The largest `|x|` over the blocks; NaN counts as ∞. A plain loop over fixed-size blocks
+/// (the compiler vectorizes it), once per Newton iteration.
+fn max_abs<const B: usize>(blocks: impl Iterator<Item = SVector<f64, B>>) -> f64 {
+    let (mut m, mut nan) = (0.0f64, false);
+    for b in blocks {
+        for x in b.iter() {
+            nan |= x.is_nan();
+            m = m.max(x.abs());
+        }
+    }
+    if nan {
+        f64::INFINITY
+    } else {
+        m
+    }
+}
+
+/// The ∞-norm of `v` over its scales `of` (`x/s` per entry).
 fn scaled_norm<const B: usize>(
     v: &[SVector<f64, B>],
     scales: &[Scales<B>],
     of: fn(&Scales<B>) -> &SVector<f64, B>,
 ) -> f64 {
-    v.iter()
-        .enumerate()
-        .flat_map(|(k, b)| {
-            let s = of(block_scales(scales, k));
-            b.iter().zip(s.iter()).map(|(x, s)| (x / s).abs())
-        })
-        .fold(
-            0.0,
-            |m: f64, x| if x.is_nan() { f64::INFINITY } else { m.max(x) },
-        )
+    max_abs(
+        v.iter()
+            .enumerate()
+            .map(|(k, b)| b.component_div(of(block_scales(scales, k)))),
+    )
 }
 
 /// What Newton keeps between the solves of one system: its buffers, and the factored Jacobian
@@ -332,13 +345,7 @@ fn iterate<const B: usize, S: BlockSystem<B>>(
         } else {
             outcome.increment
         };
-        outcome.increment = delta.iter().flat_map(|d| d.iter()).fold(0.0, |m: f64, x| {
-            if x.is_nan() {
-                f64::INFINITY
-            } else {
-                m.max(x.abs())
-            }
-        });
+        outcome.increment = max_abs(delta.iter().copied());
         for (k, (yk, dk)) in y.iter_mut().zip(delta.iter()).enumerate() {
             *yk += dk.component_mul(&block_scales(scales, k).unknown);
         }
