@@ -7,12 +7,13 @@ fn scale_of(which: u32, k: u32, i: u32) -> real {
     return lane_const(which + select(NODE_DOF, 0u, k == 0u) + i);
 }
 
-// scaled_norm of the residual with the equation scales (NaN counts as ∞).
+// scaled_norm of the residual with the row scales, the reciprocal equation scales (NaN counts
+// as ∞).
 fn residual_norm() -> real {
     var m: real = 0.0;
     for (var k = 0u; k < blocks_count(); k++) {
         for (var i = 0u; i < NODE_DOF; i++) {
-            let x = abs(work_get(work_residual() + k * NODE_DOF + i) / scale_of(LANE_EQUATION, k, i));
+            let x = abs(work_get(work_residual() + k * NODE_DOF + i) * scale_of(LANE_ROWS, k, i));
             if !(x <= REAL_MAX) {
                 m = BIG;
             } else {

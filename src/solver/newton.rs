@@ -172,14 +172,15 @@ fn block_scales<const B: usize>(scales: &[Scales<B>], k: usize) -> &Scales<B> {
     &scales[k.min(scales.len() - 1)]
 }
 
-/// The largest `|x|` over the blocks; NaN counts as ∞. A plain loop over fixed-size blocks
-/// (the compiler vectorizes it), once per Newton iteration.
+/// The largest `|x|` over the blocks; NaN counts as ∞. Written for the compiler to vectorize
+/// (a compare-and-select maximum, NaN tracked apart), as it runs once or twice per iteration.
 fn max_abs<const B: usize>(blocks: impl Iterator<Item = SVector<f64, B>>) -> f64 {
     let (mut m, mut nan) = (0.0f64, false);
     for b in blocks {
         for x in b.iter() {
-            nan |= x.is_nan();
-            m = m.max(x.abs());
+            let a = x.abs();
+            nan |= a.is_nan();
+            m = if a > m { a } else { m };
         }
     }
     if nan {
@@ -189,16 +190,13 @@ fn max_abs<const B: usize>(blocks: impl Iterator<Item = SVector<f64, B>>) -> f64
     }
 }
 
-/// The ∞-norm of `v` over its scales `of` (`x/s` per entry).
-fn scaled_norm<const B: usize>(
-    v: &[SVector<f64, B>],
-    scales: &[Scales<B>],
-    of: fn(&Scales<B>) -> &SVector<f64, B>,
-) -> f64 {
+/// The scaled ∞-norm of the residual `v`: entry i of block k times `rows[k][i]`, the reciprocal
+/// of its equation scale (a slice shorter than the system repeats its last entry).
+fn scaled_norm<const B: usize>(v: &[SVector<f64, B>], rows: &[SVector<f64, B>]) -> f64 {
     max_abs(
         v.iter()
             .enumerate()
-            .map(|(k, b)| b.component_div(of(block_scales(scales, k)))),
+            .map(|(k, b)| b.component_mul(&rows[k.min(rows.len() - 1)])),
     )
 }
 
@@ -298,7 +296,7 @@ fn iterate<const B: usize, S: BlockSystem<B>>(
             || outcome.increment > REFRESH_RATIO * previous_increment;
         let mut assembled = stale && outcome.increment > options.tolerance;
         system.assemble(y, residual, assembled.then_some(&mut *jacobian));
-        outcome.residual = scaled_norm(residual, scales, |s| &s.equation);
+        outcome.residual = scaled_norm(residual, &rows);
         if !outcome.residual.is_finite() {
             return outcome;
         }
@@ -355,7 +353,7 @@ fn iterate<const B: usize, S: BlockSystem<B>>(
     }
     // One last residual at the final iterate decides convergence.
     system.assemble(y, residual, None);
-    outcome.residual = scaled_norm(residual, scales, |s| &s.equation);
+    outcome.residual = scaled_norm(residual, &rows);
     outcome.converged = options.met(&outcome);
     outcome
 }

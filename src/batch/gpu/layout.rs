@@ -145,8 +145,7 @@ gpu_block! {
     /// scheme, the recovery rule, where its aerodynamic blocks lie in `aero_data`.
     pub struct LaneConstants => LANE_COMPONENTS {
         unknown_scale: [f64; 2 * NODE_DOF] => LANE_UNKNOWN,
-        equation_scale: [f64; 2 * NODE_DOF] => LANE_EQUATION,
-        /// 1/equation scale.
+        /// 1/equation scale: the Jacobian's row scaling and the residual norm's weights.
         row_scale: [f64; 2 * NODE_DOF] => LANE_ROWS,
         /// Root force and moment scales.
         root_load_scale: [f64; 2] => LANE_ROOT_LOAD_SCALE,

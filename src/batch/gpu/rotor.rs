@@ -244,7 +244,6 @@ fn lane_constants(
     let o = aero.unwrap_or_default();
     LaneConstants {
         unknown_scale: both(&|b| scales[b].unknown.into()),
-        equation_scale: both(&|b| scales[b].equation.into()),
         row_scale: both(&|b| scales[b].equation.map(|e| 1.0 / e).into()),
         root_load_scale: [lane.root_load_scale.0, lane.root_load_scale.1],
         tolerance: least.map_or(newton.tolerance, |l| newton.tolerance.max(l.tolerance)),
