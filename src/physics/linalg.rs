@@ -20,14 +20,14 @@ pub fn twist_frame(twist_rad: f64) -> Mat3 {
 }
 
 /// The Cayley map `(I + W/2)^-1 (I − W/2)` for a skew `W`: the exactly orthogonal
-/// Crank–Nicolson step of `C' = −K~ C` (Eq. C.3).
+/// Crank–Nicolson step of `C' = −K~ C` (Eq. C.3). In closed form, with `a~ = W/2`:
+/// `((1 − |a|²)·I − 2·a~ + 2·a·aᵀ)/(1 + |a|²)` (no 3×3 solve; recovery and the aerodynamics take
+/// it for every element at every step).
 pub fn cayley(w: &Mat3) -> Mat3 {
-    let i = Mat3::identity();
-    let lhs = i + 0.5 * w;
-    let rhs = i - 0.5 * w;
-    lhs.lu()
-        .solve(&rhs)
-        .expect("I + W/2 is regular for a skew W")
+    let a = 0.5 * Vec3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+    let aa = a.dot(&a);
+    (1.0 / (1.0 + aa))
+        * ((1.0 - aa) * Mat3::identity() - 2.0 * skew(&a) + 2.0 * (a * a.transpose()))
 }
 
 /// The rotation vector (axis × angle) of a rotation matrix.
@@ -45,4 +45,26 @@ pub fn blocks(m: &Mat6) -> (Mat3, Mat3, Mat3, Mat3) {
         m.fixed_view::<3, 3>(3, 0).into_owned(),
         m.fixed_view::<3, 3>(3, 3).into_owned(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed form is Eq. C.3's `(I + W/2)⁻¹(I − W/2)`, and orthogonal.
+    #[test]
+    fn cayley_is_the_crank_nicolson_rotation() {
+        for z in [
+            Vec3::new(0.3, -1.2, 0.7),
+            Vec3::new(1e-4, 2e-5, -3e-4),
+            Vec3::new(-4.0, 0.5, 2.5),
+        ] {
+            let w = skew(&z);
+            let i = Mat3::identity();
+            let solved = (i + 0.5 * w).lu().solve(&(i - 0.5 * w)).unwrap();
+            let c = cayley(&w);
+            assert!((c - solved).abs().max() < 1e-14, "{z}: {c} vs {solved}");
+            assert!((c.transpose() * c - i).abs().max() < 1e-14);
+        }
+    }
 }
