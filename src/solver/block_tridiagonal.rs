@@ -85,8 +85,16 @@ impl<const B: usize> BlockTridiagonal<B> {
             if k + 1 < n {
                 let columns = self.upper_columns.clone();
                 let block = &mut self.upper[k].as_mut_slice()[columns.start * B..columns.end * B];
-                for col in block.chunks_exact_mut(B) {
-                    lu_solve_slice(self.diagonal[k].as_slice(), &self.pivots[k], col);
+                let mut groups = block.chunks_exact_mut(SOLVED_TOGETHER * B);
+                for group in &mut groups {
+                    lu_solve_columns::<B, SOLVED_TOGETHER>(
+                        self.diagonal[k].as_slice(),
+                        &self.pivots[k],
+                        group,
+                    );
+                }
+                for col in groups.into_remainder().chunks_exact_mut(B) {
+                    lu_solve_columns::<B, 1>(self.diagonal[k].as_slice(), &self.pivots[k], col);
                 }
             }
         }
@@ -174,28 +182,43 @@ pub fn lu_solve<const B: usize>(
     pivots: &[usize; B],
     b: &mut SVector<f64, B>,
 ) {
-    lu_solve_slice(lu.as_slice(), pivots, b.as_mut_slice());
+    lu_solve_columns::<B, 1>(lu.as_slice(), pivots, b.as_mut_slice());
 }
 
-/// [`lu_solve`] on a column-major factor `m` and a column `x` in place.
-fn lu_solve_slice<const B: usize>(m: &[f64], pivots: &[usize; B], x: &mut [f64]) {
-    let (m, x) = (&m[..B * B], &mut x[..B]);
-    for (j, &p) in pivots.iter().enumerate() {
-        x.swap(j, p);
+/// Upper-block columns the factorization solves in one pass of [`lu_solve_columns`].
+const SOLVED_TOGETHER: usize = 3;
+
+/// [`lu_solve`] on a column-major factor `m` for the K columns of `x` (B entries each), in
+/// place. Each substitution step is taken for every column before the next, so that the
+/// columns' independent dependency chains overlap; each column sees the operations of a
+/// one-column solve in the same order. K is a constant so that the loops over the columns
+/// unroll.
+fn lu_solve_columns<const B: usize, const K: usize>(m: &[f64], pivots: &[usize; B], x: &mut [f64]) {
+    let (m, x) = (&m[..B * B], &mut x[..K * B]);
+    for col in x.chunks_exact_mut(B) {
+        for (j, &p) in pivots.iter().enumerate() {
+            col.swap(j, p);
+        }
     }
     for j in 0..B {
-        let xj = x[j];
-        if xj != 0.0 {
-            for (xi, l) in x[j + 1..].iter_mut().zip(&m[j * B + j + 1..(j + 1) * B]) {
-                *xi -= l * xj;
+        let multipliers = &m[j * B + j + 1..(j + 1) * B];
+        for col in x.chunks_exact_mut(B) {
+            let xj = col[j];
+            if xj != 0.0 {
+                for (xi, l) in col[j + 1..].iter_mut().zip(multipliers) {
+                    *xi -= l * xj;
+                }
             }
         }
     }
     for j in (0..B).rev() {
-        x[j] *= m[j * B + j];
-        let xj = x[j];
-        for (xi, u) in x[..j].iter_mut().zip(&m[j * B..j * B + j]) {
-            *xi -= u * xj;
+        let (above, reciprocal) = (&m[j * B..j * B + j], m[j * B + j]);
+        for col in x.chunks_exact_mut(B) {
+            col[j] *= reciprocal;
+            let xj = col[j];
+            for (xi, u) in col[..j].iter_mut().zip(above) {
+                *xi -= u * xj;
+            }
         }
     }
 }
