@@ -67,29 +67,30 @@ struct NewtonProgress {
     assembled: bool,
 }
 
-// solve_in's start: from the factors the last converged step left in the bands, if any.
-fn newton_start() -> NewtonProgress {
+// solve_in's start for a step of `dt`: from the factors the last converged step left in the
+// bands if it had the same Δt (RotorTransient::try_step discards them otherwise).
+fn newton_start(dt: real) -> NewtonProgress {
     let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
-    let factored = work_get(work_factors()) != 0.0;
+    let factored = work_get(work_factors()) == dt;
     return NewtonProgress(NewtonOutcome(false, 0u, BIG, BIG), factored, BIG, 1u,
         select(0u, 2u, max_iterations < 1u), false, false);
 }
 
-// solve_in's end: the factors stay for the next step only after a converged solve that may
-// reuse them.
-fn newton_end(p: NewtonProgress) {
-    let keep = p.factored && p.outcome.converged && lane_const(LANE_REUSE_JACOBIAN) != 0.0;
-    work_set(work_factors(), flag(keep));
+// solve_in's end: the factors stay for the next step of the same Δt only after a converged
+// modified-Newton solve. Its retries are the host's: a failed solve from kept factors is asked
+// again (the bands then hold none), a failed modified solve again by full Newton.
+fn newton_end(p: NewtonProgress, reuse: bool, dt: real) {
+    let keep = p.factored && p.outcome.converged && reuse;
+    work_set(work_factors(), select(0.0, dt, keep));
 }
 
 // One pass of newton::solve on the lane's work memory: one assembly and what follows it up to
 // the next (the factorization, the solve and the update). True when the solve has ended, with
 // its outcome in `p`. Written around one call of `assemble` (Mesa inlines every call, and the
 // assembly is most of the kernel).
-fn newton_pass(level: ptr<function, RotorLevel>, p: ptr<function, NewtonProgress>) -> bool {
+fn newton_pass(level: ptr<function, RotorLevel>, p: ptr<function, NewtonProgress>, reuse: bool) -> bool {
     let nb = blocks_count();
     let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
-    let reuse = lane_const(LANE_REUSE_JACOBIAN) != 0.0;
     let tolerance = lane_const(LANE_TOLERANCE);
     if (*p).phase == 0u {
         (*p).stale = !(*p).factored || !reuse

@@ -571,13 +571,16 @@ fn rotor_step(@builtin(global_invocation_id) id: vec3<u32>) {
             level = load_level(j);
             level_of = j;
         }
+        // Modified Newton as the lane asks, unless this request is the full-Newton retry.
+        let reuse = lane_const(LANE_REUSE_JACOBIAN) != 0.0 && request(j, REQUEST_FULL_NEWTON) == 0.0;
         if stage == STAGE_START {
             start_step(j);
-            progress = newton_start();
+            progress = newton_start(request(j, REQUEST_DT));
+            output_set(j, OUTPUT_FROM_KEPT_FACTORS, flag(progress.factored && reuse));
             stage = STAGE_NEWTON;
         } else if stage == STAGE_NEWTON {
-            if newton_pass(&level, &progress) {
-                newton_end(progress);
+            if newton_pass(&level, &progress, reuse) {
+                newton_end(progress, reuse, request(j, REQUEST_DT));
                 output_outcome(j, progress.outcome);
                 stage = select(STAGE_IDLE, STAGE_END, progress.outcome.converged);
             }

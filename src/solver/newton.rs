@@ -208,6 +208,8 @@ fn scaled_norm<const B: usize>(v: &[SVector<f64, B>], rows: &[SVector<f64, B>]) 
 pub struct NewtonWorkspace<const B: usize> {
     residual: Vec<SVector<f64, B>>,
     delta: Vec<SVector<f64, B>>,
+    /// The first guess of a solve that starts from kept factors, for its retry.
+    first_guess: Vec<SVector<f64, B>>,
     jacobian: Option<BlockTridiagonal<B>>,
     border: Option<FactoredBorder<B>>,
     factored: bool,
@@ -218,10 +220,18 @@ impl<const B: usize> Default for NewtonWorkspace<B> {
         NewtonWorkspace {
             residual: Vec::new(),
             delta: Vec::new(),
+            first_guess: Vec::new(),
             jacobian: None,
             border: None,
             factored: false,
         }
+    }
+}
+
+impl<const B: usize> NewtonWorkspace<B> {
+    /// Forgets the factored Jacobian: the next solve starts from a fresh one.
+    pub fn discard_factors(&mut self) {
+        self.factored = false;
     }
 }
 
@@ -238,8 +248,12 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
 }
 
 /// [`solve`] in `workspace`, starting from its factored Jacobian if it holds one and the
-/// options reuse Jacobians. A solve that does not converge leaves no factors behind, so a
-/// retry (a halved step) starts from a fresh Jacobian.
+/// options reuse Jacobians. Modified Newton can stall where full Newton converges (a stop
+/// contact that switches within the step), the more so from factors kept from an earlier step,
+/// so a failed modified solve is retried from its first guess: with a fresh Jacobian if it
+/// started from kept factors (the thesis's per-step start), then with full Newton; only then
+/// does the caller halve the step. The outcome counts every attempt's iterations. A solve that
+/// does not converge, or converges by full Newton, leaves no factors behind.
 pub fn solve_in<const B: usize, S: BlockSystem<B>>(
     workspace: &mut NewtonWorkspace<B>,
     system: &mut S,
@@ -247,8 +261,32 @@ pub fn solve_in<const B: usize, S: BlockSystem<B>>(
     scales: &[Scales<B>],
     options: &NewtonOptions,
 ) -> NewtonOutcome {
-    let outcome = iterate(workspace, system, y, scales, options);
-    workspace.factored &= outcome.converged && options.reuse_jacobian;
+    let full = NewtonOptions {
+        reuse_jacobian: false,
+        ..*options
+    };
+    let from_kept_factors = workspace.factored && options.reuse_jacobian;
+    if options.reuse_jacobian {
+        workspace.first_guess.clear();
+        workspace.first_guess.extend_from_slice(y);
+    }
+    let mut outcome = iterate(workspace, system, y, scales, options);
+    let mut last = options;
+    for (applies, retry) in [
+        (from_kept_factors, options),
+        (options.reuse_jacobian, &full),
+    ] {
+        if outcome.converged || !applies {
+            continue;
+        }
+        y.copy_from_slice(&workspace.first_guess);
+        workspace.factored = false;
+        let before = outcome.iterations;
+        outcome = iterate(workspace, system, y, scales, retry);
+        outcome.iterations += before;
+        last = retry;
+    }
+    workspace.factored &= outcome.converged && last.reuse_jacobian;
     outcome
 }
 
@@ -266,6 +304,7 @@ fn iterate<const B: usize, S: BlockSystem<B>>(
         jacobian,
         border,
         factored,
+        ..
     } = workspace;
     residual.resize(n, SVector::zeros());
     delta.resize(n, SVector::zeros());
@@ -356,4 +395,61 @@ fn iterate<const B: usize, S: BlockSystem<B>>(
     outcome.residual = scaled_norm(residual, &rows);
     outcome.converged = options.met(&outcome);
     outcome
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `r(y) = y³ − c`, one block of one unknown.
+    struct Cubic {
+        c: f64,
+    }
+
+    impl BlockSystem<1> for Cubic {
+        fn assemble(
+            &mut self,
+            y: &[SVector<f64, 1>],
+            residual: &mut [SVector<f64, 1>],
+            jacobian: Option<&mut BlockTridiagonal<1>>,
+        ) {
+            residual[0][0] = y[0][0].powi(3) - self.c;
+            if let Some(j) = jacobian {
+                j.diagonal[0][(0, 0)] = 3.0 * y[0][0].powi(2);
+            }
+        }
+    }
+
+    const UNIT: [Scales<1>; 1] = [Scales {
+        unknown: SVector::<f64, 1>::new(1.0),
+        equation: SVector::<f64, 1>::new(1.0),
+    }];
+
+    /// Factors kept from a solve near y = 0.1 (slope 0.03) throw the next solve, from y = 10
+    /// towards y = 2, far off; the retry from a fresh Jacobian converges to the root.
+    #[test]
+    fn a_solve_that_fails_from_kept_factors_is_retried_from_a_fresh_jacobian() {
+        let options = NewtonOptions::default();
+        let mut workspace = NewtonWorkspace::default();
+        let mut y = [SVector::<f64, 1>::new(1.0)];
+        let near_zero = solve_in(&mut workspace, &mut Cubic { c: 1e-3 }, &mut y, &UNIT, &options);
+        assert!(near_zero.converged && (y[0][0] - 0.1).abs() < 1e-9);
+        assert!(workspace.factored, "a converged modified solve keeps its factors");
+
+        // The premise: from those factors alone the iterations do not converge.
+        let mut kept = NewtonWorkspace {
+            jacobian: workspace.jacobian.clone(),
+            factored: true,
+            ..Default::default()
+        };
+        let mut y_kept = [SVector::<f64, 1>::new(10.0)];
+        let alone = iterate(&mut kept, &mut Cubic { c: 8.0 }, &mut y_kept, &UNIT, &options);
+        assert!(!alone.converged, "{alone:?}");
+
+        let mut y = [SVector::<f64, 1>::new(10.0)];
+        let outcome = solve_in(&mut workspace, &mut Cubic { c: 8.0 }, &mut y, &UNIT, &options);
+        assert!(outcome.converged, "{outcome:?}");
+        assert!((y[0][0] - 2.0).abs() < 1e-9, "{}", y[0][0]);
+        assert!(outcome.iterations > alone.iterations, "both attempts are counted");
+    }
 }

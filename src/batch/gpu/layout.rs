@@ -179,6 +179,9 @@ gpu_block! {
         /// 1 for a request, 0 past the lane's last.
         active: f64 => REQUEST_ACTIVE,
         dt_s: f64 => REQUEST_DT,
+        /// 1 for the retry of a failed modified-Newton solve by full Newton (newton.rs
+        /// `solve_in`), else 0.
+        full_newton: f64 => REQUEST_FULL_NEWTON,
         time_s: f64 => REQUEST_TIME,
         orientation: RowMajor3 => REQUEST_ORIENTATION,
         ship_rate_rad_s: [f64; 3] => REQUEST_SHIP_RATE,
@@ -222,6 +225,9 @@ gpu_block! {
         stop_penetration_m: f64 => OUTPUT_STOP_PENETRATION,
         /// The passes of the loop-budget sentinel that ran.
         sentinel: f64 => OUTPUT_SENTINEL,
+        /// 1 when the step's Newton solve started from the factors the step before left: a
+        /// failure is then retried at the same Δt from a fresh Jacobian (newton.rs `solve_in`).
+        from_kept_factors: f64 => OUTPUT_FROM_KEPT_FACTORS,
     }
 }
 
@@ -396,8 +402,8 @@ lane_regions! {
         diagonal => work_diagonal: (NODE_DOF * NODE_DOF, 0, 0),
         upper => work_upper: (NODE_DOF * NODE_DOF, 0, 0),
         pivots => work_pivots: (NODE_DOF, 0, 0),
-        /// 1 when the bands hold the factors a converged step left for the next one (newton.rs
-        /// `NewtonWorkspace`), else 0.
+        /// The Δt of the step whose converged solve left its factors in the bands for the next
+        /// step of the same Δt (newton.rs `NewtonWorkspace`), 0 when they hold none.
         factors => work_factors: (0, 0, 1),
         /// N + 1 [`WorkShape`].
         shape => work_shape: (WorkShape::COMPONENTS, 0, 0),

@@ -316,17 +316,19 @@ fn state_values(state: &RotorState, v: f64, v_dot: f64, geometry: &HubGeometry) 
 /// `ship_prev` (time `t_prev`) and the air took `carried` from its translation
 /// (`Airwake::carried_velocity`).
 fn step_request(
-    dt: f64,
+    attempt: &Attempt,
     inputs: &HubInputs,
     voltage: (f64, f64),
     scheme: &GenAlpha,
     (t_prev, ship_prev, carried): (f64, &ShipState, Vec3),
 ) -> StepRequest {
+    let dt = attempt.dt;
     let w = scheme.weights(dt);
     let c_si = ship_prev.rotation_si();
     StepRequest {
         active: 1.0,
         dt_s: dt,
+        full_newton: if attempt.full_newton { 1.0 } else { 0.0 },
         time_s: inputs.time_s,
         orientation: row_major(&inputs.ship.orientation),
         ship_rate_rad_s: inputs.ship.angular_velocity.into(),
@@ -442,10 +444,32 @@ pub(crate) fn run_pipeline(
     }
 }
 
-/// One lane's host side: the CPU's halving recursion as a queue of `(Δt, depth)` steps.
+/// One step to try: its Δt, its halving depth, and whether it is the full-Newton retry of a
+/// failed modified-Newton solve (newton.rs `solve_in`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Attempt {
+    dt: f64,
+    depth: usize,
+    full_newton: bool,
+    /// Newton iterations of this step's earlier attempts (the CPU's outcome counts them all).
+    earlier_iterations: usize,
+}
+
+impl Attempt {
+    fn first(dt: f64, depth: usize) -> Attempt {
+        Attempt {
+            dt,
+            depth,
+            full_newton: false,
+            earlier_iterations: 0,
+        }
+    }
+}
+
+/// One lane's host side: the CPU's halving recursion and Newton's retries as a queue of steps.
 #[derive(Clone)]
 struct Schedule {
-    queue: VecDeque<(f64, usize)>,
+    queue: VecDeque<Attempt>,
     /// Time of the last converged level.
     time_s: f64,
     /// Requested steps started so far.
@@ -454,8 +478,7 @@ struct Schedule {
 
 /// One request of a dispatch: its step, and what the host needs to finish its sample.
 struct Planned {
-    dt: f64,
-    depth: usize,
+    attempt: Attempt,
     /// The requested step this sub-step completes, if it is that step's last.
     completes: Option<usize>,
     inputs: HubInputs,
@@ -466,17 +489,17 @@ struct Planned {
 
 impl Schedule {
     /// The next step to try, starting requested step `step + 1` when the queue is empty.
-    fn next(&mut self, steps: usize, dt: f64) -> Option<(f64, usize, Option<usize>)> {
+    fn next(&mut self, steps: usize, dt: f64) -> Option<(Attempt, Option<usize>)> {
         if self.queue.is_empty() {
             if self.step == steps {
                 return None;
             }
             self.step += 1;
-            self.queue.push_back((dt, 0));
+            self.queue.push_back(Attempt::first(dt, 0));
         }
-        let (h, depth) = self.queue.pop_front()?;
+        let attempt = self.queue.pop_front()?;
         let completes = self.queue.is_empty().then_some(self.step);
-        Some((h, depth, completes))
+        Some((attempt, completes))
     }
 }
 
@@ -502,16 +525,15 @@ impl LaneRun<'_> {
         let mut schedule = self.schedule.clone();
         self.planned.clear();
         while self.planned.len() < count {
-            let Some((dt, depth, completes)) = schedule.next(self.case.steps(), self.case.dt_s)
+            let Some((attempt, completes)) = schedule.next(self.case.steps(), self.case.dt_s)
             else {
                 break;
             };
-            let t = schedule.time_s + dt;
+            let t = schedule.time_s + attempt.dt;
             let inputs = self.lane.inputs(t);
             let voltage = self.case.inputs.actuation.at(t, &inputs.hub);
             self.planned.push(Planned {
-                dt,
-                depth,
+                attempt,
                 completes,
                 inputs,
                 voltage_v: voltage.v,
@@ -539,7 +561,7 @@ impl LaneRun<'_> {
                 .as_ref()
                 .map_or_else(Vec3::zeros, |a| a.airwake.carried_velocity(&ship_prev));
             let request = step_request(
-                p.dt,
+                &p.attempt,
                 &p.inputs,
                 (p.voltage_v, v_dot),
                 &self.scheme,
@@ -565,7 +587,13 @@ impl LaneRun<'_> {
         let from = std::mem::replace(&mut self.absorbed, upto);
         for (j, p) in self.planned.iter().enumerate().take(upto).skip(from) {
             let next = self.schedule.next(steps, self.case.dt_s);
-            debug_assert_eq!(next.map(|n| n.0), Some(p.dt));
+            debug_assert_eq!(next.map(|n| n.0), Some(p.attempt));
+            let Attempt {
+                dt,
+                depth,
+                full_newton,
+                earlier_iterations,
+            } = p.attempt;
             let infinite = |x: f64| if x >= big { f64::INFINITY } else { x };
             let o = output(j);
             let outcome = NewtonOutcome {
@@ -574,7 +602,7 @@ impl LaneRun<'_> {
                 residual: infinite(o.residual),
                 increment: infinite(o.increment),
             };
-            let t = self.schedule.time_s + p.dt;
+            let t = self.schedule.time_s + dt;
             if o.sentinel != f64::from(SENTINEL_PASSES) {
                 return Err(Error::Gpu(format!(
                     "case {}, blade {}: a stage of the rotor step to t = {t:.6} s (one Newton \
@@ -587,14 +615,36 @@ impl LaneRun<'_> {
             let statistics: &mut StepStatistics = &mut self.run.statistics;
             statistics.newton_iterations += outcome.iterations;
             if !outcome.converged {
-                if p.depth < self.case.max_halvings {
-                    statistics.halvings += 1;
-                    let half = 0.5 * p.dt;
-                    self.schedule.queue.push_front((half, p.depth + 1));
-                    self.schedule.queue.push_front((half, p.depth + 1));
+                // solve_in's retries before the step is halved: a failed solve from kept
+                // factors again from a fresh Jacobian (the kernel left none), a failed modified
+                // solve again by full Newton.
+                let retry = Attempt {
+                    earlier_iterations: earlier_iterations + outcome.iterations,
+                    ..p.attempt
+                };
+                if o.from_kept_factors != 0.0 {
+                    self.schedule.queue.push_front(retry);
                     return Ok(());
                 }
-                return Err(outcome.failure(t, format!("rotor step Δt = {:.3e} s", p.dt)));
+                if !full_newton && self.case.inputs.newton.reuse_jacobian {
+                    self.schedule.queue.push_front(Attempt {
+                        full_newton: true,
+                        ..retry
+                    });
+                    return Ok(());
+                }
+                if depth < self.case.max_halvings {
+                    statistics.halvings += 1;
+                    let half = Attempt::first(0.5 * dt, depth + 1);
+                    self.schedule.queue.push_front(half);
+                    self.schedule.queue.push_front(half);
+                    return Ok(());
+                }
+                let outcome = NewtonOutcome {
+                    iterations: retry.earlier_iterations,
+                    ..outcome
+                };
+                return Err(outcome.failure(t, format!("rotor step Δt = {dt:.3e} s")));
             }
             statistics.steps += 1;
             self.schedule.time_s = t;
