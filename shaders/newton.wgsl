@@ -68,7 +68,7 @@ struct NewtonProgress {
 }
 
 // solve_in's start for a step of `dt`: from the factors the last converged step left in the
-// bands if it had the same Δt (RotorTransient::try_step discards them otherwise).
+// bands if it had the same Δt (NewtonWorkspace::prepare_step).
 fn newton_start(dt: real) -> NewtonProgress {
     let max_iterations = u32(lane_const(LANE_MAX_ITERATIONS));
     let factored = work_get(work_factors()) == dt;

@@ -295,8 +295,6 @@ pub struct Transient<'p> {
     scales: Scales<NODE_DOF>,
     /// The step's buffers and the factored Jacobian the next step starts from.
     newton: NewtonWorkspace<NODE_DOF>,
-    /// The Δt of the steps `newton`'s factors were made for.
-    factors_dt: f64,
 }
 
 impl<'p> Transient<'p> {
@@ -315,7 +313,6 @@ impl<'p> Transient<'p> {
             tip_schedule: None,
             scales: problem.scales(),
             newton: NewtonWorkspace::default(),
-            factors_dt: 0.0,
         }
     }
 
@@ -353,11 +350,7 @@ impl<'p> Transient<'p> {
             weights,
             &y,
         );
-        // The rate terms scale with 1/Δt: factors of another step size are no guide.
-        if self.factors_dt != dt {
-            self.newton.discard_factors();
-        }
-        self.factors_dt = dt;
+        self.newton.prepare_step(dt);
         let outcome = newton::solve_in(
             &mut self.newton,
             &mut system,

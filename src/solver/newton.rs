@@ -213,6 +213,8 @@ pub struct NewtonWorkspace<const B: usize> {
     jacobian: Option<BlockTridiagonal<B>>,
     border: Option<FactoredBorder<B>>,
     factored: bool,
+    /// The time step the factors were made for ([`NewtonWorkspace::prepare_step`]).
+    factors_dt: f64,
 }
 
 impl<const B: usize> Default for NewtonWorkspace<B> {
@@ -224,14 +226,19 @@ impl<const B: usize> Default for NewtonWorkspace<B> {
             jacobian: None,
             border: None,
             factored: false,
+            factors_dt: 0.0,
         }
     }
 }
 
 impl<const B: usize> NewtonWorkspace<B> {
-    /// Forgets the factored Jacobian: the next solve starts from a fresh one.
-    pub fn discard_factors(&mut self) {
-        self.factored = false;
+    /// Readies the workspace for a time step of `dt`: factors made for another step size are
+    /// dropped, as the rate terms of the Jacobian scale with 1/Δt.
+    pub fn prepare_step(&mut self, dt: f64) {
+        if self.factors_dt != dt {
+            self.factored = false;
+        }
+        self.factors_dt = dt;
     }
 }
 
@@ -251,8 +258,8 @@ pub fn solve<const B: usize, S: BlockSystem<B>>(
 /// options reuse Jacobians. Modified Newton can stall where full Newton converges (a stop
 /// contact that switches within the step), the more so from factors kept from an earlier step,
 /// so a failed modified solve is retried from its first guess: with a fresh Jacobian if it
-/// started from kept factors (the thesis's per-step start), then with full Newton; only then
-/// does the caller halve the step. The outcome counts every attempt's iterations. A solve that
+/// started from kept factors, then with full Newton (the thesis's); only then does the caller
+/// halve the step. The outcome counts every attempt's iterations. A solve that
 /// does not converge, or converges by full Newton, leaves no factors behind.
 pub fn solve_in<const B: usize, S: BlockSystem<B>>(
     workspace: &mut NewtonWorkspace<B>,
@@ -290,6 +297,7 @@ pub fn solve_in<const B: usize, S: BlockSystem<B>>(
     outcome
 }
 
+/// One attempt of Newton's iterations in `workspace`, from its factors if it holds any.
 fn iterate<const B: usize, S: BlockSystem<B>>(
     workspace: &mut NewtonWorkspace<B>,
     system: &mut S,

@@ -731,8 +731,6 @@ pub struct RotorTransient<'l, 'a> {
     pub max_halvings: usize,
     /// The step's buffers and the factored Jacobian the next step starts from.
     newton: NewtonWorkspace<NODE_DOF>,
-    /// The Δt of the steps `newton`'s factors were made for.
-    factors_dt: f64,
 }
 
 impl<'l, 'a> RotorTransient<'l, 'a> {
@@ -744,7 +742,6 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
             statistics: StepStatistics::default(),
             max_halvings: 6,
             newton: NewtonWorkspace::default(),
-            factors_dt: 0.0,
         }
     }
 
@@ -784,11 +781,7 @@ impl<'l, 'a> RotorTransient<'l, 'a> {
                 &y,
             );
             system.beam.load_slopes = Some(&slopes);
-            // The rate terms scale with 1/Δt: factors of another step size are no guide.
-            if self.factors_dt != dt {
-                self.newton.discard_factors();
-            }
-            self.factors_dt = dt;
+            self.newton.prepare_step(dt);
             newton::solve_in(&mut self.newton, &mut system, &mut y, &lane.scales, &lane.case.newton)
         };
         self.statistics.newton_iterations += outcome.iterations;
