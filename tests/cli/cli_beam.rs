@@ -186,7 +186,8 @@ fn a_newton_failure_is_an_error_with_time_iterations_and_residual() {
         "{stderr}"
     );
     assert!(
-        stderr.contains("after 1 iterations") && stderr.contains("scaled residual"),
+        // One modified-Newton iteration and one of its full-Newton retry.
+        stderr.contains("after 2 iterations") && stderr.contains("scaled residual"),
         "{stderr}"
     );
     assert!(

@@ -137,7 +137,7 @@ fn a_newton_failure_ends_with_an_error_and_leaves_no_files() {
     std::fs::write(
         &case,
         format!(
-            "rotor = {:?}\n[manoeuvre]\nprofile = \"engage\"\n[numerics]\ndt_s = 50.0\nt_end_s = 100.0\nmax_halvings = 0\n",
+            "rotor = {:?}\n[manoeuvre]\nprofile = \"engage\"\n[numerics]\ndt_s = 50.0\nt_end_s = 100.0\nmax_halvings = 0\nnewton_max_iterations = 2\n",
             rotor.display().to_string()
         ),
     )
@@ -153,7 +153,10 @@ fn a_newton_failure_ends_with_an_error_and_leaves_no_files() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(!run.status.success(), "a 50 s step fails: {stderr}");
+    assert!(
+        !run.status.success(),
+        "a 50 s step in two iterations fails: {stderr}"
+    );
     assert!(stderr.contains("Newton"), "{stderr}");
     let left: Vec<_> = std::fs::read_dir(&out).map_or(Vec::new(), |d| d.collect());
     assert!(left.is_empty(), "no partial files: {left:?}");

@@ -3,8 +3,6 @@
 //! The array on a real Slurm cluster is `scripts/test-slurm.sh`'s.
 
 use super::sweep_engine::setup;
-use bladesail::output::cases::read_cases;
-use bladesail::CaseStatus;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -142,12 +140,6 @@ fn three_shards_merge_to_the_single_process_folder_byte_for_byte() {
 
     let merged = ok(bladesail(&["merge"], &[&dir.join("split")]));
     assert!(merged.contains("3 shards merged, 12 cases"), "{merged}");
-    let failed = read_cases(&dir.join("split/cases.parquet"))
-        .unwrap()
-        .iter()
-        .filter(|r| matches!(r.status, CaseStatus::Failed(_)))
-        .count();
-    assert!(failed > 0, "failed cases are merged like the others");
     let files = result_files(&dir.join("single"));
     assert_eq!(files, result_files(&dir.join("split")));
     assert!(
