@@ -61,23 +61,12 @@ impl Sweep {
 
     /// A run of a study at grid point `grid` (a case of [`Sweep::case`]): the decision
     /// variables set to `values` (in `[optimize]`'s order; none without one) and, with
-    /// `[monte_carlo]`, the random inputs of sample `sample`. `row` is its unique index in the
-    /// study's evaluations table and `evaluation` the search's count; the id is
-    /// `c0003-e007-s0012` (the parts a study has). The axis values gain `evaluation`, `sample`,
-    /// the variables and the draws, so that each row says what ran.
+    /// `[monte_carlo]`, the random inputs of sample `sample`, or every draw at `fixed` ∈ [0, 1)
+    /// where given (the probes of a range's ends). `row` is its unique index in the study's
+    /// evaluations table and `evaluation` the search's count; the id is `c0003-e007-s0012` (the
+    /// parts a study has). The axis values gain `evaluation`, `sample`, the variables and the
+    /// draws, so that each row says what ran.
     pub fn candidate(
-        &self,
-        grid: &CaseSpec,
-        row: usize,
-        evaluation: usize,
-        values: &[f64],
-        sample: usize,
-    ) -> CaseSpec {
-        self.candidate_drawn(grid, row, evaluation, values, sample, None)
-    }
-
-    /// [`Sweep::candidate`], with every draw at `fixed` ∈ [0, 1) instead of its sample's.
-    fn candidate_drawn(
         &self,
         grid: &CaseSpec,
         row: usize,
@@ -135,8 +124,8 @@ impl Sweep {
             .unzip();
         let highest = 1.0 - f64::EPSILON / 2.0;
         vec![
-            self.candidate_drawn(grid, grid.index, 0, &lower, 0, Some(0.0)),
-            self.candidate_drawn(grid, grid.index, 0, &upper, 0, Some(highest)),
+            self.candidate(grid, grid.index, 0, &lower, 0, Some(0.0)),
+            self.candidate(grid, grid.index, 0, &upper, 0, Some(highest)),
         ]
     }
 

@@ -728,7 +728,7 @@ impl Coordinator<'_> {
             let mut list = Vec::new();
             for s in 0..self.samples {
                 let row = g * self.stride + e * self.samples + s;
-                let spec = self.sweep.candidate(&grid, row, e, values, s);
+                let spec = self.sweep.candidate(&grid, row, e, values, s, None);
                 match self.finished.remove(&row) {
                     Some(done) if done.axis_values.starts_with(&spec.axis_values) => {
                         self.resumed += 1;
